@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.22)
+project(apnav VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(APNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(APNAV_BUILD_BENCH "Build the Google Benchmark programs under bench/" ON)
+option(APNAV_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+if(APNAV_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+include(GNUInstallDirs)
+# Build tree mirrors the install tree, so the plugin directory is found the same way in both.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
+set(APNAV_PLUGIN_SUBDIR ${CMAKE_INSTALL_LIBDIR}/apnav/plugins)
+set(APNAV_PLUGIN_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${APNAV_PLUGIN_SUBDIR})
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
+
+find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
+find_package(fcl REQUIRED)
+
+include(cmake/ApnavPlugin.cmake)
+
+add_subdirectory(core)
+add_subdirectory(plugins)
+add_subdirectory(cli)
+
+if(APNAV_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(APNAV_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+# ---- install + exported package: find_package(apnav) for out-of-tree plugins ----
+include(CMakePackageConfigHelpers)
+install(EXPORT apnavTargets NAMESPACE apnav:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/apnav)
+configure_package_config_file(cmake/apnavConfig.cmake.in ${PROJECT_BINARY_DIR}/apnavConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/apnav)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/apnavConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/apnavConfig.cmake ${PROJECT_BINARY_DIR}/apnavConfigVersion.cmake
+  cmake/ApnavPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/apnav)
+install(DIRECTORY configs robots worlds DESTINATION ${CMAKE_INSTALL_DATADIR}/apnav)

@@ -1,0 +1,30 @@
+// Shared pieces of the `apnav` command-line tool.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apnav/plugin/registry.hpp"
+
+namespace apnav::cli {
+
+/// Options every verb can use.
+struct GlobalOptions {
+  std::vector<std::string> plugin_path;  ///< --plugin-path, searched before APNAV_PLUGIN_PATH
+  bool verbose = false;
+};
+
+/// Builds the registry from --plugin-path, APNAV_PLUGIN_PATH and the built-in plugin directory.
+std::unique_ptr<PluginRegistry> make_registry(const GlobalOptions& g);
+
+/// Each verb adds its subcommand; the callback runs it and may throw apnav::Error.
+void add_plugins_command(CLI::App& app, const GlobalOptions& g);
+void add_config_command(CLI::App& app, const GlobalOptions& g);
+void add_check_command(CLI::App& app, const GlobalOptions& g);
+void add_pending_commands(CLI::App& app);
+
+}  // namespace apnav::cli

@@ -1,0 +1,28 @@
+add_library(apnav_core SHARED
+  src/error.cpp
+  src/config/node.cpp
+  src/config/yaml.cpp
+  src/config/archive.cpp
+  src/config/compose.cpp
+  src/plugin/kinds.cpp
+  src/plugin/registry.cpp
+  src/plugin/interfaces.cpp
+  src/scenario.cpp
+)
+add_library(apnav::core ALIAS apnav_core)
+set_target_properties(apnav_core PROPERTIES OUTPUT_NAME apnav_core EXPORT_NAME core
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(apnav_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(apnav_core PUBLIC cxx_std_20)
+# -Wno-restrict: GCC 12 false positive in libstdc++ string code (GCC PR 105329).
+target_compile_options(apnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict)
+target_link_libraries(apnav_core
+  PUBLIC Threads::Threads Eigen3::Eigen fmt::fmt
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+
+install(TARGETS apnav_core EXPORT apnavTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,36 @@
+// Policy plugins: choose the raw 6-D action [vx, vy, vz, yaw_rate, cam_pitch, cam_yaw] in [-1, 1]
+// (before the action filters) for a batch of environments.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "apnav/plugin/plugin.hpp"
+
+namespace apnav {
+
+inline constexpr int kActionDim = 6;
+
+/// Observations of a batch of envs, row-major. `grid` is null for variants without the local grid.
+struct ObservationBatch {
+  int num_envs = 0;
+  int state_dim = 0;
+  const float* state = nullptr;         ///< num_envs x state_dim
+  int grid_cells = 0;
+  const std::int8_t* grid = nullptr;    ///< num_envs x grid_cells
+};
+
+class Policy : public Plugin {
+ public:
+  static constexpr const char* kKind = "policy";
+  ~Policy() override;
+
+  /// Sizes internal per-env state (recurrent state, RNGs) for `num_envs` environments.
+  virtual void configure(int num_envs) = 0;
+  /// Starts a new episode in env `env`; `seed` is that episode's seed.
+  virtual void reset(int env, std::uint64_t seed) = 0;
+  /// Writes num_envs x kActionDim raw actions.
+  virtual void act(const ObservationBatch& obs, std::span<float> actions) = 0;
+};
+
+}  // namespace apnav

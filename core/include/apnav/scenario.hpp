@@ -1,0 +1,124 @@
+// A scenario: the robot, the world and the plugin composition of one experiment, loaded from YAML
+// (with `extends:` overlays and --set overrides), checked strictly and instantiated from the
+// plugin registry.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "apnav/config/archive.hpp"
+#include "apnav/config/node.hpp"
+#include "apnav/plugin/registry.hpp"
+
+namespace apnav {
+
+/// Timing and batching of the vectorised environment.
+struct EnvSettings {
+  int num_envs = 16;
+  int threads = 0;                  ///< 0 = one per core
+  double control_rate_hz = 10.0;    ///< policy / camera / mapping rate
+  int physics_substeps = 10;        ///< physics steps per control step (100 Hz at the defaults)
+  double episode_timeout_s = 10.0;  ///< the paper's 10 s
+
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("num_envs", num_envs, "environments stepped together", between(1, 65536));
+    a("threads", threads, "worker threads; 0 = one per core (never more than the cores)", between(0, 1024));
+    a("control_rate_hz", control_rate_hz, "control, camera and mapping rate", greater_than(0.0));
+    a("physics_substeps", physics_substeps, "physics steps per control step", between(1, 1000));
+    a("episode_timeout_s", episode_timeout_s, "episode length before a timeout", greater_than(0.0));
+  }
+};
+
+/// The typed top level of a scenario file. Plugin slots hold {plugin: name, enabled, config...}.
+struct ScenarioSpec {
+  std::string name = "unnamed";
+  std::string description;
+  std::uint64_t seed = 0;
+  std::filesystem::path robot;
+  EnvSettings env;
+  std::optional<config::PluginRef> world;
+  std::optional<config::PluginRef> dynamics;
+  std::optional<config::PluginRef> controller;
+  std::optional<config::PluginRef> camera_actuator;
+  config::Named<config::PluginRef> sensors;
+  config::Named<config::PluginRef> mapping;
+  config::Named<config::PluginRef> rewards;
+  config::Named<config::PluginRef> action_filters;
+  std::optional<config::PluginRef> policy;
+
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("name", name, "scenario name (used in tables and run directories)");
+    a("description", description, "one line about what this variant is");
+    a("seed", seed, "base random seed; every environment and episode derives its own from it");
+    a("robot", robot, "robot URDF, relative to the file that names it", file_path);
+    a("env", env, "vectorised environment timing");
+    a("world", world, "world plugin (generator or mesh)");
+    a("dynamics", dynamics, "vehicle dynamics plugin");
+    a("controller", controller, "velocity controller plugin");
+    a("camera_actuator", camera_actuator, "camera gimbal actuator plugin");
+    a("sensors", sensors, "named sensor plugins");
+    a("mapping", mapping, "named mapping plugins");
+    a("rewards", rewards, "named reward-term plugins; the reward is their sum");
+    a("action_filters", action_filters, "named action filters, applied in the order written");
+    a("policy", policy, "default policy plugin");
+  }
+};
+
+/// One scenario slot: the YAML key, the plugin kind it takes, whether it is a named map.
+struct ScenarioSlot {
+  std::string_view key;
+  std::string_view kind;
+  bool named;
+};
+const std::vector<ScenarioSlot>& scenario_slots();
+
+/// A plugin created for one slot entry.
+struct SlotPlugin {
+  std::string key_path;  ///< "rewards.progress"
+  std::string slot;      ///< "rewards"
+  const PluginInfo* info = nullptr;
+  bool enabled = true;
+  PluginPtr<Plugin> plugin;
+};
+
+class Scenario {
+ public:
+  /// Reads `file` with its overlays, applies `overrides` ("a.b=value"), parses strictly and creates
+  /// every plugin (disabled ones too, so their configs are checked). Throws ConfigError/PluginError.
+  static Scenario load(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                       const PluginRegistry& registry);
+  /// Same from an already composed tree.
+  static Scenario from_tree(const config::Node& tree, const PluginRegistry& registry,
+                            std::vector<std::string> files = {});
+
+  [[nodiscard]] const ScenarioSpec& spec() const { return spec_; }
+  [[nodiscard]] const std::vector<SlotPlugin>& plugins() const { return plugins_; }
+  /// Files read, bases first.
+  [[nodiscard]] const std::vector<std::string>& files() const { return files_; }
+
+  /// The enabled plugin at `key_path` ("dynamics", "rewards.progress"), or nullptr.
+  [[nodiscard]] Plugin* find(std::string_view key_path) const;
+  /// Enabled plugins of one slot, in order.
+  [[nodiscard]] std::vector<Plugin*> enabled(std::string_view slot) const;
+
+  /// The fully resolved scenario: every key, every plugin's config with its defaults filled in.
+  /// Loading it again gives the same scenario.
+  [[nodiscard]] config::Node resolved() const;
+  /// Writes resolved() as YAML to `path` (creating parent directories), with a header comment.
+  void save_resolved(const std::filesystem::path& path) const;
+
+ private:
+  ScenarioSpec spec_;
+  std::vector<SlotPlugin> plugins_;
+  std::vector<std::string> files_;
+};
+
+}  // namespace apnav

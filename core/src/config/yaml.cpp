@@ -1,0 +1,158 @@
+#include "apnav/config/yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "apnav/config/archive.hpp"
+#include "apnav/error.hpp"
+
+namespace apnav::config {
+namespace {
+
+Origin origin_of(const YAML::Mark& mark, const std::string& source) {
+  if (mark.is_null()) return {source, 0, 0};
+  return {source, mark.line + 1, mark.column + 1};
+}
+
+Node convert(const YAML::Node& y, const std::string& source) {
+  Origin origin = origin_of(y.Mark(), source);
+  switch (y.Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null:
+      return Node::null(origin);
+    case YAML::NodeType::Scalar:
+      // yaml-cpp tags plain scalars "?" and quoted ones "!".
+      return Node::scalar(y.Scalar(), origin, y.Tag() == "!");
+    case YAML::NodeType::Sequence: {
+      Node n = Node::sequence(origin);
+      for (const auto& item : y) n.push_back(convert(item, source));
+      return n;
+    }
+    case YAML::NodeType::Map: {
+      Node n = Node::map(origin);
+      for (const auto& kv : y) {
+        if (!kv.first.IsScalar())
+          throw ConfigError(origin_of(kv.first.Mark(), source).str() + ": map keys must be plain strings");
+        const std::string key = kv.first.Scalar();
+        if (n.find(key) != nullptr)
+          throw ConfigError(origin_of(kv.first.Mark(), source).str() + ": duplicate key '" + key + "'");
+        Node value = convert(kv.second, source);
+        // A null value has no useful mark of its own; point at its key instead.
+        if (value.is_null()) value.set_origin(origin_of(kv.first.Mark(), source));
+        n.set(key, std::move(value));
+      }
+      return n;
+    }
+  }
+  return Node::null(origin);
+}
+
+// Would a plain (unquoted) scalar with this text be read back as something other than a string?
+bool needs_quotes(const Node& n) {
+  if (!n.quoted()) return false;
+  const std::string& v = n.value();
+  if (v.empty()) return true;
+  Node plain = Node::scalar(v);
+  if (parse_bool(plain) || parse_double(plain)) return true;
+  if (v == "~" || v == "null" || v == "Null" || v == "NULL") return true;
+  return false;
+}
+
+void emit(YAML::Emitter& out, const Node& n) {
+  switch (n.type()) {
+    case Node::Type::kNull: out << YAML::Null; break;
+    case Node::Type::kScalar:
+      if (needs_quotes(n)) out << YAML::DoubleQuoted << n.value();
+      else out << n.value();
+      break;
+    case Node::Type::kSequence:
+      out << YAML::BeginSeq;
+      for (const auto& item : n.items()) emit(out, item);
+      out << YAML::EndSeq;
+      break;
+    case Node::Type::kMap:
+      out << YAML::BeginMap;
+      for (const auto& [k, v] : n.entries()) {
+        out << YAML::Key << k << YAML::Value;
+        emit(out, v);
+      }
+      out << YAML::EndMap;
+      break;
+  }
+}
+
+// Lists of scalars read best on one line ([1, 2, 3]); everything else in block style.
+void emit_pretty(YAML::Emitter& out, const Node& n) {
+  if (n.is_sequence()) {
+    bool all_scalar = true;
+    for (const auto& item : n.items()) all_scalar = all_scalar && item.is_scalar();
+    if (all_scalar) out << YAML::Flow;
+  }
+  if (n.is_map()) {
+    out << YAML::BeginMap;
+    for (const auto& [k, v] : n.entries()) {
+      out << YAML::Key << k << YAML::Value;
+      emit_pretty(out, v);
+    }
+    out << YAML::EndMap;
+  } else if (n.is_sequence()) {
+    out << YAML::BeginSeq;
+    for (const auto& item : n.items()) emit_pretty(out, item);
+    out << YAML::EndSeq;
+  } else {
+    emit(out, n);
+  }
+}
+
+}  // namespace
+
+Node parse_yaml(std::string_view text, const std::string& source) {
+  Node root = parse_yaml_value(text, source);
+  if (root.is_null()) return Node::map(Origin{source, 1, 1});
+  return root;
+}
+
+Node parse_yaml_value(std::string_view text, const std::string& source) {
+  try {
+    std::vector<YAML::Node> docs = YAML::LoadAll(std::string(text));
+    if (docs.empty()) return Node::null(Origin{source, 1, 1});
+    if (docs.size() > 1)
+      throw ConfigError(source + ": expected one YAML document, found " + std::to_string(docs.size()));
+    return convert(docs.front(), source);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin_of(e.mark, source).str() + ": YAML syntax error: " + e.msg);
+  }
+}
+
+Node load_yaml_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw ConfigError(path.string() + ": file not found");
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path.string() + ": is a directory, expected a YAML file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path.string() + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_yaml(ss.str(), path.string());
+}
+
+std::string to_yaml(const Node& node) {
+  YAML::Emitter out;
+  out.SetIndent(2);
+  emit_pretty(out, node);
+  std::string s = out.c_str();
+  if (!s.empty() && s.back() != '\n') s += '\n';
+  return s;
+}
+
+std::string to_yaml_flow(const Node& node) {
+  YAML::Emitter out;
+  out << YAML::Flow;
+  emit(out, node);
+  return out.c_str();
+}
+
+}  // namespace apnav::config

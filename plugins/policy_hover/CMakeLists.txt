@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_policy_hover SOURCES hover_policy.cpp)

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_policy_random SOURCES random_policy.cpp)

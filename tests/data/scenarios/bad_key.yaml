@@ -1,0 +1,3 @@
+name: cli_bad_key
+env:
+  num_envz: 4

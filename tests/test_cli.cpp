@@ -1,0 +1,108 @@
+// The apnav executable: exit codes and messages for good and bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "test_support.hpp"
+
+using apnav::test::run_apnav;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+namespace {
+const std::string kData = APNAV_TEST_DATA;
+const std::string kPlugins = APNAV_TEST_PLUGIN_ROOT;
+}  // namespace
+
+TEST(Cli, HelpAtEveryLevel) {
+  for (const char* args : {"--help", "plugins --help", "config --help", "config show --help", "check --help",
+                           "run --help", "train --help", "eval --help", "node --help"}) {
+    auto r = run_apnav(args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr("Usage")) << args;
+  }
+}
+
+TEST(Cli, UnknownVerbOrOptionFails) {
+  EXPECT_NE(run_apnav("fly").exit_code, 0);
+  EXPECT_NE(run_apnav("plugins --frobnicate").exit_code, 0);
+  EXPECT_NE(run_apnav("").exit_code, 0);
+}
+
+TEST(Cli, PluginsListsBuiltinsWithConfigKeys) {
+  auto r = run_apnav("plugins");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("apnav.policy.hover  [policy]"), HasSubstr("apnav.policy.random"),
+                              HasSubstr("scale: number = 1.0, in [0, 1]"), HasSubstr("library: ")));
+}
+
+TEST(Cli, PluginsFiltersByNameAndKind) {
+  auto r = run_apnav("plugins apnav.policy.hover --brief");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("apnav.policy.hover"), Not(HasSubstr("apnav.policy.random"))));
+  EXPECT_NE(run_apnav("plugins apnav.nothing.here").exit_code, 0);
+  auto k = run_apnav("plugins --kind teleporter");
+  EXPECT_NE(k.exit_code, 0);
+  EXPECT_THAT(k.output, HasSubstr("unknown kind"));
+}
+
+TEST(Cli, PluginsReportsBadLibrariesAndExitsNonZero) {
+  auto r = run_apnav("plugins --library " + kPlugins + "/not_a_library/libtext.so");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("libtext.so"), HasSubstr("not a shared library")));
+  auto s = run_apnav("--plugin-path " + kPlugins + "/bad_api plugins --brief");
+  EXPECT_EQ(s.exit_code, 1);
+  EXPECT_THAT(s.output, AllOf(HasSubstr("apnav.policy.hover"), HasSubstr("API version mismatch")));
+}
+
+TEST(Cli, PluginPathAddsOutOfTreePlugins) {
+  auto r = run_apnav("--plugin-path " + kPlugins + "/good plugins test.policy.good");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("count: int (required), in [0, 100]"), HasSubstr("kp: number = 1.0")));
+}
+
+TEST(Cli, ConfigShowPrintsTheResolvedScenario) {
+  auto r = run_apnav("config show " + kData + "/scenarios/ok.yaml --set seed=11 --set env.num_envs=3");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("name: cli_ok"), HasSubstr("seed: 11"), HasSubstr("num_envs: 3"),
+                              HasSubstr("scale: 0.5"), HasSubstr("hold_steps: 1")));
+}
+
+TEST(Cli, ConfigShowOutputChecksBack) {
+  apnav::test::TempDir d;
+  auto out = (d.path() / "resolved.yaml").string();
+  ASSERT_EQ(run_apnav("config show " + kData + "/scenarios/ok.yaml --out " + out).exit_code, 0);
+  auto r = run_apnav("check " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("ok: scenario 'cli_ok'"));
+}
+
+TEST(Cli, BadScenariosFailWithFileLineAndKey) {
+  auto range = run_apnav("check " + kData + "/scenarios/bad_range.yaml");
+  EXPECT_EQ(range.exit_code, 1);
+  EXPECT_THAT(range.output, AllOf(HasSubstr("bad_range.yaml:4:10"), HasSubstr("policy.scale"), HasSubstr("in [0, 1]")));
+  auto key = run_apnav("check " + kData + "/scenarios/bad_key.yaml");
+  EXPECT_EQ(key.exit_code, 1);
+  EXPECT_THAT(key.output, AllOf(HasSubstr("bad_key.yaml:3:13"), HasSubstr("env.num_envz"), HasSubstr("num_envs")));
+  auto cycle = run_apnav("check " + kData + "/scenarios/cycle_a.yaml");
+  EXPECT_EQ(cycle.exit_code, 1);
+  EXPECT_THAT(cycle.output, HasSubstr("cycle"));
+  auto missing = run_apnav("check " + kData + "/scenarios/nope.yaml");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.output, HasSubstr("nope.yaml: file not found"));
+  auto set = run_apnav("config show " + kData + "/scenarios/ok.yaml --set policy.scale=high");
+  EXPECT_EQ(set.exit_code, 1);
+  EXPECT_THAT(set.output, AllOf(HasSubstr("--set policy.scale=high"), HasSubstr("expected a number")));
+}
+
+TEST(Cli, ErrorsAreOneMessageNotACrash) {
+  auto r = run_apnav("check " + kData + "/scenarios/bad_key.yaml");
+  EXPECT_THAT(r.output, HasSubstr("apnav: error: "));
+  EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
+}
+
+TEST(Cli, PendingVerbsSaySoAndFail) {
+  auto r = run_apnav("train configs/base.yaml");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("not available in this build yet"));
+}
