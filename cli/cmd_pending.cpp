@@ -11,7 +11,6 @@ void add_pending_commands(CLI::App& app) {
     const char* help;
   };
   static const Pending pending[] = {
-      {"run", "simulate a scenario with a policy and report what happened"},
       {"train", "train a policy for a scenario (APPO/PPO)"},
       {"eval", "batch evaluation of variants x obstacle densities (the paper's Table I)"},
       {"node", "run the policy or the simulator as a ROS 2-compatible DDS node"},

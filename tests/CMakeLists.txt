@@ -31,3 +31,6 @@ endfunction()
 apnav_test(test_config test_config.cpp)
 apnav_test(test_plugins test_plugins.cpp)
 apnav_test(test_cli test_cli.cpp)
+
+apnav_test(test_out_of_tree test_out_of_tree.cpp)
+target_compile_definitions(test_out_of_tree PRIVATE APNAV_CMAKE="${CMAKE_COMMAND}" APNAV_BINARY_DIR="${PROJECT_BINARY_DIR}")

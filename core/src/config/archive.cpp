@@ -189,7 +189,7 @@ void Reader::read_scalar(const Node& n, std::string& out, const FieldSpec& s, co
     for (const auto& c : s.choices) list += (list.empty() ? "" : ", ") + c;
     throw_expected(n, path, "one of: " + list);
   }
-  out = s.path ? resolve_path(n, n.value()).string() : n.value();
+  out = n.value();
 }
 
 void Reader::read_plugin_ref(const Node& n, PluginRef& out, const std::string& path) {

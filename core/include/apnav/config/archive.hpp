@@ -193,6 +193,7 @@ class Reader {
       out = static_cast<T>(*v);
     } else if constexpr (std::is_same_v<T, std::string>) {
       read_scalar(n, out, s, path);
+      if (s.path) out = resolve_path(n, out).string();
     } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
       std::string text;
       read_scalar(n, text, s, path);

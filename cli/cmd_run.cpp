@@ -1,0 +1,119 @@
+// apnav run: simulate a scenario with a policy for N control steps and report what happened.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+
+#include "apnav/error.hpp"
+#include "apnav/plugin/policy.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/scenario.hpp"
+#include "apnav/sim/vec_env.hpp"
+#include "cli.hpp"
+
+namespace apnav::cli {
+
+void add_run_command(CLI::App& app, const GlobalOptions& g) {
+  auto* cmd = app.add_subcommand("run", "simulate a scenario with a policy and report what happened");
+  struct Opts {
+    std::string scenario;
+    std::string policy;
+    std::vector<std::string> sets;
+    int steps = 100;
+    int envs = 0;
+    int threads = -1;
+    std::string out;
+    std::string trajectory;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("scenario", o->scenario, "scenario YAML file")->required();
+  cmd->add_option("--policy", o->policy,
+                  "policy plugin: hover, random or any policy plugin name (default: the scenario's policy)");
+  cmd->add_option("--steps", o->steps, "control steps to simulate")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--envs", o->envs, "number of environments (default: env.num_envs)")->check(CLI::Range(1, 65536));
+  cmd->add_option("--threads", o->threads, "worker threads (default: env.threads; never more than the cores)")
+      ->check(CLI::Range(0, 1024));
+  cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
+  cmd->add_option("--out", o->out, "run directory for the resolved scenario (default: runs/run_<scenario name>)");
+  cmd->add_option("--trajectory", o->trajectory, "write every env's state at every step to this CSV file");
+  cmd->callback([o, &g] {
+    auto registry = make_registry(g);
+    Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
+    if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
+    RobotModel robot = RobotModel::load(scenario.spec().robot);
+
+    PluginPtr<Policy> own_policy;
+    Policy* policy = nullptr;
+    if (!o->policy.empty()) {
+      const std::string name = o->policy.find('.') == std::string::npos ? "apnav.policy." + o->policy : o->policy;
+      own_policy = registry->create_as<Policy>(name, config::Node::map(), "--policy");
+      policy = own_policy.get();
+    } else {
+      policy = dynamic_cast<Policy*>(scenario.find("policy"));
+      if (policy == nullptr) throw ConfigError(o->scenario + ": no policy plugin; give one with --policy");
+    }
+
+    const std::string out_dir = o->out.empty() ? "runs/run_" + scenario.spec().name : o->out;
+    scenario.save_resolved(std::filesystem::path(out_dir) / "scenario.resolved.yaml");
+
+    VecEnv::Options opts;
+    opts.num_envs = o->envs;
+    opts.threads = o->threads;
+    VecEnv env(scenario, robot, opts);
+    const int n = env.num_envs();
+    policy->configure(n);
+    for (int i = 0; i < n; ++i) policy->reset(i, stream_seed(scenario.spec().seed, env.env(i).episode, Stream::kPolicy));
+
+    std::ofstream traj;
+    if (!o->trajectory.empty()) {
+      traj.open(o->trajectory);
+      if (!traj) throw Error(o->trajectory + ": cannot write the trajectory file");
+      traj << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,outcome\n";
+    }
+    std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
+    ObservationBatch obs;
+    obs.num_envs = n;
+    int counts[4] = {0, 0, 0, 0};
+    double sum_len = 0, sum_path = 0;
+    int episodes = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < o->steps; ++s) {
+      policy->act(obs, actions);
+      env.step(actions);
+      for (const auto& r : env.finished()) {
+        ++counts[static_cast<int>(r.outcome)];
+        ++episodes;
+        sum_len += r.duration_s;
+        sum_path += r.path_length_m;
+        policy->reset(r.env, stream_seed(scenario.spec().seed, env.env(r.env).episode, Stream::kPolicy));
+      }
+      if (traj.is_open()) {
+        for (int i = 0; i < n; ++i) {
+          const Env& e = env.env(i);
+          const auto& v = e.vehicle;
+          traj << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{}\n", s, i,
+                              e.episode, v.position.x(), v.position.y(), v.position.z(), v.attitude.x(), v.attitude.y(),
+                              v.attitude.z(), v.attitude.w(), v.velocity.x(), v.velocity.y(), v.velocity.z(),
+                              outcome_name(e.outcome));
+        }
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double env_steps = static_cast<double>(o->steps) * n;
+    std::cout << fmt::format("scenario '{}': robot '{}' ({:.3g} kg), world {}, policy {}\n", scenario.spec().name,
+                             robot.name(), robot.mass(), scenario.find("world")->plugin_name(), policy->plugin_name());
+    std::cout << fmt::format("{} envs x {} control steps ({:.0f} Hz control, {} physics substeps), {} thread(s)\n", n,
+                             o->steps, 1.0 / env.control_dt(), env.substeps(), env.threads());
+    std::cout << fmt::format("episodes finished: {}  success {}  crash {}  timeout {}\n", episodes,
+                             counts[static_cast<int>(Outcome::kSuccess)], counts[static_cast<int>(Outcome::kCrash)],
+                             counts[static_cast<int>(Outcome::kTimeout)]);
+    if (episodes > 0)
+      std::cout << fmt::format("mean episode length {:.2f} s, mean path length {:.2f} m\n", sum_len / episodes,
+                               sum_path / episodes);
+    std::cout << fmt::format("wall time {:.3f} s: {:.0f} env steps/s\n", wall, env_steps / std::max(wall, 1e-9));
+    std::cout << fmt::format("resolved scenario: {}/scenario.resolved.yaml\n", out_dir);
+  });
+}
+
+}  // namespace apnav::cli

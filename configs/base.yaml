@@ -1,0 +1,31 @@
+# The base scenario: the paper's task in the paper's evaluation corridor (30 obstacles, open top).
+# Variants overlay this file with `extends: base.yaml` and change only what differs.
+name: base
+description: quadrotor with a pan-tilt camera in a 10-12 m corridor with 30 random obstacles
+seed: 0
+robot: ../robots/apnav_quadrotor.urdf
+
+env:
+  num_envs: 16
+  threads: 0
+  control_rate_hz: 10
+  physics_substeps: 10
+  episode_timeout_s: 10
+
+world:
+  plugin: apnav.world.corridor
+  num_obstacles: 30
+  ceiling: false
+
+dynamics:
+  plugin: apnav.dynamics.quadrotor
+
+controller:
+  plugin: apnav.controller.lee_velocity
+
+action_filters:
+  scale:
+    plugin: apnav.action_filter.scale
+
+policy:
+  plugin: apnav.policy.hover

@@ -1,0 +1,76 @@
+// Interfaces of the simulation stages: world, dynamics, controller and action filters. Each method
+// is const: a plugin holds configuration only, per-env state lives in the PluginState the host keeps.
+#pragma once
+
+#include <memory>
+#include <span>
+
+#include "apnav/plugin/plugin.hpp"
+#include "apnav/rng.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/sim/types.hpp"
+#include "apnav/world.hpp"
+
+namespace apnav {
+
+/// Builds the world of an episode: geometry, start, goal, bounds.
+/// Inputs: the episode's RNG. Outputs: World (not finalized), EpisodeLayout.
+class WorldGenerator : public Plugin {
+ public:
+  static constexpr const char* kKind = "world";
+  ~WorldGenerator() override;
+  /// False when every episode has the same geometry (mesh worlds): the host then builds it once.
+  [[nodiscard]] virtual bool varies_per_episode() const = 0;
+  virtual void generate(Rng& rng, World& world, EpisodeLayout& layout) const = 0;
+};
+
+/// Rigid-body dynamics with its actuators (allocation, motors, drag, disturbances).
+/// Inputs: the controller's wrench command. Outputs: the next VehicleState.
+class Dynamics : public Plugin {
+ public:
+  static constexpr const char* kKind = "dynamics";
+  ~Dynamics() override;
+  /// Reads mass, inertia and rotor layout from the robot. Called once before any episode.
+  virtual void bind(const RobotModel& robot) = 0;
+  [[nodiscard]] virtual std::unique_ptr<PluginState> make_state() const = 0;
+  /// Starts an episode: randomises per-episode parameters and the initial velocities.
+  virtual void reset(PluginState& state, VehicleState& vehicle, Rng& rng) const = 0;
+  /// Advances one physics step of `dt` seconds under the commanded body wrench.
+  virtual void step(PluginState& state, VehicleState& vehicle, const Wrench& command, double dt, Rng& rng) const = 0;
+  /// Last applied total rotor thrust (N), for logs and tests.
+  [[nodiscard]] virtual double total_thrust(const PluginState& state) const = 0;
+};
+
+/// Low-level velocity controller (runs every physics step).
+/// Inputs: VehicleState, Command (velocity in the vehicle frame, yaw rate). Outputs: body Wrench.
+class Controller : public Plugin {
+ public:
+  static constexpr const char* kKind = "controller";
+  ~Controller() override;
+  virtual void bind(const RobotModel& robot) = 0;
+  [[nodiscard]] virtual std::unique_ptr<PluginState> make_state() const = 0;
+  /// Starts an episode: draws this episode's gains.
+  virtual void reset(PluginState& state, Rng& rng) const = 0;
+  [[nodiscard]] virtual Wrench compute(PluginState& state, const VehicleState& vehicle, const Command& command) const = 0;
+};
+
+/// What an action filter may look at.
+struct ActionContext {
+  const VehicleState* vehicle = nullptr;
+  const RobotModel* robot = nullptr;
+  double camera_pitch = 0.0;  ///< current (measured) camera angles, rad
+  double camera_yaw = 0.0;
+};
+
+/// Transforms the action on its way from the policy to the vehicle, in the order the scenario lists
+/// them. The first filter receives the raw policy output in `raw` and writes `command`; later ones
+/// refine `command`.
+class ActionFilter : public Plugin {
+ public:
+  static constexpr const char* kKind = "action_filter";
+  ~ActionFilter() override;
+  virtual void bind(const RobotModel& robot) = 0;
+  virtual void apply(const ActionContext& context, std::span<const float> raw, Command& command) const = 0;
+};
+
+}  // namespace apnav

@@ -1,0 +1,123 @@
+// The vectorised environment: N independent environments of one scenario, stepped together on a
+// thread pool. Every env owns its world, vehicle state and plugin states; plugins are shared and
+// immutable. Episode k always draws its world, start and goal from the same random stream
+// (derived from the scenario seed and k alone), so episodes are reproducible whatever the thread
+// count and paired across variants that share a world plugin.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "apnav/plugin/sim_plugins.hpp"
+#include "apnav/rng.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/scenario.hpp"
+#include "apnav/sim/types.hpp"
+#include "apnav/thread_pool.hpp"
+#include "apnav/world.hpp"
+
+namespace apnav {
+
+enum class Outcome : std::uint8_t { kRunning = 0, kSuccess, kCrash, kTimeout };
+const char* outcome_name(Outcome o);
+
+/// Random streams of one episode; separate so that a plugin drawing more numbers in one stage does
+/// not change what another stage sees.
+enum class Stream : std::uint64_t { kWorld = 1, kVehicle = 2, kSensor = 3, kPolicy = 4 };
+std::uint64_t stream_seed(std::uint64_t scenario_seed, std::uint64_t episode, Stream stream);
+
+/// One finished episode.
+struct EpisodeResult {
+  std::uint64_t episode = 0;  ///< global episode index
+  int env = 0;
+  Outcome outcome = Outcome::kRunning;
+  int steps = 0;              ///< control steps taken
+  int crash_substep = -1;     ///< physics substep (within the last control step) of the first contact
+  double duration_s = 0.0;
+  double path_length_m = 0.0;
+  double final_goal_distance_m = 0.0;
+};
+
+/// Everything one environment holds.
+struct Env {
+  World world;
+  EpisodeLayout layout;
+  VehicleState vehicle;
+  Command command;
+  std::unique_ptr<PluginState> dynamics_state;
+  std::unique_ptr<PluginState> controller_state;
+  std::unique_ptr<RobotCollider> collider;
+  Rng vehicle_rng;
+  std::uint64_t episode = 0;
+  int step = 0;
+  bool active = true;          ///< false once the episode limit is reached
+  Outcome outcome = Outcome::kRunning;  ///< of the last step
+  int crash_substep = -1;
+  double path_length = 0.0;
+};
+
+/// How the VecEnv decides an episode is over.
+struct TerminationSettings {
+  double success_radius = 1.0;
+  bool success_at_timeout_only = false;  ///< the reference: judged only at the timeout step
+};
+
+class VecEnv {
+ public:
+  struct Options {
+    int num_envs = 0;                   ///< 0: the scenario's env.num_envs
+    int threads = -1;                   ///< -1: the scenario's env.threads
+    std::int64_t episode_limit = -1;    ///< stop starting episodes at this index (-1: never)
+    TerminationSettings termination;
+  };
+
+  /// Binds the scenario's plugins to `robot`. Needs world, dynamics and controller slots; action
+  /// filters are applied in order (none: the raw action is taken as physical units).
+  VecEnv(const Scenario& scenario, const RobotModel& robot, Options options);
+  VecEnv(const Scenario& scenario, const RobotModel& robot) : VecEnv(scenario, robot, Options{}) {}
+  ~VecEnv();
+
+  [[nodiscard]] int num_envs() const { return static_cast<int>(envs_.size()); }
+  [[nodiscard]] int threads() const { return pool_.size(); }
+  [[nodiscard]] double control_dt() const { return control_dt_; }
+  [[nodiscard]] double physics_dt() const { return physics_dt_; }
+  [[nodiscard]] int substeps() const { return substeps_; }
+
+  /// Starts episodes 0..N-1 in envs 0..N-1.
+  void reset();
+  /// Advances every active env by one control step with `raw_actions` (num_envs x 6). Envs whose
+  /// episode ends are reset to their next episode at the end of the step (results in finished()).
+  void step(std::span<const float> raw_actions);
+
+  [[nodiscard]] const Env& env(int i) const { return envs_.at(static_cast<std::size_t>(i)); }
+  /// Episodes that ended during the last step(), in env order.
+  [[nodiscard]] const std::vector<EpisodeResult>& finished() const { return finished_; }
+  /// True when the episode limit is reached and no env is active.
+  [[nodiscard]] bool all_done() const;
+  [[nodiscard]] const RobotModel& robot() const { return robot_; }
+
+ private:
+  void reset_env(Env& e, std::uint64_t episode);
+  void step_env(Env& e, std::span<const float> raw);
+
+  const RobotModel& robot_;
+  std::uint64_t seed_;
+  WorldGenerator* world_gen_ = nullptr;
+  Dynamics* dynamics_ = nullptr;
+  Controller* controller_ = nullptr;
+  std::vector<ActionFilter*> filters_;
+  Options options_;
+  double control_dt_ = 0.1;
+  double physics_dt_ = 0.01;
+  int substeps_ = 10;
+  int max_steps_ = 100;
+  std::uint64_t next_episode_ = 0;
+  std::vector<Env> envs_;
+  std::vector<EpisodeResult> finished_;
+  ThreadPool pool_;
+};
+
+}  // namespace apnav

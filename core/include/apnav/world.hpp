@@ -1,0 +1,99 @@
+// The world of one environment: static geometry (primitives and triangle meshes) shared by collision
+// checking and, later, ray casting, plus the episode's start, goal and navigable bounds.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apnav/math.hpp"
+
+namespace apnav {
+
+/// Triangles in the mesh's own frame (metres, z up after import).
+struct TriangleMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  std::string source;  ///< file it came from, for messages
+  [[nodiscard]] Eigen::AlignedBox3d bounds() const;
+  /// Collision BVH, built on first use and shared by every world holding this mesh.
+  mutable std::shared_ptr<void> collision_bvh;
+};
+
+/// What an object is, for pictures and statistics (collision treats all alike).
+enum class ObjectClass : std::uint8_t { kWall, kObstacle, kPanel, kStructure };
+
+struct WorldObject {
+  enum class Shape : std::uint8_t { kBox, kSphere, kCylinder, kMesh };
+  Shape shape = Shape::kBox;
+  Vec3 size = Vec3::Zero();  ///< box: full extents; sphere: (r, -, -); cylinder: (r, length, -)
+  Pose T_W_O = Pose::Identity();
+  ObjectClass cls = ObjectClass::kObstacle;
+  std::shared_ptr<const TriangleMesh> mesh;  ///< for kMesh; shared between envs
+  [[nodiscard]] Eigen::AlignedBox3d world_bounds() const;
+};
+
+/// Where an episode starts and ends.
+struct EpisodeLayout {
+  Vec3 start = Vec3::Zero();
+  double start_yaw = 0.0;
+  Vec3 goal = Vec3::Zero();
+  Eigen::AlignedBox3d bounds{Vec3::Zero(), Vec3::Zero()};  ///< navigable interior (for maps, exploration)
+};
+
+class RobotModel;
+
+/// Geometry + collision structures. Build with add(), then finalize() before collision queries.
+class World {
+ public:
+  World();
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  void clear();
+  void add(WorldObject object);
+  [[nodiscard]] const std::vector<WorldObject>& objects() const { return objects_; }
+  /// Builds the FCL collision objects and the broadphase. Mesh BVHs are built once per mesh and
+  /// shared between every world that holds that mesh.
+  void finalize();
+
+ private:
+  friend class RobotCollider;
+  struct Collision;
+  std::vector<WorldObject> objects_;
+  std::unique_ptr<Collision> collision_;
+};
+
+/// The robot's collision shapes as FCL objects, one instance per env (FCL objects carry the pose).
+class RobotCollider {
+ public:
+  explicit RobotCollider(const RobotModel& robot);
+  ~RobotCollider();
+  RobotCollider(RobotCollider&&) noexcept;
+  RobotCollider& operator=(RobotCollider&&) noexcept;
+
+  /// True when any robot shape at pose T_W_B touches any world object.
+  [[nodiscard]] bool collides(const World& world, const Pose& T_W_B);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Reads a mesh file with assimp (OBJ, STL, DAE, glTF/GLB, PLY...), triangulated, all nodes'
+/// transforms applied, converted to z-up metres. `up_axis` is "z", "y" or "auto" (glTF and DAE are
+/// y-up after import, everything else taken as z-up). Throws ModelError naming the file when it is
+/// missing, unreadable, corrupt or holds no triangles.
+std::shared_ptr<const TriangleMesh> load_mesh(const std::filesystem::path& file, double scale = 1.0,
+                                              const std::string& up_axis = "auto");
+
+/// Writes meshes with assimp (format from the extension: .obj, .stl, .ply, .glb ...).
+void export_mesh(const TriangleMesh& mesh, const std::filesystem::path& file);
+
+/// Triangulates a box of full extents `size` at `T`, appending to `mesh`.
+void append_box(TriangleMesh& mesh, const Vec3& size, const Pose& T);
+
+}  // namespace apnav

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_controller_lee_velocity SOURCES lee_velocity_controller.cpp)

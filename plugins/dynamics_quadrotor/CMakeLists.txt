@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_dynamics_quadrotor SOURCES quadrotor_dynamics.cpp)

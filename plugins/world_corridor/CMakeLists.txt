@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_world_corridor SOURCES corridor_world.cpp)

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_world_mesh SOURCES mesh_world_plugin.cpp)
