@@ -4,6 +4,9 @@
 #include <iostream>
 
 #include "apnav/error.hpp"
+#include "apnav/mesh_world.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/world.hpp"
 #include "apnav/scenario.hpp"
 #include "cli.hpp"
 
@@ -25,6 +28,35 @@ void check_scenario(const std::string& file, const std::vector<std::string>& set
                            s.spec().name, s.plugins().size(), enabled, s.files().size());
   for (const auto& p : s.plugins())
     std::cout << fmt::format("  {:<28} {:<32} {}\n", p.key_path, p.info->name, p.enabled ? "" : "(disabled)");
+  if (!s.spec().robot.empty()) {
+    RobotModel robot = RobotModel::load(s.spec().robot);
+    std::cout << fmt::format("  robot {}: ok ({}, {:.3g} kg)\n", s.spec().robot.string(), robot.name(), robot.mass());
+  }
+}
+
+void check_robot(const std::string& file) {
+  RobotModel robot = RobotModel::load(file);
+  std::cout << file << ": ok: " << robot.summary();
+}
+
+void check_mesh(const std::string& file) {
+  auto mesh = load_mesh(file);
+  const auto b = mesh->bounds();
+  std::cout << fmt::format("{}: ok: {} vertices, {} triangles, bounds ({:.3g}, {:.3g}, {:.3g}) .. ({:.3g}, {:.3g}, {:.3g}) m\n",
+                           file, mesh->vertices.size(), mesh->triangles.size(), b.min().x(), b.min().y(), b.min().z(),
+                           b.max().x(), b.max().y(), b.max().z());
+}
+
+void check_mesh_world(const std::string& file) {
+  MeshWorld w = load_mesh_world(file);
+  World world;
+  for (const auto& o : w.objects) world.add(o);
+  world.finalize();
+  const auto& b = w.layout.bounds;
+  std::cout << fmt::format("{}: ok: mesh world '{}', {} mesh(es), {} triangles, bounds ({:.3g}, {:.3g}, {:.3g}) .. "
+                           "({:.3g}, {:.3g}, {:.3g}) m, start-goal {:.1f} m\n",
+                           file, w.description.name, w.objects.size(), w.triangles, b.min().x(), b.min().y(),
+                           b.min().z(), b.max().x(), b.max().y(), b.max().z(), (w.layout.goal - w.layout.start).norm());
 }
 
 }  // namespace
@@ -42,9 +74,17 @@ void add_check_command(CLI::App& app, const GlobalOptions& g) {
     for (const auto& f : opts->files) {
       const std::string ext = lower_ext(f);
       if (ext == ".yaml" || ext == ".yml") {
-        check_scenario(f, opts->sets, g);
+        if (is_mesh_world_file(f)) check_mesh_world(f);
+        else check_scenario(f, opts->sets, g);
+      } else if (ext == ".urdf") {
+        check_robot(f);
+      } else if (ext == ".obj" || ext == ".stl" || ext == ".dae" || ext == ".gltf" || ext == ".glb" || ext == ".ply" ||
+                 ext == ".fbx" || ext == ".3ds") {
+        check_mesh(f);
       } else {
-        throw Error(f + ": cannot check files of type '" + ext + "'; expected a scenario (.yaml/.yml)");
+        throw Error(f + ": cannot check files of type '" + ext +
+                    "'; expected a scenario or mesh-world description (.yaml), a robot (.urdf) or a mesh "
+                    "(.obj, .stl, .dae, .gltf, .glb, .ply)");
       }
     }
   });

@@ -34,3 +34,5 @@ apnav_test(test_cli test_cli.cpp)
 
 apnav_test(test_out_of_tree test_out_of_tree.cpp)
 target_compile_definitions(test_out_of_tree PRIVATE APNAV_CMAKE="${CMAKE_COMMAND}" APNAV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+apnav_test(test_robot_world test_robot_world.cpp)
+apnav_test(test_dynamics test_dynamics.cpp)

@@ -106,3 +106,68 @@ TEST(Cli, PendingVerbsSaySoAndFail) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("not available in this build yet"));
 }
+
+// ------------------------------------------------------------------ robots, meshes, worlds
+TEST(Cli, CheckRobotsAndMeshWorlds) {
+  const std::string src = APNAV_SOURCE_DIR;
+  auto r = run_apnav("check " + src + "/robots/apnav_quadrotor.urdf " + src + "/worlds/station_hall.yaml " + src +
+                     "/worlds/t_corridor.obj");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("mass 2.94 kg"), HasSubstr("camera_pitch_joint"), HasSubstr("[-60.0, 60.0] deg"),
+                              HasSubstr("mesh world 'station_hall'"), HasSubstr("t_corridor.obj: ok")));
+}
+
+TEST(Cli, BadRobotsFailWithTheirReason) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"robots/no_inertia.urdf", "has no <inertial>"},
+      {"robots/negative_mass.urdf", "negative"},
+      {"robots/missing_link.urdf", "camera_yaw_link"},
+      {"robots/nothere.urdf", "robot file not found"},
+  };
+  for (const auto& [file, what] : cases) {
+    auto r = run_apnav("check " + kData + "/" + file);
+    EXPECT_EQ(r.exit_code, 1) << file;
+    EXPECT_THAT(r.output, AllOf(HasSubstr(file), HasSubstr(what))) << r.output;
+  }
+}
+
+TEST(Cli, BadMeshesAndWorldsFailWithTheirReason) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"worlds/corrupt.stl", "cannot read mesh"},
+      {"worlds/empty.obj", "empty.obj"},
+      {"worlds/missing_mesh.yaml", "not_there.obj: mesh file not found"},
+      {"worlds/empty_scene.yaml", "empty.obj"},
+      {"worlds/nothing.gltf", "mesh file not found"},
+  };
+  for (const auto& [file, what] : cases) {
+    auto r = run_apnav("check " + kData + "/" + file);
+    EXPECT_EQ(r.exit_code, 1) << file << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(what)) << r.output;
+  }
+  auto ext = run_apnav("check " + kData + "/scenarios/ok.txt");
+  EXPECT_EQ(ext.exit_code, 1);
+  EXPECT_THAT(ext.output, HasSubstr("cannot check files of type '.txt'"));
+}
+
+TEST(Cli, RunSimulatesAndSavesTheResolvedScenario) {
+  apnav::test::TempDir d;
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy random --steps 30 --envs 3 --out " +
+                     d.path().string() + " --trajectory " + (d.path() / "traj.csv").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("3 envs x 30 control steps"), HasSubstr("env steps/s")));
+  EXPECT_TRUE(std::filesystem::exists(d.path() / "scenario.resolved.yaml"));
+  EXPECT_TRUE(std::filesystem::exists(d.path() / "traj.csv"));
+  auto bad = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy teleport --steps 3");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.output, HasSubstr("no plugin named 'apnav.policy.teleport'"));
+}
+
+TEST(Cli, WorldExportWritesWorldsThatLoadBack) {
+  apnav::test::TempDir d;
+  auto r = run_apnav("world export all --out " + d.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto c = run_apnav("check " + (d.path() / "cluttered_corridor.yaml").string() + " " +
+                     (d.path() / "t_corridor.yaml").string() + " " + (d.path() / "station_hall.yaml").string());
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(run_apnav("world export atlantis --out " + d.path().string()).exit_code, 0);
+}

@@ -98,8 +98,12 @@ void export_mesh(const TriangleMesh& mesh, const std::filesystem::path& file) {
   m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
   m->mNumVertices = static_cast<unsigned>(mesh.vertices.size());
   m->mVertices = new aiVector3D[m->mNumVertices];
-  for (unsigned i = 0; i < m->mNumVertices; ++i)
-    m->mVertices[i] = aiVector3D(mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z());
+  // glTF and Collada are y-up: write them so that load_mesh(..., "auto") gives the mesh back.
+  const bool y_up = format == "glb2" || format == "gltf2" || format == "collada";
+  for (unsigned i = 0; i < m->mNumVertices; ++i) {
+    const auto& v = mesh.vertices[i];
+    m->mVertices[i] = y_up ? aiVector3D(v.x(), v.z(), -v.y()) : aiVector3D(v.x(), v.y(), v.z());
+  }
   m->mNumFaces = static_cast<unsigned>(mesh.triangles.size());
   m->mFaces = new aiFace[m->mNumFaces];
   for (unsigned i = 0; i < m->mNumFaces; ++i) {

@@ -110,7 +110,7 @@ void VecEnv::step_env(Env& e, std::span<const float> raw) {
   for (int s = 0; s < substeps_; ++s) {
     const Wrench w = controller_->compute(*e.controller_state, e.vehicle, e.command);
     dynamics_->step(*e.dynamics_state, e.vehicle, w, physics_dt_, e.vehicle_rng);
-    if (e.collider->collides(e.world, e.vehicle.pose())) {
+    if (options_.check_collisions && e.collider->collides(e.world, e.vehicle.pose())) {
       e.crash_substep = s;
       e.outcome = Outcome::kCrash;
       break;
@@ -153,6 +153,7 @@ void VecEnv::step(std::span<const float> raw_actions) {
     r.duration_s = e.step * control_dt_;
     r.path_length_m = e.path_length;
     r.final_goal_distance_m = (e.layout.goal - e.vehicle.position).norm();
+    r.final_state = e.vehicle;
     finished_.push_back(r);
     to_reset.emplace_back(i, next_episode_++);
   }

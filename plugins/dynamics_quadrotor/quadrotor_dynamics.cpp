@@ -115,7 +115,8 @@ class QuadrotorDynamics final : public Dynamics {
                        "allocation matrix (rotors must not be collinear)");
     alloc_ = A;
     alloc_inv_ = lu.inverse();
-    hover_thrust_ = mass_ * kGravity / 4.0;
+    // Rotor thrusts that hold the vehicle level (unequal when the CoM is off the rotor centre).
+    hover_thrusts_ = alloc_inv_ * Eigen::Vector4d(mass_ * kGravity, 0.0, 0.0, 0.0);
     if (4.0 * c_.thrust_max < mass_ * kGravity)
       throw ModelError(robot.source() + ": total mass " + std::to_string(mass_) +
                        " kg cannot hover with 4 x thrust_max = " + std::to_string(4 * c_.thrust_max) + " N");
@@ -128,7 +129,7 @@ class QuadrotorDynamics final : public Dynamics {
     for (int i = 0; i < 4; ++i) {
       s.tau_up[i] = rng.uniform(c_.motor_time_constant_up[0], c_.motor_time_constant_up[1]);
       s.thrust[i] = random_start_ ? rng.uniform(c_.thrust_min, c_.thrust_max)
-                                                        : std::clamp(hover_thrust_, c_.thrust_min, c_.thrust_max);
+                                  : std::clamp(hover_thrusts_[i], c_.thrust_min, c_.thrust_max);
     }
     for (int k = 0; k < 3; ++k) {
       v.velocity[k] = rng.uniform(-c_.initial_velocity, c_.initial_velocity);
@@ -193,7 +194,7 @@ class QuadrotorDynamics final : public Dynamics {
   bool disturb_;
   bool gaussian_;
   double mass_ = 1.0;
-  double hover_thrust_ = 0.0;
+  Eigen::Vector4d hover_thrusts_ = Eigen::Vector4d::Zero();
   Mat3 inertia_ = Mat3::Identity();
   Mat3 inertia_inv_ = Mat3::Identity();
   Eigen::Matrix4d alloc_ = Eigen::Matrix4d::Identity();

@@ -98,7 +98,7 @@ void apply_override(Node& root, std::string_view assignment) {
     cur->erase(parts.back());
   } else {
     Node* existing = cur->find(parts.back());
-    if (existing != nullptr && existing->is_map() && value.is_map()) merge_into(*existing, value);
+    if (existing != nullptr) merge_into(*existing, value);
     else cur->set(parts.back(), std::move(value));
   }
 }

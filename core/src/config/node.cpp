@@ -100,18 +100,25 @@ bool operator==(const Node& a, const Node& b) {
   return false;
 }
 
+namespace {
+// An overlay entry that names another plugin replaces the entry instead of merging into it: the old
+// plugin's settings mean nothing to the new one.
+bool switches_plugin(const Node& base, const Node& overlay) {
+  const Node* a = base.find("plugin");
+  const Node* b = overlay.find("plugin");
+  return a != nullptr && b != nullptr && a->is_scalar() && b->is_scalar() && a->value() != b->value();
+}
+}  // namespace
+
 void merge_into(Node& base, const Node& overlay) {
-  if (!base.is_map() || !overlay.is_map()) {
+  if (!base.is_map() || !overlay.is_map() || switches_plugin(base, overlay)) {
     base = overlay;
     return;
   }
   for (const auto& [key, value] : overlay.entries()) {
     if (value.is_null()) {
       base.erase(key);
-      continue;
-    }
-    Node* existing = base.find(key);
-    if (existing != nullptr && existing->is_map() && value.is_map()) {
+    } else if (Node* existing = base.find(key)) {
       merge_into(*existing, value);
     } else {
       base.set(key, value);

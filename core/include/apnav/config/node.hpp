@@ -75,6 +75,8 @@ class Node {
 
 /// Deep merge: maps are merged key by key (recursively); any other overlay value replaces the base.
 /// A null overlay value for a key removes that key ("key: ~" deletes an inherited entry).
+/// An overlay map whose `plugin` differs from the base map's replaces it whole (a plugin's settings
+/// do not carry over to another plugin).
 void merge_into(Node& base, const Node& overlay);
 
 /// Joins a key path for messages: "rewards.progress.lambda_d".

@@ -39,6 +39,7 @@ struct EpisodeResult {
   double duration_s = 0.0;
   double path_length_m = 0.0;
   double final_goal_distance_m = 0.0;
+  VehicleState final_state;   ///< vehicle state at the end (at the contact for crashes)
 };
 
 /// Everything one environment holds.
@@ -72,6 +73,7 @@ class VecEnv {
     int threads = -1;                   ///< -1: the scenario's env.threads
     std::int64_t episode_limit = -1;    ///< stop starting episodes at this index (-1: never)
     TerminationSettings termination;
+    bool check_collisions = true;       ///< false only for benchmarks and debugging
   };
 
   /// Binds the scenario's plugins to `robot`. Needs world, dynamics and controller slots; action

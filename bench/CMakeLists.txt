@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE apnav::core benchmark::benchmark)
+target_compile_definitions(bench_sim PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(step_response step_response.cpp)
+target_link_libraries(step_response PRIVATE apnav::core)
+target_compile_definitions(step_response PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
