@@ -43,6 +43,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
 find_package(fcl REQUIRED)
+find_package(embree 3 REQUIRED)
 
 include(cmake/ApnavPlugin.cmake)
 

@@ -5,3 +5,8 @@ target_compile_definitions(bench_sim PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_
 add_executable(step_response step_response.cpp)
 target_link_libraries(step_response PRIVATE apnav::core)
 target_compile_definitions(step_response PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+find_package(octomap REQUIRED)
+add_executable(bench_perception bench_perception.cpp)
+target_link_libraries(bench_perception PRIVATE apnav::core embree ${OCTOMAP_LIBRARIES})
+target_include_directories(bench_perception PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_compile_definitions(bench_perception PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -29,3 +29,16 @@ action_filters:
 
 policy:
   plugin: apnav.policy.hover
+
+camera_actuator:
+  plugin: apnav.actuator.servo
+
+sensors:
+  depth:
+    plugin: apnav.sensor.depth_camera
+
+mapping:
+  local_map:
+    plugin: apnav.mapping.local_map
+  ground_truth:
+    plugin: apnav.mapping.ground_truth

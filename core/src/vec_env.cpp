@@ -42,8 +42,16 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   dynamics_ = require<Dynamics>(scenario, "dynamics");
   controller_ = require<Controller>(scenario, "controller");
   for (Plugin* p : scenario.enabled("action_filters")) filters_.push_back(dynamic_cast<ActionFilter*>(p));
+  actuator_ = dynamic_cast<CameraActuator*>(scenario.find("camera_actuator"));
+  for (Plugin* p : scenario.enabled("sensors")) sensors_.push_back(dynamic_cast<Sensor*>(p));
+  for (Plugin* p : scenario.enabled("mapping")) mappers_.push_back(dynamic_cast<Mapper*>(p));
+  if (!mappers_.empty() && sensors_.empty())
+    throw ConfigError("scenario '" + scenario.spec().name + "': mapping plugins need a sensor to map from");
   dynamics_->bind(robot);
   controller_->bind(robot);
+  if (actuator_ != nullptr) actuator_->bind(robot);
+  for (Sensor* x : sensors_) x->bind(robot);
+  for (Mapper* x : mappers_) x->bind(robot);
   for (ActionFilter* f : filters_) f->bind(robot);
 
   const EnvSettings& es = scenario.spec().env;
@@ -57,6 +65,9 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
     e.dynamics_state = dynamics_->make_state();
     e.controller_state = controller_->make_state();
     e.collider = std::make_unique<RobotCollider>(robot);
+    if (actuator_ != nullptr) e.actuator_state = actuator_->make_state();
+    for (Sensor* x : sensors_) e.sensor_states.push_back(x->make_state());
+    for (Mapper* x : mappers_) e.mapper_states.push_back(x->make_state());
   }
   reset();
 }
@@ -92,12 +103,28 @@ void VecEnv::reset_env(Env& e, std::uint64_t episode) {
   dynamics_->reset(*e.dynamics_state, e.vehicle, e.vehicle_rng);
   controller_->reset(*e.controller_state, e.vehicle_rng);
   e.command = Command{};
+  e.sensor_rng.seed(stream_seed(seed_, episode, Stream::kSensor));
+  e.perception.gimbal = GimbalState{};
+  if (actuator_ != nullptr) actuator_->reset(*e.actuator_state, e.perception.gimbal, e.sensor_rng);
+  for (std::size_t k = 0; k < sensors_.size(); ++k) sensors_[k]->reset(*e.sensor_states[k], e.sensor_rng);
+  const MappingContext mctx{&e.world, &e.layout, &e.vehicle};
+  for (std::size_t k = 0; k < mappers_.size(); ++k) mappers_[k]->reset(*e.mapper_states[k], mctx, e.sensor_rng);
+  perceive(e);  // the first observation of the episode
+}
+
+void VecEnv::perceive(Env& e) {
+  if (sensors_.empty()) return;
+  const SensorContext sctx{&e.world, &e.vehicle, &e.perception.gimbal};
+  for (std::size_t k = 0; k < sensors_.size(); ++k) sensors_[k]->render(*e.sensor_states[k], sctx, e.perception, e.sensor_rng);
+  const MappingContext mctx{&e.world, &e.layout, &e.vehicle};
+  for (std::size_t k = 0; k < mappers_.size(); ++k)
+    mappers_[k]->update(*e.mapper_states[k], mctx, e.perception, e.sensor_rng);
 }
 
 void VecEnv::step_env(Env& e, std::span<const float> raw) {
   e.outcome = Outcome::kRunning;
   if (!e.active) return;
-  ActionContext ctx{&e.vehicle, &robot_, 0.0, 0.0};
+  ActionContext ctx{&e.vehicle, &robot_, e.perception.gimbal.pitch, e.perception.gimbal.yaw};
   if (filters_.empty()) {
     e.command.velocity = Vec3(raw[0], raw[1], raw[2]);
     e.command.yaw_rate = raw[3];
@@ -119,6 +146,9 @@ void VecEnv::step_env(Env& e, std::span<const float> raw) {
   e.path_length += (e.vehicle.position - start).norm();
   ++e.step;
   if (e.outcome == Outcome::kCrash) return;
+  if (actuator_ != nullptr)
+    actuator_->step(*e.actuator_state, e.perception.gimbal, e.command.camera_pitch, e.command.camera_yaw, control_dt_);
+  perceive(e);
   const double d = (e.layout.goal - e.vehicle.position).norm();
   const bool near = d < options_.termination.success_radius;
   const bool timeout = e.step >= max_steps_;

@@ -130,6 +130,7 @@ void World::finalize() {
   c->manager.registerObjects(raw);
   c->manager.setup();
   collision_ = std::move(c);
+  rays_.build(objects_);
 }
 
 // ---------------------------------------------------------------- RobotCollider

@@ -80,6 +80,16 @@ class Rng {
   }
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
+  /// Approximately standard normal from one draw: the sum of four 16-bit uniforms (Irwin-Hall),
+  /// centred and scaled to unit variance; bounded to +-3.46. For per-pixel sensor noise, where a
+  /// few ns per sample matter and the far tails do not.
+  float normal_fast() {
+    const std::uint64_t r = next();
+    const std::uint32_t s = static_cast<std::uint32_t>(r & 0xFFFF) + static_cast<std::uint32_t>((r >> 16) & 0xFFFF) +
+                            static_cast<std::uint32_t>((r >> 32) & 0xFFFF) + static_cast<std::uint32_t>(r >> 48);
+    return (static_cast<float>(s) * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+  }
+
  private:
   static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4] = {};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apnav/math.hpp"
+#include "apnav/ray_scene.hpp"
 
 namespace apnav {
 
@@ -20,6 +21,8 @@ struct TriangleMesh {
   [[nodiscard]] Eigen::AlignedBox3d bounds() const;
   /// Collision BVH, built on first use and shared by every world holding this mesh.
   mutable std::shared_ptr<void> collision_bvh;
+  /// Embree scene of this mesh (instanced by every world holding it), built on first use.
+  mutable std::shared_ptr<void> ray_scene;
 };
 
 /// What an object is, for pictures and statistics (collision treats all alike).
@@ -56,15 +59,18 @@ class World {
   void clear();
   void add(WorldObject object);
   [[nodiscard]] const std::vector<WorldObject>& objects() const { return objects_; }
-  /// Builds the FCL collision objects and the broadphase. Mesh BVHs are built once per mesh and
-  /// shared between every world that holds that mesh.
+  /// Builds the FCL collision objects and broadphase and the Embree ray-casting scene. Mesh BVHs
+  /// and mesh ray scenes are built once per mesh and shared between every world holding it.
   void finalize();
+  /// Ray casting of the same geometry (valid after finalize()).
+  [[nodiscard]] const RayScene& ray_scene() const { return rays_; }
 
  private:
   friend class RobotCollider;
   struct Collision;
   std::vector<WorldObject> objects_;
   std::unique_ptr<Collision> collision_;
+  RayScene rays_;
 };
 
 /// The robot's collision shapes as FCL objects, one instance per env (FCL objects carry the pose).

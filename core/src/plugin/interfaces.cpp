@@ -10,4 +10,7 @@ WorldGenerator::~WorldGenerator() = default;
 Dynamics::~Dynamics() = default;
 Controller::~Controller() = default;
 ActionFilter::~ActionFilter() = default;
+CameraActuator::~CameraActuator() = default;
+Sensor::~Sensor() = default;
+Mapper::~Mapper() = default;
 }  // namespace apnav

@@ -8,6 +8,7 @@
 #include "apnav/plugin/plugin.hpp"
 #include "apnav/rng.hpp"
 #include "apnav/robot_model.hpp"
+#include "apnav/sim/perception.hpp"
 #include "apnav/sim/types.hpp"
 #include "apnav/world.hpp"
 
@@ -71,6 +72,60 @@ class ActionFilter : public Plugin {
   ~ActionFilter() override;
   virtual void bind(const RobotModel& robot) = 0;
   virtual void apply(const ActionContext& context, std::span<const float> raw, Command& command) const = 0;
+};
+
+/// The camera gimbal's servos (runs once per control step).
+/// Inputs: the commanded camera setpoints. Outputs: GimbalState.
+class CameraActuator : public Plugin {
+ public:
+  static constexpr const char* kKind = "actuator";
+  ~CameraActuator() override;
+  virtual void bind(const RobotModel& robot) = 0;
+  [[nodiscard]] virtual std::unique_ptr<PluginState> make_state() const = 0;
+  /// Starts an episode: draws the servo constants and the initial angles.
+  virtual void reset(PluginState& state, GimbalState& gimbal, Rng& rng) const = 0;
+  virtual void step(PluginState& state, GimbalState& gimbal, double pitch_setpoint, double yaw_setpoint,
+                    double dt) const = 0;
+};
+
+/// What a sensor sees when it renders.
+struct SensorContext {
+  const World* world = nullptr;
+  const VehicleState* vehicle = nullptr;
+  const GimbalState* gimbal = nullptr;
+};
+
+/// Renders observations of the world (runs once per control step, after the actuator).
+/// Outputs: Perception::depth.
+class Sensor : public Plugin {
+ public:
+  static constexpr const char* kKind = "sensor";
+  ~Sensor() override;
+  virtual void bind(const RobotModel& robot) = 0;
+  [[nodiscard]] virtual std::unique_ptr<PluginState> make_state() const = 0;
+  /// Starts an episode: draws the mount perturbation.
+  virtual void reset(PluginState& state, Rng& rng) const = 0;
+  virtual void render(PluginState& state, const SensorContext& context, Perception& out, Rng& rng) const = 0;
+};
+
+/// What a mapping plugin may use.
+struct MappingContext {
+  const World* world = nullptr;
+  const EpisodeLayout* layout = nullptr;
+  const VehicleState* vehicle = nullptr;  ///< ground truth
+};
+
+/// Builds maps from the depth frames (runs after the sensors, in scenario order).
+/// Inputs: Perception::depth. Outputs: Perception::local_grid and/or Perception::exploration.
+class Mapper : public Plugin {
+ public:
+  static constexpr const char* kKind = "mapping";
+  ~Mapper() override;
+  virtual void bind(const RobotModel& robot) = 0;
+  [[nodiscard]] virtual std::unique_ptr<PluginState> make_state() const = 0;
+  /// Starts an episode in `context`'s world.
+  virtual void reset(PluginState& state, const MappingContext& context, Rng& rng) const = 0;
+  virtual void update(PluginState& state, const MappingContext& context, Perception& io, Rng& rng) const = 0;
 };
 
 }  // namespace apnav

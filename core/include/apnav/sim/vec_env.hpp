@@ -51,7 +51,12 @@ struct Env {
   std::unique_ptr<PluginState> dynamics_state;
   std::unique_ptr<PluginState> controller_state;
   std::unique_ptr<RobotCollider> collider;
+  Perception perception;
+  std::unique_ptr<PluginState> actuator_state;
+  std::vector<std::unique_ptr<PluginState>> sensor_states;
+  std::vector<std::unique_ptr<PluginState>> mapper_states;
   Rng vehicle_rng;
+  Rng sensor_rng;
   std::uint64_t episode = 0;
   int step = 0;
   bool active = true;          ///< false once the episode limit is reached
@@ -100,16 +105,22 @@ class VecEnv {
   /// True when the episode limit is reached and no env is active.
   [[nodiscard]] bool all_done() const;
   [[nodiscard]] const RobotModel& robot() const { return robot_; }
+  [[nodiscard]] bool has_camera_actuator() const { return actuator_ != nullptr; }
 
  private:
   void reset_env(Env& e, std::uint64_t episode);
   void step_env(Env& e, std::span<const float> raw);
+  /// Renders the sensors and updates the maps from the env's current state.
+  void perceive(Env& e);
 
   const RobotModel& robot_;
   std::uint64_t seed_;
   WorldGenerator* world_gen_ = nullptr;
   Dynamics* dynamics_ = nullptr;
   Controller* controller_ = nullptr;
+  CameraActuator* actuator_ = nullptr;
+  std::vector<Sensor*> sensors_;
+  std::vector<Mapper*> mappers_;
   std::vector<ActionFilter*> filters_;
   Options options_;
   double control_dt_ = 0.1;

@@ -1,0 +1,212 @@
+// Perception throughput against baselines measured in the same run (docs/PERFORMANCE.md):
+//   depth rendering 135 x 240   vs Embree's own rtcIntersect16 over the same scene and rays
+//   map integration (3 m, 0.1 m) vs OctoMap 1.9 inserting the same rays (insertPointCloud), with the
+//                                  share of touched voxels on which the two maps agree
+//   local-grid extraction 21^3  vs a per-cell lookup of the same grid
+// Prints "<name>: <ours> vs <baseline> = <ratio>x" lines. Run: build/bin/bench_perception
+#include <embree3/rtcore.h>
+#include <octomap/octomap.h>
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <map>
+
+#include "apnav/config/yaml.hpp"
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/plugin/registry.hpp"
+#include "apnav/plugin/sim_plugins.hpp"
+#include "apnav/robot_model.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Runs f repeatedly for about `seconds`; returns calls per second.
+double rate(const std::function<void()>& f, double seconds = 1.5) {
+  f();  // warm up
+  int n = 0;
+  const auto t0 = Clock::now();
+  double el = 0;
+  do {
+    f();
+    ++n;
+    el = std::chrono::duration<double>(Clock::now() - t0).count();
+  } while (el < seconds);
+  return n / el;
+}
+
+struct Fixture {
+  apnav::PluginRegistry reg{apnav::PluginRegistry::default_search_path()};
+  apnav::RobotModel robot = apnav::RobotModel::load(APNAV_SOURCE_DIR "/robots/apnav_quadrotor.urdf");
+  apnav::PluginPtr<apnav::Sensor> camera = reg.create_as<apnav::Sensor>(
+      "apnav.sensor.depth_camera", apnav::config::parse_yaml("noise: false\n", "bench"), "sensors.depth");
+  apnav::World world;
+  apnav::EpisodeLayout layout;
+  apnav::VehicleState vehicle;
+  apnav::GimbalState gimbal;
+  std::unique_ptr<apnav::PluginState> cam_state;
+  apnav::Perception perception;
+
+  Fixture() {
+    auto gen = reg.create_as<apnav::WorldGenerator>("apnav.world.corridor",
+                                                    apnav::config::parse_yaml("num_obstacles: 30\n", "bench"), "world");
+    apnav::Rng rng(3);
+    gen->generate(rng, world, layout);
+    world.finalize();
+    camera->bind(robot);
+    cam_state = camera->make_state();
+    vehicle.position = layout.start;
+    vehicle.attitude = apnav::quat_from_euler(0, 0, 0.2);
+    gimbal.pitch = 0.1;
+    camera->render(*cam_state, {&world, &vehicle, &gimbal}, perception, rng);
+  }
+};
+
+void report(const char* name, double ours, double base, const char* unit) {
+  std::printf("%s: %.0f %s vs %.0f %s = %.2fx\n", name, ours, unit, base, unit, ours / base);
+}
+
+}  // namespace
+
+int main() {
+  Fixture fx;
+  apnav::Rng rng(1);
+  const auto& f = fx.perception.depth;
+  std::size_t hits = 0;
+  for (float z : f.metres) hits += std::isfinite(z) ? 1 : 0;
+  std::printf("scene: corridor, %zu objects (6 walls, 30 obstacles); camera %dx%d, %zu of %zu pixels hit\n",
+              fx.world.objects().size(), f.width, f.height, hits, f.metres.size());
+
+  // ---- depth rendering vs raw rtcIntersect16 on the same rays (prebuilt packets, no conversion)
+  const double ours_fps = rate([&] {
+    fx.camera->render(*fx.cam_state, {&fx.world, &fx.vehicle, &fx.gimbal}, fx.perception, rng);
+  });
+  std::vector<RTCRayHit16> packets;
+  struct alignas(64) Valid16 {
+    int v[16];
+  };
+  std::vector<Valid16> valid;
+  {
+    const Eigen::Matrix3f R = f.T_W_C.linear().cast<float>();
+    const Eigen::Vector3f o = f.T_W_C.translation().cast<float>();
+    for (int ty = 0; ty < (f.height + 3) / 4; ++ty)
+      for (int tx = 0; tx < (f.width + 3) / 4; ++tx) {
+        RTCRayHit16 rh{};
+        Valid16 v{};
+        for (int l = 0; l < 16; ++l) {
+          const int u = tx * 4 + (l & 3), w = ty * 4 + (l >> 2);
+          v.v[l] = (u < f.width && w < f.height) ? -1 : 0;
+          const Eigen::Vector3f d = R * Eigen::Vector3f((u + 0.5f - f.cx) / f.fx, (w + 0.5f - f.cy) / f.fy, 1.0f);
+          rh.ray.org_x[l] = o.x(); rh.ray.org_y[l] = o.y(); rh.ray.org_z[l] = o.z();
+          rh.ray.dir_x[l] = d.x(); rh.ray.dir_y[l] = d.y(); rh.ray.dir_z[l] = d.z();
+          rh.ray.tfar[l] = f.max_range; rh.ray.mask[l] = 0xFFFFFFFFu;
+          rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+        }
+        packets.push_back(rh);
+        valid.push_back(v);
+      }
+  }
+  auto scene = static_cast<RTCScene>(fx.world.ray_scene().native_handle());
+  std::vector<RTCRayHit16> work = packets;
+  const double embree_fps = rate([&] {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (std::size_t i = 0; i < work.size(); ++i) {
+      for (int l = 0; l < 16; ++l) {
+        work[i].ray.tfar[l] = f.max_range;
+        work[i].hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid[i].v, scene, &ctx, &work[i]);
+    }
+  });
+  report("depth_render_135x240", ours_fps, embree_fps, "frames/s");
+
+  // ---- map integration vs OctoMap on the same rays
+  apnav::RayBundle rays;
+  apnav::rays_from_depth(f, f.T_W_C, 3.0f, rays);
+  {
+    long cells = 0;
+    const Eigen::Vector3f o = rays.origin * 10.0f;
+    for (const auto& e : rays.endpoints) {
+      const Eigen::Vector3f g = e * 10.0f;
+      for (int k = 0; k < 3; ++k) cells += std::abs(int(std::floor(g[k])) - int(std::floor(o[k])));
+    }
+    std::printf("exact traversal visits %ld cells per frame (%zu rays)\n", cells, rays.endpoints.size());
+  }
+  apnav::RollingVoxelMap exact_map(0.1, 6), coherent_map(0.1, 6);
+  exact_map.recenter(fx.vehicle.position);
+  coherent_map.recenter(fx.vehicle.position);
+  const double exact_fps = rate([&] {
+    exact_map.reset();
+    exact_map.integrate(rays, 0);
+  });
+  const double coherent_fps = rate([&] {
+    coherent_map.reset();
+    coherent_map.integrate(rays, 8);
+  });
+  octomap::Pointcloud cloud;
+  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+    // OctoMap truncates at maxrange itself; give it the full hit point or a far point on the ray.
+    const Eigen::Vector3f d = rays.endpoints[i] - rays.origin;
+    const Eigen::Vector3f p = rays.hit[i] ? rays.endpoints[i] : Eigen::Vector3f(rays.origin + d * (f.max_range / d.norm()));
+    cloud.push_back(p.x(), p.y(), p.z());
+  }
+  const octomap::point3d origin(rays.origin.x(), rays.origin.y(), rays.origin.z());
+  std::unique_ptr<octomap::OcTree> tree;
+  const double octo_fps = rate([&] {
+    tree = std::make_unique<octomap::OcTree>(0.1);
+    tree->insertPointCloud(cloud, origin, 3.0, /*lazy_eval=*/false, /*discretize=*/false);
+  });
+  report("map_integration_exact", exact_fps, octo_fps, "frames/s");
+  report("map_integration_merge_run_8", coherent_fps, octo_fps, "frames/s");
+
+  // Agreement on the voxels either map touched. OctoMap keys are voxel indices offset by 2^15.
+  auto agreement = [&](const apnav::RollingVoxelMap& m) {
+    std::map<std::array<int, 3>, std::uint8_t> ours, theirs;
+    tree->expand();  // undo pruning: one leaf per voxel
+    m.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t s) { ours[{c.x(), c.y(), c.z()}] = s; });
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      const octomap::OcTreeKey k = it.getKey();
+      theirs[{int(k[0]) - 32768, int(k[1]) - 32768, int(k[2]) - 32768}] =
+          tree->isNodeOccupied(*it) ? apnav::LocalGrid::kOccupied : apnav::LocalGrid::kFree;
+    }
+    std::size_t touched = 0, agree = 0;
+    for (const auto& [k, s] : ours) {
+      ++touched;
+      auto t = theirs.find(k);
+      if (t != theirs.end() && t->second == s) ++agree;
+    }
+    for (const auto& [k, s] : theirs)
+      if (!ours.count(k)) ++touched;
+    return std::make_pair(agree, touched);
+  };
+  for (auto [name, map] : {std::pair{"exact", &exact_map}, std::pair{"merge_run_8", &coherent_map}}) {
+    auto [agree, touched] = agreement(*map);
+    std::printf("map_agreement_%s: %zu of %zu touched voxels agree with OctoMap = %.2f%%\n", name, agree, touched,
+                100.0 * static_cast<double>(agree) / static_cast<double>(touched));
+  }
+
+  std::printf("merge_run trade-off (frames/s, agreement with OctoMap):");
+  for (int run : {1, 2, 4, 6, 8, 12, 16}) {
+    apnav::RollingVoxelMap m(0.1, 6);
+    m.recenter(fx.vehicle.position);
+    const double fps = rate([&] { m.reset(); m.integrate(rays, run); }, 0.5);
+    auto [agree, touched] = agreement(m);
+    std::printf("  k=%d: %.0f, %.2f%%;", run, fps, 100.0 * static_cast<double>(agree) / static_cast<double>(touched));
+  }
+  std::printf("\n");
+  // ---- local-grid extraction vs per-cell lookups of the same grid
+  apnav::LocalGrid grid;
+  const double yaw = 0.7;
+  const double fast = rate([&] { coherent_map.extract_yaw_aligned(fx.vehicle.position, yaw, grid); }, 0.5);
+  const apnav::Mat3 Rz = Eigen::AngleAxisd(yaw, apnav::Vec3::UnitZ()).toRotationMatrix();
+  apnav::LocalGrid slow_grid;
+  const double slow = rate([&] { coherent_map.extract_rotated(fx.vehicle.position, Rz, slow_grid); }, 0.5);
+  std::size_t same = 0;
+  for (int i = 0; i < apnav::LocalGrid::kCells; ++i) same += grid.cells[i] == slow_grid.cells[i];
+  std::printf("local_grid_extraction: %.2f us vs %.2f us per grid = %.2fx (cells equal: %zu of %d)\n", 1e6 / fast,
+              1e6 / slow, fast / slow, same, apnav::LocalGrid::kCells);
+  return 0;
+}

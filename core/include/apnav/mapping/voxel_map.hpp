@@ -1,0 +1,167 @@
+// Voxel maps integrated from depth rays.
+//
+// - RollingVoxelMap: the robot's own map. A dense cube of 2^n voxels per side that scrolls with the
+//   robot (a ring buffer: the voxel at global index c lives at c mod 2^n), so it needs no globally
+//   consistent localisation and costs the same everywhere. Each voxel keeps OctoMap's log-odds
+//   (hit +0.85, miss -0.41, clamped to [-2, 3.5]) and a state: unknown (never observed), free
+//   (log-odds <= 0) or occupied (> 0). One frame updates each voxel at most once; occupied wins.
+// - ObservationGrid: the privileged bookkeeping over a fixed box: which voxels a ray has reached
+//   (free or occupied) this episode, and how many are new each step.
+//
+// Both walk rays with the 3-D DDA of Amanatides & Woo from the origin voxel up to (not including) the
+// endpoint voxel, like OctoMap's computeRayKeys, and mark the endpoint voxel of a surface hit.
+// `merge_run` = 0 walks every ray exactly. merge_run = k > 0 ("coherent") walks each ray back from
+// its endpoint and stops once k consecutive voxels were already freed by other rays of the frame:
+// rays of one frame share their origin, so their paths merge toward the camera. docs/MAPPING.md and
+// bench/bench_perception give speed and agreement with exact traversal (OctoMap's) for each k.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "apnav/math.hpp"
+#include "apnav/sim/perception.hpp"
+
+namespace apnav {
+
+/// Rays of one depth frame in world coordinates: a common origin, one endpoint per ray, and whether
+/// the endpoint is a surface (else free space ends there).
+struct RayBundle {
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  std::vector<Eigen::Vector3f> endpoints;
+  std::vector<std::uint8_t> hit;
+  void clear() {
+    endpoints.clear();
+    hit.clear();
+  }
+  // Unit pixel directions in the optical frame and the length of (x, y, 1), cached per intrinsics.
+  std::vector<Eigen::Vector3f> pixel_dirs;
+  std::vector<float> pixel_norms;
+  std::array<float, 6> pixel_key{};
+};
+
+/// Rays of `frame` seen from camera pose `T_W_C`, truncated at `max_range` metres along each ray.
+/// Invalid pixels are skipped; no-return pixels give free space up to max_range.
+void rays_from_depth(const DepthFrame& frame, const Pose& T_W_C, float max_range, RayBundle& out);
+
+/// Per-frame "already visited" marks for the voxels within 32 cells of the camera (rays of one frame
+/// never reach farther than that at 0.1 m and 3 m range): a 64^3 ring of bytes keyed by the global
+/// cell, each holding a 6-bit frame number and a 2-bit mark, so it stays in the L2 cache.
+class FrameStamps {
+ public:
+  static constexpr int kLog2 = 6;
+  static constexpr int kSide = 1 << kLog2;
+  FrameStamps() : stamp_(std::size_t{1} << (3 * kLog2), 0) {}
+  /// Starts a frame; earlier marks no longer count.
+  void next_frame() {
+    if (++frame_ == 64) {  // the frame number wrapped: forget every old mark
+      std::fill(stamp_.begin(), stamp_.end(), std::uint8_t{0});
+      frame_ = 1;
+    }
+  }
+  [[nodiscard]] static std::size_t slot(int x, int y, int z) {
+    constexpr int m = kSide - 1;
+    return (static_cast<std::size_t>(x & m) << (2 * kLog2)) | (static_cast<std::size_t>(y & m) << kLog2) |
+           static_cast<std::size_t>(z & m);
+  }
+  /// 0 if unmarked this frame, else the mark (1 free, 2 occupied) set for it.
+  [[nodiscard]] std::uint32_t get(std::size_t slot) const {
+    const std::uint8_t v = stamp_[slot];
+    return (v >> 2) == frame_ ? (v & 3u) : 0u;
+  }
+  void set(std::size_t slot, std::uint32_t mark) { stamp_[slot] = static_cast<std::uint8_t>((frame_ << 2) | mark); }
+  [[nodiscard]] std::uint32_t get(const Eigen::Vector3i& c) const { return get(slot(c.x(), c.y(), c.z())); }
+  void set(const Eigen::Vector3i& c, std::uint32_t mark) { set(slot(c.x(), c.y(), c.z()), mark); }
+
+ private:
+  std::vector<std::uint8_t> stamp_;
+  std::uint32_t frame_ = 0;
+};
+
+/// Longest ray (in cells) FrameStamps can dedup without aliasing.
+inline constexpr int kMaxStampedRayCells = FrameStamps::kSide / 2 - 1;
+
+class RollingVoxelMap {
+ public:
+  explicit RollingVoxelMap(double resolution = 0.1, int log2_side = 6);
+
+  /// Forgets everything.
+  void reset();
+  /// Moves the region so that `p` lies in its central voxel; voxels that leave are forgotten.
+  void recenter(const Vec3& p);
+  void integrate(const RayBundle& rays, int merge_run);
+
+  [[nodiscard]] double resolution() const { return res_; }
+  [[nodiscard]] int side() const { return side_; }
+  [[nodiscard]] Eigen::Vector3i cell_of(const Vec3& p) const;
+  [[nodiscard]] bool in_region(const Eigen::Vector3i& cell) const;
+  /// LocalGrid::kUnknown / kFree / kOccupied; unknown outside the region.
+  [[nodiscard]] std::uint8_t state(const Eigen::Vector3i& cell) const;
+  [[nodiscard]] std::uint8_t state_at(const Vec3& p) const { return state(cell_of(p)); }
+  /// Log-odds of a cell (0 when unknown).
+  [[nodiscard]] float log_odds(const Eigen::Vector3i& cell) const;
+
+  /// The 21^3 grid around `p`, axes rotated by `yaw` only (the vehicle frame).
+  void extract_yaw_aligned(const Vec3& p, double yaw, LocalGrid& out) const;
+  /// The 21^3 grid around `p`, axes rotated by `R` (e.g. the full body attitude).
+  void extract_rotated(const Vec3& p, const Mat3& R, LocalGrid& out) const;
+
+  /// Every known cell (for pictures and comparisons): global index and state.
+  template <class F>
+  void for_each_known(F&& f) const {
+    for (int x = 0; x < side_; ++x)
+      for (int y = 0; y < side_; ++y)
+        for (int z = 0; z < side_; ++z) {
+          const Eigen::Vector3i c = lo_ + Eigen::Vector3i(x, y, z);
+          const std::uint8_t s = state_[slot(c)];
+          if (s != LocalGrid::kUnknown) f(c, s);
+        }
+  }
+
+  static constexpr float kHit = 0.847298f;    // logit(0.7), OctoMap's default
+  static constexpr float kMiss = -0.405465f;  // logit(0.4)
+  static constexpr float kMin = -2.0f;
+  static constexpr float kMax = 3.5f;
+
+ private:
+  [[nodiscard]] std::size_t slot(const Eigen::Vector3i& c) const {
+    return (static_cast<std::size_t>(c.x() & mask_) << (2 * log2_)) |
+           (static_cast<std::size_t>(c.y() & mask_) << log2_) | static_cast<std::size_t>(c.z() & mask_);
+  }
+  void update(std::size_t slot, bool hit);
+  void clear_slab(int axis, int global_index);
+
+  double res_;
+  int log2_, side_, mask_;
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();  ///< lowest global cell of the region
+  std::vector<std::uint8_t> state_;
+  std::vector<float> log_odds_;
+  FrameStamps stamps_;
+};
+
+class ObservationGrid {
+ public:
+  /// Covers `bounds` with cells of `resolution`; forgets everything.
+  void reset(const Eigen::AlignedBox3d& bounds, double resolution);
+  /// Marks the voxels the rays reach; returns how many were new.
+  std::uint32_t integrate(const RayBundle& rays, int merge_run);
+  [[nodiscard]] std::uint64_t observed() const { return observed_; }
+  [[nodiscard]] std::uint64_t total() const { return static_cast<std::uint64_t>(dims_.prod()); }
+  [[nodiscard]] bool is_observed(const Eigen::Vector3i& cell) const;
+  [[nodiscard]] const Eigen::Vector3i& dims() const { return dims_; }
+  [[nodiscard]] const Eigen::Vector3d& origin() const { return origin_; }
+  [[nodiscard]] double resolution() const { return res_; }
+
+ private:
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double res_ = 0.1;
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<std::uint64_t> bits_;
+  FrameStamps stamps_;
+  std::uint64_t observed_ = 0;
+};
+
+}  // namespace apnav

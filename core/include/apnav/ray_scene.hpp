@@ -1,0 +1,53 @@
+// Ray casting of a world's geometry with Embree 3. Primitives are triangulated into one geometry per
+// scene; meshes are Embree instances of a per-mesh scene built once and shared by every world that
+// holds the mesh. Embree runs on the caller's thread only (its own thread pool is disabled).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "apnav/math.hpp"
+
+namespace apnav {
+
+struct WorldObject;
+struct TriangleMesh;
+
+/// 16 rays in SoA layout, as Embree's packet API takes them. `valid[i]` is -1 for an active lane.
+struct alignas(64) RayPacket16 {
+  float ox[16], oy[16], oz[16];
+  float dx[16], dy[16], dz[16];
+  float tfar[16];
+  int valid[16];
+};
+
+class RayScene {
+ public:
+  RayScene();
+  ~RayScene();
+  RayScene(RayScene&&) noexcept;
+  RayScene& operator=(RayScene&&) noexcept;
+
+  void build(const std::vector<WorldObject>& objects);
+  [[nodiscard]] bool empty() const { return scene_ == nullptr; }
+
+  /// Distance along each ray to the first hit (directions need not be unit: t is in units of the
+  /// direction's length); +inf for no hit within tfar or an inactive lane.
+  void intersect16(const RayPacket16& rays, float* t) const;
+  /// One ray; +inf for no hit.
+  [[nodiscard]] float intersect1(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float tfar) const;
+
+  /// The RTCScene, for benchmarks that call Embree directly.
+  [[nodiscard]] void* native_handle() const { return scene_; }
+  /// The process-wide RTCDevice.
+  static void* native_device();
+
+ private:
+  void* scene_ = nullptr;
+};
+
+/// Appends the triangles of a primitive world object (box, sphere, cylinder) in world coordinates.
+void triangulate_primitive(const WorldObject& object, TriangleMesh& out);
+
+}  // namespace apnav

@@ -1,0 +1,313 @@
+#include "apnav/mapping/voxel_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace apnav {
+namespace {
+
+// Amanatides & Woo: cells of the segment a -> b (coordinates in cell units) from a's cell up to,
+// not including, b's cell. visit(x, y, z) returns false to stop. Plain ints and floats in the loop:
+// this is the hottest code of the simulator.
+template <class Visit>
+inline void walk(const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visit) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  auto axis = [](float a0, float b0, int& c, int& step, float& t_max, float& t_delta) {
+    c = static_cast<int>(std::floor(a0));
+    const float d = b0 - a0;
+    if (d > 0) {
+      step = 1;
+      t_delta = 1.0f / d;
+      t_max = (static_cast<float>(c) + 1.0f - a0) * t_delta;
+    } else if (d < 0) {
+      step = -1;
+      t_delta = -1.0f / d;
+      t_max = (a0 - static_cast<float>(c)) * t_delta;
+    } else {
+      step = 0;
+      t_delta = inf;
+      t_max = inf;
+    }
+    return std::abs(static_cast<int>(std::floor(b0)) - c);
+  };
+  // Scalars, not arrays indexed by the stepping axis: they stay in registers.
+  int x, y, z, sx, sy, sz;
+  float tx, ty, tz, dx, dy, dz;
+  int n = axis(a.x(), b.x(), x, sx, tx, dx) + axis(a.y(), b.y(), y, sy, ty, dy) + axis(a.z(), b.z(), z, sz, tz, dz);
+  for (; n > 0; --n) {
+    if (!visit(x, y, z, n)) return;
+    if (tx < ty) {
+      if (tx < tz) {
+        x += sx;
+        tx += dx;
+      } else {
+        z += sz;
+        tz += dz;
+      }
+    } else if (ty < tz) {
+      y += sy;
+      ty += dy;
+    } else {
+      z += sz;
+      tz += dz;
+    }
+  }
+}
+
+Eigen::Vector3i floor_cell(const Eigen::Vector3f& g) {
+  return {static_cast<int>(std::floor(g.x())), static_cast<int>(std::floor(g.y())), static_cast<int>(std::floor(g.z()))};
+}
+
+// The free-space cells of every ray of `rays` (coordinates scaled by inv_res relative to `offset`),
+// exact (origin -> endpoint) or coherent (endpoint -> origin, stopping at a cell marked free this
+// frame). `on_free(cell)` is called for cells not yet marked this frame and must mark them.
+template <class OnFree>
+void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run, FrameStamps& stamps,
+                OnFree&& on_free) {
+  const bool coherent = merge_run > 0;
+  const Eigen::Vector3f o = (rays.origin - offset) * inv_res;
+  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+    const Eigen::Vector3f e = (rays.endpoints[i] - offset) * inv_res;
+    if (!coherent) {
+      walk(o, e, [&](int x, int y, int z, int) {
+        const std::size_t s = FrameStamps::slot(x, y, z);
+        if (stamps.get(s) == 0) on_free(x, y, z, s);
+        return true;
+      });
+      continue;
+    }
+    // Backwards: the cells of e -> o, without e's own cell, then o's cell. Stop after a run of
+    // merge_run cells other rays of this frame already freed: the paths have merged.
+    bool stopped = false;
+    bool first = true;
+    int run = 0;
+    walk(e, o, [&](int x, int y, int z, int /*remaining*/) {
+      if (first) {  // the endpoint's cell: not free space
+        first = false;
+        return true;
+      }
+      const std::size_t s = FrameStamps::slot(x, y, z);
+      const std::uint32_t m = stamps.get(s);
+      if (m == 1) {
+        if (++run >= merge_run) {
+          stopped = true;
+          return false;
+        }
+        return true;
+      }
+      run = 0;
+      if (m == 0) on_free(x, y, z, s);
+      return true;
+    });
+    if (!stopped) {
+      const Eigen::Vector3i oc = floor_cell(o);
+      if (oc != floor_cell(e)) {
+        const std::size_t s = FrameStamps::slot(oc.x(), oc.y(), oc.z());
+        if (stamps.get(s) == 0) on_free(oc.x(), oc.y(), oc.z(), s);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out) {
+  out.clear();
+  const std::array<float, 6> key{static_cast<float>(f.width), static_cast<float>(f.height), f.fx, f.fy, f.cx, f.cy};
+  if (key != out.pixel_key || out.pixel_dirs.size() != f.metres.size()) {
+    out.pixel_key = key;
+    out.pixel_dirs.clear();
+    out.pixel_norms.clear();
+    for (int v = 0; v < f.height; ++v)
+      for (int u = 0; u < f.width; ++u) {
+        const Eigen::Vector3f d((static_cast<float>(u) + 0.5f - f.cx) / f.fx, (static_cast<float>(v) + 0.5f - f.cy) / f.fy,
+                                1.0f);
+        out.pixel_norms.push_back(d.norm());
+        out.pixel_dirs.push_back(d.normalized());
+      }
+  }
+  out.endpoints.reserve(f.metres.size());
+  out.hit.reserve(f.metres.size());
+  const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
+  out.origin = T_W_C.translation().cast<float>();
+  for (std::size_t i = 0; i < f.metres.size(); ++i) {
+    const float z = f.metres[i];
+    if (std::isnan(z)) continue;
+    const float range = z * out.pixel_norms[i];  // planar depth -> distance along the ray (inf stays inf)
+    const bool hit = range <= max_range;
+    out.endpoints.push_back(out.origin + (R * out.pixel_dirs[i]) * (hit ? range : max_range));
+    out.hit.push_back(hit ? 1 : 0);
+  }
+}
+
+// ---------------------------------------------------------------- RollingVoxelMap
+RollingVoxelMap::RollingVoxelMap(double resolution, int log2_side)
+    : res_(resolution), log2_(log2_side), side_(1 << log2_side), mask_((1 << log2_side) - 1) {
+  const std::size_t n = std::size_t{1} << (3 * log2_side);
+  state_.assign(n, LocalGrid::kUnknown);
+  log_odds_.assign(n, 0.0f);
+  lo_ = Eigen::Vector3i::Constant(-side_ / 2);
+}
+
+void RollingVoxelMap::reset() {
+  std::fill(state_.begin(), state_.end(), LocalGrid::kUnknown);
+  std::fill(log_odds_.begin(), log_odds_.end(), 0.0f);
+}
+
+Eigen::Vector3i RollingVoxelMap::cell_of(const Vec3& p) const {
+  return {static_cast<int>(std::floor(p.x() / res_)), static_cast<int>(std::floor(p.y() / res_)),
+          static_cast<int>(std::floor(p.z() / res_))};
+}
+
+bool RollingVoxelMap::in_region(const Eigen::Vector3i& c) const {
+  const Eigen::Vector3i r = c - lo_;
+  return r.x() >= 0 && r.y() >= 0 && r.z() >= 0 && r.x() < side_ && r.y() < side_ && r.z() < side_;
+}
+
+std::uint8_t RollingVoxelMap::state(const Eigen::Vector3i& c) const {
+  return in_region(c) ? state_[slot(c)] : LocalGrid::kUnknown;
+}
+
+float RollingVoxelMap::log_odds(const Eigen::Vector3i& c) const { return in_region(c) ? log_odds_[slot(c)] : 0.0f; }
+
+void RollingVoxelMap::clear_slab(int axis, int g) {
+  const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+  Eigen::Vector3i c;
+  c[axis] = g;
+  for (int i = 0; i < side_; ++i)
+    for (int j = 0; j < side_; ++j) {
+      c[a] = i;
+      c[b] = j;
+      const std::size_t s = slot(c);
+      state_[s] = LocalGrid::kUnknown;
+      log_odds_[s] = 0.0f;
+    }
+}
+
+void RollingVoxelMap::recenter(const Vec3& p) {
+  const Eigen::Vector3i want = cell_of(p) - Eigen::Vector3i::Constant(side_ / 2);
+  for (int k = 0; k < 3; ++k) {
+    const int shift = want[k] - lo_[k];
+    if (shift == 0) continue;
+    if (std::abs(shift) >= side_) {
+      reset();
+    } else if (shift > 0) {
+      for (int g = lo_[k]; g < lo_[k] + shift; ++g) clear_slab(k, g);  // cells leaving at the low side
+    } else {
+      for (int g = lo_[k] + side_ + shift; g < lo_[k] + side_; ++g) clear_slab(k, g);
+    }
+    lo_[k] = want[k];
+  }
+}
+
+void RollingVoxelMap::update(std::size_t s, bool hit) {
+  float& l = log_odds_[s];
+  l = std::clamp(l + (hit ? kHit : kMiss), kMin, kMax);
+  state_[s] = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
+}
+
+void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run) {
+  stamps_.next_frame();
+  const float inv = static_cast<float>(1.0 / res_);
+  // Surfaces first, so that a voxel both hit and passed through in one frame counts as hit.
+  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+    if (rays.hit[i] == 0) continue;
+    const Eigen::Vector3i c = floor_cell(rays.endpoints[i] * inv);
+    if (!in_region(c) || stamps_.get(c) != 0) continue;
+    stamps_.set(c, 2);
+    update(slot(c), true);
+  }
+  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, stamps_, [&](int x, int y, int z, std::size_t s) {
+    stamps_.set(s, 1);
+    const Eigen::Vector3i c(x, y, z);
+    if (in_region(c)) update(slot(c), false);
+  });
+}
+
+void RollingVoxelMap::extract_yaw_aligned(const Vec3& p, double yaw, LocalGrid& out) const {
+  constexpr int S = LocalGrid::kSide, C = LocalGrid::kCenter;
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  const double inv = 1.0 / res_;
+  const int iz0 = static_cast<int>(std::floor(p.z() * inv)) - C;  // the z column is axis-aligned
+  const bool z_inside = iz0 >= lo_.z() && iz0 + S <= lo_.z() + side_;
+  const int z_first = std::min(S, side_ - (iz0 & mask_));  // cells before the ring wraps
+  auto ifloor = [](double v) {
+    const int i = static_cast<int>(v);
+    return i - (v < static_cast<double>(i) ? 1 : 0);
+  };
+  // Cell coordinates (in cells) of grid column (i, j), stepped incrementally.
+  const double x00 = p.x() * inv - C * (cy - sy), y00 = p.y() * inv - C * (sy + cy);
+  for (int i = 0; i < S; ++i) {
+    double gx = x00 + i * cy, gy = y00 + i * sy;
+    for (int j = 0; j < S; ++j, gx -= sy, gy += cy) {
+      const int ix = ifloor(gx), iy = ifloor(gy);
+      std::uint8_t* dst = out.cells.data() + LocalGrid::index(i, j, 0);
+      const Eigen::Vector3i col(ix, iy, iz0);
+      if (z_inside && in_region(col)) {
+        // Up to two contiguous runs in the ring buffer.
+        const std::size_t base = slot(col);
+        std::copy_n(state_.data() + base, z_first, dst);
+        if (z_first < S)
+          std::copy_n(state_.data() + (base - static_cast<std::size_t>(iz0 & mask_)), S - z_first, dst + z_first);
+      } else {
+        for (int k = 0; k < S; ++k) dst[k] = state(Eigen::Vector3i(ix, iy, iz0 + k));
+      }
+    }
+  }
+}
+
+void RollingVoxelMap::extract_rotated(const Vec3& p, const Mat3& R, LocalGrid& out) const {
+  constexpr int S = LocalGrid::kSide, C = LocalGrid::kCenter;
+  for (int i = 0; i < S; ++i)
+    for (int j = 0; j < S; ++j)
+      for (int k = 0; k < S; ++k) {
+        const Vec3 w = p + R * (Vec3(i - C, j - C, k - C) * res_);
+        out.cells[static_cast<std::size_t>(LocalGrid::index(i, j, k))] = state_at(w);
+      }
+}
+
+// ---------------------------------------------------------------- ObservationGrid
+void ObservationGrid::reset(const Eigen::AlignedBox3d& bounds, double resolution) {
+  res_ = resolution;
+  origin_ = bounds.min();
+  for (int k = 0; k < 3; ++k) dims_[k] = std::max(1, static_cast<int>(std::floor(bounds.sizes()[k] / res_ + 0.5)));
+  bits_.assign((static_cast<std::size_t>(dims_.prod()) + 63) / 64, 0);
+  observed_ = 0;
+}
+
+bool ObservationGrid::is_observed(const Eigen::Vector3i& c) const {
+  if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return false;
+  const std::size_t i = (static_cast<std::size_t>(c.x()) * dims_.y() + c.y()) * dims_.z() + c.z();
+  return (bits_[i >> 6] >> (i & 63)) & 1u;
+}
+
+std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run) {
+  stamps_.next_frame();
+  std::uint32_t fresh = 0;
+  const float inv = static_cast<float>(1.0 / res_);
+  const Eigen::Vector3f off = origin_.cast<float>();
+  auto mark = [&](const Eigen::Vector3i& c) {
+    if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return;
+    const std::size_t i = (static_cast<std::size_t>(c.x()) * dims_.y() + c.y()) * dims_.z() + c.z();
+    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
+    if ((bits_[i >> 6] & bit) == 0) {
+      bits_[i >> 6] |= bit;
+      ++fresh;
+    }
+  };
+  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+    if (rays.hit[i] == 0) continue;
+    const Eigen::Vector3i c = floor_cell((rays.endpoints[i] - off) * inv);
+    if (stamps_.get(c) != 0) continue;
+    stamps_.set(c, 2);
+    mark(c);
+  }
+  free_space(rays, off, inv, merge_run, stamps_, [&](int x, int y, int z, std::size_t s) {
+    stamps_.set(s, 1);
+    mark(Eigen::Vector3i(x, y, z));
+  });
+  observed_ += fresh;
+  return fresh;
+}
+
+}  // namespace apnav

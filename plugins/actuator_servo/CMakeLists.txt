@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_actuator_servo SOURCES servo_actuator.cpp)

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_mapping_ground_truth SOURCES ground_truth.cpp)

@@ -1,0 +1,65 @@
+// apnav.mapping.ground_truth: privileged bookkeeping of what the camera has observed. The
+// environment's volume (the world's navigable bounds) is voxelised at `resolution`; each depth frame,
+// cast from the true camera pose, marks the voxels its rays reach (free space up to the hit and the
+// hit itself, within max_range) as observed. Outputs per step: the number of newly observed voxels
+// (n_t of the information-gain reward) and the observed share of the volume (the exploration metric).
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/plugin/sim_plugins.hpp"
+
+namespace apnav::plugins {
+
+struct GroundTruthConfig {
+  double resolution = 0.1;
+  double max_range = 3.0;
+  int merge_run = 8;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("resolution", resolution, "voxel size (m)", between(0.01, 1.0));
+    a("max_range", max_range, "rays count as observing up to this distance (m)", greater_than(0.0));
+    a("merge_run", merge_run,
+      "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
+      "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
+      between(0, 64));
+  }
+  std::string validate() const {
+    if (max_range / resolution > kMaxStampedRayCells)
+      return "max_range / resolution must be at most " + std::to_string(kMaxStampedRayCells) + " cells";
+    return {};
+  }
+};
+
+class GroundTruth final : public Mapper {
+ public:
+  using Config = GroundTruthConfig;
+  explicit GroundTruth(const Config& c) : c_(c) {}
+
+  struct State final : PluginState {
+    ObservationGrid grid;
+    RayBundle rays;
+  };
+
+  void bind(const RobotModel& /*robot*/) override {}
+  std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
+
+  void reset(PluginState& ps, const MappingContext& ctx, Rng& /*rng*/) const override {
+    static_cast<State&>(ps).grid.reset(ctx.layout->bounds, c_.resolution);
+  }
+
+  void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
+    auto& s = static_cast<State&>(ps);
+    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.max_range), s.rays);
+    io.exploration.new_voxels = s.grid.integrate(s.rays, c_.merge_run);
+    io.exploration.observed_voxels = s.grid.observed();
+    io.exploration.total_voxels = s.grid.total();
+    io.has_exploration = true;
+  }
+
+ private:
+  Config c_;
+};
+
+}  // namespace apnav::plugins
+
+APNAV_PLUGIN(apnav::plugins::GroundTruth, "apnav.mapping.ground_truth",
+             "privileged: ground-truth voxels observed by the camera, new per step and share explored")

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_mapping_local_map SOURCES local_map.cpp)

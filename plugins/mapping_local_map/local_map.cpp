@@ -1,0 +1,107 @@
+// apnav.mapping.local_map: the robot's own map (the paper's section III-A). Each depth frame is
+// integrated, with the odometry pose, into a rolling voxel map around the robot (rays up to
+// max_range; free up to the hit, occupied at the hit, never-seen voxels unknown), and the 21^3
+// ego-centric grid is extracted in the vehicle frame (yaw-aligned, level) or, as in the reference,
+// the body frame. Odometry is the true pose with a slowly drifting offset (a random walk), so the
+// map is locally consistent but not globally.
+#include <cmath>
+
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/plugin/sim_plugins.hpp"
+
+namespace apnav::plugins {
+
+struct OdometryDriftConfig {
+  double position_walk = 0.0;
+  double yaw_walk = 0.0;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("position_walk", position_walk, "odometry position random walk: sigma per control step per axis (m)", at_least(0.0));
+    a("yaw_walk", yaw_walk, "odometry yaw random walk: sigma per control step (rad)", at_least(0.0));
+  }
+};
+
+struct LocalMapConfig {
+  double resolution = 0.1;
+  double max_range = 3.0;
+  int merge_run = 8;
+  std::string grid_frame = "vehicle";
+  int region_log2 = 6;
+  OdometryDriftConfig odometry_drift;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("resolution", resolution, "voxel size (m); the local grid uses it too", between(0.01, 1.0));
+    a("max_range", max_range, "rays are integrated up to this distance (m), the paper's d_m", greater_than(0.0));
+    a("merge_run", merge_run,
+      "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
+      "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
+      between(0, 64));
+    a("grid_frame", grid_frame, "vehicle: yaw-aligned, level (the paper); body: full attitude (the reference)",
+      one_of({"vehicle", "body"}));
+    a("region_log2", region_log2, "the rolling map is 2^n voxels per side", between(5, 8));
+    a("odometry_drift", odometry_drift, "drift of the odometry the map is built with");
+  }
+  std::string validate() const {
+    const double cells = max_range / resolution;
+    if (cells > kMaxStampedRayCells)
+      return "max_range / resolution must be at most " + std::to_string(kMaxStampedRayCells) + " cells";
+    if (cells >= (1 << region_log2) / 2) return "the rolling region (2^region_log2 cells) is too small for max_range";
+    return {};
+  }
+};
+
+class LocalMap final : public Mapper {
+ public:
+  using Config = LocalMapConfig;
+  explicit LocalMap(const Config& c) : c_(c), body_(c.grid_frame == "body") {}
+
+  struct State final : PluginState {
+    explicit State(const Config& c) : map(c.resolution, c.region_log2) {}
+    RollingVoxelMap map;
+    RayBundle rays;
+    Vec3 drift_p = Vec3::Zero();
+    double drift_yaw = 0.0;
+  };
+
+  void bind(const RobotModel& /*robot*/) override {}
+  std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(c_); }
+
+  void reset(PluginState& ps, const MappingContext& /*ctx*/, Rng& /*rng*/) const override {
+    auto& s = static_cast<State&>(ps);
+    s.map.reset();
+    s.drift_p.setZero();
+    s.drift_yaw = 0.0;
+  }
+
+  void update(PluginState& ps, const MappingContext& ctx, Perception& io, Rng& rng) const override {
+    auto& s = static_cast<State&>(ps);
+    const auto& d = c_.odometry_drift;
+    if (d.position_walk > 0)
+      for (int k = 0; k < 3; ++k) s.drift_p[k] += rng.normal(0.0, d.position_walk);
+    if (d.yaw_walk > 0) s.drift_yaw += rng.normal(0.0, d.yaw_walk);
+    // Odometry = drift * truth (a world-frame offset).
+    Pose drift = Pose::Identity();
+    drift.linear() = Eigen::AngleAxisd(s.drift_yaw, Vec3::UnitZ()).toRotationMatrix();
+    drift.translation() = s.drift_p;
+    const Pose T_W_B = drift * ctx.vehicle->pose();
+    const Pose T_W_C = drift * io.depth.T_W_C;
+
+    s.map.recenter(T_W_B.translation());
+    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.max_range), s.rays);
+    s.map.integrate(s.rays, c_.merge_run);
+    if (body_) s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
+    else s.map.extract_yaw_aligned(T_W_B.translation(), yaw_of(Quat(T_W_B.linear())), io.local_grid);
+    io.has_local_grid = true;
+  }
+
+ private:
+  Config c_;
+  bool body_;
+};
+
+}  // namespace apnav::plugins
+
+APNAV_PLUGIN(apnav::plugins::LocalMap, "apnav.mapping.local_map",
+             "the robot's rolling occupancy map from depth + odometry, and its ego-centric 21^3 grid")

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_sensor_depth_camera SOURCES depth_camera.cpp)

@@ -1,0 +1,377 @@
+// Depth camera, camera servo, occupancy mapping, local grid and ground-truth exploration, against
+// analytic expectations.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/plugin/sim_plugins.hpp"
+#include "sim_support.hpp"
+
+using apnav::GimbalState;
+using apnav::LocalGrid;
+using apnav::Perception;
+using apnav::Pose;
+using apnav::Vec3;
+
+namespace {
+
+apnav::WorldObject box_at(const Vec3& center, const Vec3& size, double yaw = 0) {
+  apnav::WorldObject o;
+  o.size = size;
+  o.T_W_O = Pose::Identity();
+  o.T_W_O.linear() = apnav::quat_from_euler(0, 0, yaw).toRotationMatrix();
+  o.T_W_O.translation() = center;
+  return o;
+}
+
+struct Camera {
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  apnav::PluginPtr<apnav::Sensor> cam;
+  std::unique_ptr<apnav::PluginState> state;
+  apnav::Rng rng{1};
+  explicit Camera(const std::string& cfg = "noise: false\nmount_position_noise: 0\nmount_rotation_noise_deg: 0\n")
+      : cam(apnav::test::make_plugin<apnav::Sensor>("apnav.sensor.depth_camera", cfg)) {
+    cam->bind(robot);
+    state = cam->make_state();
+    cam->reset(*state, rng);
+  }
+  Perception render(const apnav::World& w, const apnav::VehicleState& v, GimbalState g = {}) {
+    Perception p;
+    cam->render(*state, {&w, &v, &g}, p, rng);
+    return p;
+  }
+};
+
+// The optical centre of the default robot at identity attitude: the mount (0.10, 0, 0.03).
+const Vec3 kMount(0.10, 0.0, 0.03);
+
+apnav::World world_of(std::initializer_list<apnav::WorldObject> objs) {
+  apnav::World w;
+  for (const auto& o : objs) w.add(o);
+  w.finalize();
+  return w;
+}
+
+}  // namespace
+
+TEST(DepthCamera, PlanarDepthToAPerpendicularWallIsConstant) {
+  Camera c;
+  // Wall face at x = 3.0: planar depth from the optical centre is 2.9 at every pixel.
+  auto w = world_of({box_at(Vec3(3.0 + 0.5, 0, 0), Vec3(1.0, 40, 40))});
+  apnav::VehicleState v;
+  auto p = c.render(w, v);
+  ASSERT_EQ(p.depth.width, 240);
+  ASSERT_EQ(p.depth.height, 135);
+  EXPECT_NEAR(p.depth.fx, 120.0 / std::tan(87.0 / 2 * apnav::kPi / 180), 1e-3);
+  for (float z : p.depth.metres) ASSERT_NEAR(z, 3.0 - kMount.x(), 1e-4);
+  EXPECT_NEAR(p.depth.normalized(0), 0.29f, 1e-5);
+}
+
+TEST(DepthCamera, DepthToAnAngledWallMatchesTheRayPlaneIntersection) {
+  Camera c;
+  const double yaw = 0.5;  // the wall's normal turned 0.5 rad about z
+  const Vec3 n(std::cos(yaw), std::sin(yaw), 0);
+  const Vec3 face_point(3.0, 0.0, 0.0);
+  auto w = world_of({box_at(face_point + 0.5 * n, Vec3(1.0, 40, 40), yaw)});
+  apnav::VehicleState v;
+  auto p = c.render(w, v);
+  const auto& f = p.depth;
+  for (auto [u, vv] : {std::pair{0, 0}, std::pair{120, 67}, std::pair{239, 134}, std::pair{30, 100}}) {
+    // Optical ray (x right, y down, z forward) in the body frame: z -> x, x -> -y, y -> -z.
+    const Vec3 d_c((u + 0.5 - f.cx) / f.fx, (vv + 0.5 - f.cy) / f.fy, 1.0);
+    const Vec3 d(d_c.z(), -d_c.x(), -d_c.y());
+    const double t = n.dot(face_point - kMount) / n.dot(d);  // planar depth: d has unit optical z
+    EXPECT_NEAR(f.metres[static_cast<std::size_t>(vv * f.width + u)], t, 2e-4) << u << "," << vv;
+  }
+}
+
+TEST(DepthCamera, FieldOfViewEdges) {
+  Camera c;
+  apnav::VehicleState v;
+  // A thin pole 2 m away at 42 deg left of the axis is inside the 87 deg field of view...
+  auto pole = [&](double deg) {
+    const double a = deg * apnav::kPi / 180;
+    return world_of({box_at(kMount + 2.0 * Vec3(std::cos(a), std::sin(a), 0), Vec3(0.02, 0.02, 4.0))});
+  };
+  auto seen = [&](const apnav::World& w) {
+    auto p = c.render(w, v);
+    int n = 0;
+    for (float z : p.depth.metres) n += std::isfinite(z) ? 1 : 0;
+    return n;
+  };
+  EXPECT_GT(seen(pole(42.0)), 0);
+  EXPECT_GT(seen(pole(-42.0)), 0);
+  // ...and at 45 deg it is outside.
+  EXPECT_EQ(seen(pole(45.0)), 0);
+  EXPECT_EQ(seen(pole(-45.0)), 0);
+}
+
+TEST(DepthCamera, MinAndMaxRangeHandling) {
+  Camera c;
+  apnav::VehicleState v;
+  auto wall = [](double x) { return world_of({box_at(Vec3(x + 0.5, 0, 0), Vec3(1.0, 40, 40))}); };
+  auto near = c.render(wall(kMount.x() + 0.15), v);  // 0.15 m < min_range 0.2
+  EXPECT_TRUE(std::isnan(near.depth.metres[100]));
+  EXPECT_FLOAT_EQ(near.depth.normalized(100), -1.0f);
+  auto far = c.render(wall(kMount.x() + 12.0), v);  // beyond 10 m
+  EXPECT_TRUE(std::isinf(far.depth.metres[100]));
+  EXPECT_FLOAT_EQ(far.depth.normalized(100), 1.0f);
+  auto mid = c.render(wall(kMount.x() + 5.0), v);
+  EXPECT_NEAR(mid.depth.normalized(100), 0.5f, 1e-5);
+  auto empty = c.render(world_of({}), v);
+  EXPECT_FLOAT_EQ(empty.depth.normalized(0), 1.0f);
+}
+
+TEST(DepthCamera, DropoutRateAndNoiseSpread) {
+  Camera c("noise: true\nnoise_model: {dropout: 0.01, sigma_quadratic: 0.01}\nmount_position_noise: 0\n"
+           "mount_rotation_noise_deg: 0\n");
+  auto w = world_of({box_at(Vec3(3.1 + 0.5, 0, 0), Vec3(1.0, 40, 40))});
+  apnav::VehicleState v;
+  std::size_t dropped = 0, total = 0;
+  double sum = 0, sum2 = 0;
+  std::size_t valid = 0;
+  for (int k = 0; k < 10; ++k) {
+    auto p = c.render(w, v);
+    for (float z : p.depth.metres) {
+      ++total;
+      if (std::isnan(z)) {
+        ++dropped;
+      } else {
+        sum += z;
+        sum2 += z * z;
+        ++valid;
+      }
+    }
+  }
+  const double rate = static_cast<double>(dropped) / static_cast<double>(total);
+  EXPECT_NEAR(rate, 0.01, 0.0015);  // 324,000 pixels: 3 sigma = 0.0005
+  const double mean = sum / valid, sd = std::sqrt(sum2 / valid - mean * mean);
+  EXPECT_NEAR(mean, 3.0, 0.002);
+  EXPECT_NEAR(sd, 0.01 * 9.0, 0.005);  // sigma = 0.01 z^2 at z = 3
+}
+
+TEST(DepthCamera, PoseComposesBodyMountYawPitchOptical) {
+  Camera c;
+  apnav::VehicleState v;
+  v.position = Vec3(1, 2, 3);
+  v.attitude = apnav::quat_from_euler(0, 0, apnav::kPi / 2);  // body facing world +y
+  auto p = c.render(world_of({}), v, GimbalState{0.0, apnav::kPi / 4});
+  const Pose& T = p.depth.T_W_C;
+  EXPECT_TRUE(T.translation().isApprox(Vec3(1, 2, 3) + Vec3(0, 0.10, 0.03), 1e-9));
+  // Camera yawed 45 deg left of a body facing +y: it looks along (-1, 1, 0)/sqrt(2).
+  EXPECT_TRUE((T.linear() * Vec3::UnitZ()).isApprox(Vec3(-1, 1, 0).normalized(), 1e-6));
+  // Pitch +30 deg looks down.
+  auto q = c.render(world_of({}), apnav::VehicleState{}, GimbalState{apnav::kPi / 6, 0.0});
+  EXPECT_TRUE((q.depth.T_W_C.linear() * Vec3::UnitZ()).isApprox(Vec3(std::cos(apnav::kPi / 6), 0, -std::sin(apnav::kPi / 6)), 1e-6));
+  // Optical x is right: body -y at zero angles.
+  EXPECT_TRUE((q.depth.T_W_C.linear() * Vec3::UnitX()).isApprox(Vec3(0, -1, 0), 1e-6));
+}
+
+TEST(DepthCamera, MountIsPerturbedPerEpisodeWithinBounds) {
+  Camera c("noise: false\nmount_position_noise: 0.05\nmount_rotation_noise_deg: 5\n");
+  apnav::VehicleState v;
+  double max_dev = 0;
+  for (int k = 0; k < 50; ++k) {
+    c.cam->reset(*c.state, c.rng);
+    auto p = c.render(world_of({}), v);
+    max_dev = std::max(max_dev, (p.depth.T_W_C.translation() - kMount).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(max_dev, 0.01);
+  EXPECT_LE(max_dev, 0.05 + 0.03 * std::sin(5 * apnav::kPi / 180) + 1e-9);
+}
+
+// ------------------------------------------------------------------ servo
+TEST(Servo, StepResponseFollowsTheForwardEulerEquation) {
+  auto servo = apnav::test::make_plugin<apnav::CameraActuator>(
+      "apnav.actuator.servo", "rise_time: 0.55\nrate_limit: 0\ninitial_angle_noise_deg: 0\n");
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  servo->bind(robot);
+  auto s = servo->make_state();
+  apnav::Rng rng(1);
+  GimbalState g;
+  servo->reset(*s, g, rng);
+  const double tau = 0.55 / 2.2, dt = 0.1, sp = 0.5;
+  double expect = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    servo->step(*s, g, sp, 0.0, dt);
+    expect += dt / tau * (sp - expect);
+    ASSERT_NEAR(g.pitch, expect, 1e-12) << k;
+  }
+  // 10-90 % rise time of the discrete response is about t_r.
+  EXPECT_NEAR(g.pitch, sp, 1e-3);
+}
+
+TEST(Servo, SaturatesSetpointsAtTheJointLimitsAndLimitsTheRate) {
+  auto servo = apnav::test::make_plugin<apnav::CameraActuator>(
+      "apnav.actuator.servo", "time_constant: [0.2, 0.2]\nrate_limit: 1.0\ninitial_angle_noise_deg: 0\n");
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  servo->bind(robot);
+  auto s = servo->make_state();
+  apnav::Rng rng(1);
+  GimbalState g;
+  servo->reset(*s, g, rng);
+  servo->step(*s, g, 3.0, -3.0, 0.1);
+  EXPECT_NEAR(g.pitch, 0.1, 1e-12);  // rate-limited: 1 rad/s x 0.1 s
+  EXPECT_NEAR(g.yaw, -0.1, 1e-12);
+  for (int k = 0; k < 100; ++k) servo->step(*s, g, 3.0, -3.0, 0.1);
+  EXPECT_NEAR(g.pitch, apnav::kPi / 3, 1e-6);  // URDF limits
+  EXPECT_NEAR(g.yaw, -apnav::kPi / 4, 1e-6);
+}
+
+TEST(Servo, StaticModeNeverMoves) {
+  auto servo = apnav::test::make_plugin<apnav::CameraActuator>("apnav.actuator.servo", "mode: static\nstatic_pitch: 0.2\n");
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  servo->bind(robot);
+  auto s = servo->make_state();
+  apnav::Rng rng(1);
+  GimbalState g;
+  servo->reset(*s, g, rng);
+  for (int k = 0; k < 50; ++k) {
+    servo->step(*s, g, -1.0, 1.0, 0.1);
+    ASSERT_DOUBLE_EQ(g.pitch, 0.2);
+    ASSERT_DOUBLE_EQ(g.yaw, 0.0);
+  }
+}
+
+// ------------------------------------------------------------------ mapping
+namespace {
+apnav::RayBundle single_ray(const Vec3& from, const Vec3& to, bool hit) {
+  apnav::RayBundle r;
+  r.origin = from.cast<float>();
+  r.endpoints.push_back(to.cast<float>());
+  r.hit.push_back(hit ? 1 : 0);
+  return r;
+}
+}  // namespace
+
+TEST(Mapping, FreeInFrontOccupiedAtTheHitUnknownBehind) {
+  for (int merge_run : {0, 8}) {
+    Camera c;
+    auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});  // face at x = 2.0
+    apnav::VehicleState v;
+    auto p = c.render(w, v);
+    apnav::RollingVoxelMap map(0.1, 6);
+    map.recenter(v.position);
+    apnav::RayBundle rays;
+    apnav::rays_from_depth(p.depth, p.depth.T_W_C, 3.0f, rays);
+    map.integrate(rays, merge_run);
+    EXPECT_EQ(map.state_at(Vec3(1.0, 0.05, 0.05)), LocalGrid::kFree) << merge_run;
+    EXPECT_EQ(map.state_at(Vec3(1.9, 0.05, 0.05)), LocalGrid::kFree) << merge_run;
+    EXPECT_EQ(map.state_at(Vec3(2.05, 0.05, 0.05)), LocalGrid::kOccupied) << merge_run;
+    EXPECT_EQ(map.state_at(Vec3(2.45, 0.05, 0.05)), LocalGrid::kUnknown) << merge_run;  // behind the wall
+    EXPECT_EQ(map.state_at(Vec3(-1.0, 0.05, 0.05)), LocalGrid::kUnknown) << merge_run;  // behind the camera
+  }
+}
+
+TEST(Mapping, RaysStopAtTheMappingRange) {
+  apnav::RollingVoxelMap map(0.1, 6);
+  apnav::DepthFrame f;
+  f.width = 1;
+  f.height = 1;
+  f.fx = f.fy = 100;
+  f.cx = f.cy = 0.5f;
+  f.metres = {std::numeric_limits<float>::infinity()};  // no return: free to the range
+  Pose T = Pose::Identity();
+  T.linear() = apnav::optical_in_link().toRotationMatrix();
+  apnav::RayBundle rays;
+  apnav::rays_from_depth(f, T, 3.0f, rays);
+  map.integrate(rays, 0);
+  EXPECT_EQ(map.state_at(Vec3(2.85, 0.0, 0.0)), LocalGrid::kFree);
+  EXPECT_EQ(map.state_at(Vec3(3.15, 0.0, 0.0)), LocalGrid::kUnknown);
+}
+
+TEST(Mapping, OccupiedNeedsRepeatedMissesToClear) {
+  // OctoMap's rule: one hit (+0.85) then one miss (-0.41) stays occupied; three misses clear it.
+  apnav::RollingVoxelMap map(0.1, 6);
+  map.integrate(single_ray(Vec3(0.05, 0.05, 0.05), Vec3(1.05, 0.05, 0.05), true), 0);
+  EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kOccupied);
+  for (int k = 0; k < 2; ++k) map.integrate(single_ray(Vec3(0.05, 0.05, 0.05), Vec3(2.05, 0.05, 0.05), false), 0);
+  EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kOccupied);
+  map.integrate(single_ray(Vec3(0.05, 0.05, 0.05), Vec3(2.05, 0.05, 0.05), false), 0);
+  EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kFree);
+}
+
+TEST(Mapping, RollingRegionForgetsWhatItLeaves) {
+  apnav::RollingVoxelMap map(0.1, 6);
+  map.integrate(single_ray(Vec3(0.05, 0.05, 0.05), Vec3(1.05, 0.05, 0.05), true), 0);
+  map.recenter(Vec3(2.0, 0, 0));
+  EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kOccupied);  // still inside
+  map.recenter(Vec3(5.0, 0, 0));
+  EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kUnknown);   // left the region
+  map.recenter(Vec3(0.0, 0, 0));
+  EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kUnknown);   // and does not come back
+}
+
+TEST(LocalGrid, FollowsYawButNotRollOrPitchInTheVehicleFrame) {
+  // One occupied voxel 0.5 m ahead of the robot in world +x.
+  apnav::RollingVoxelMap map(0.1, 6);
+  const Vec3 robot(0.05, 0.05, 0.05);
+  map.integrate(single_ray(robot, robot + Vec3(0.5, 0, 0), true), 0);
+  auto occupied_cell = [](const LocalGrid& g) {
+    for (int i = 0; i < 21; ++i)
+      for (int j = 0; j < 21; ++j)
+        for (int k = 0; k < 21; ++k)
+          if (g.at(i, j, k) == LocalGrid::kOccupied) return Eigen::Vector3i(i, j, k);
+    return Eigen::Vector3i(-1, -1, -1);
+  };
+  LocalGrid g;
+  map.extract_yaw_aligned(robot, 0.0, g);
+  EXPECT_EQ(occupied_cell(g), Eigen::Vector3i(15, 10, 10));
+  EXPECT_EQ(g.at(12, 10, 10), LocalGrid::kFree);
+  map.extract_yaw_aligned(robot, apnav::kPi / 2, g);  // facing +y: the voxel is to the right (-y)
+  EXPECT_EQ(occupied_cell(g), Eigen::Vector3i(10, 5, 10));
+
+  // Through the plugin: roll and pitch leave the vehicle-frame grid unchanged; body mode follows them.
+  auto make = [](const std::string& frame) {
+    auto m = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.local_map", "grid_frame: " + frame);
+    return m;
+  };
+  Camera c;
+  auto w = world_of({box_at(Vec3(1.6, 0, 0), Vec3(0.2, 0.6, 0.6))});
+  for (const std::string frame : {"vehicle", "body"}) {
+    auto mapper = make(frame);
+    std::vector<LocalGrid> grids;
+    for (double tilt : {0.0, 0.3}) {
+      auto st = mapper->make_state();
+      apnav::VehicleState v;
+      v.attitude = apnav::quat_from_euler(tilt, -tilt, 0.0);
+      apnav::EpisodeLayout layout;
+      apnav::MappingContext ctx{&w, &layout, &v};
+      apnav::Rng rng(1);
+      mapper->reset(*st, ctx, rng);
+      // Same depth frame both times (rendered level), so only the extraction frame differs.
+      apnav::VehicleState level;
+      Perception p = c.render(w, level);
+      mapper->update(*st, ctx, p, rng);
+      grids.push_back(p.local_grid);
+    }
+    if (frame == "vehicle") EXPECT_TRUE(grids[0].cells == grids[1].cells);
+    else EXPECT_FALSE(grids[0].cells == grids[1].cells);
+  }
+}
+
+TEST(GroundTruth, CountsNewlyObservedVoxelsOnce) {
+  auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth");
+  Camera c;
+  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});
+  apnav::EpisodeLayout layout;
+  layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -3, -2), Vec3(5, 3, 2));
+  apnav::VehicleState v;
+  apnav::MappingContext ctx{&w, &layout, &v};
+  auto st = gt->make_state();
+  apnav::Rng rng(1);
+  gt->reset(*st, ctx, rng);
+  Perception p = c.render(w, v);
+  gt->update(*st, ctx, p, rng);
+  EXPECT_EQ(p.exploration.total_voxels, 60u * 60u * 40u);
+  EXPECT_GT(p.exploration.new_voxels, 1000u);
+  EXPECT_EQ(p.exploration.observed_voxels, p.exploration.new_voxels);
+  const double f1 = p.exploration.explored_fraction();
+  gt->update(*st, ctx, p, rng);  // the same view again: nothing new
+  EXPECT_EQ(p.exploration.new_voxels, 0u);
+  EXPECT_DOUBLE_EQ(p.exploration.explored_fraction(), f1);
+  // Looking the other way adds more.
+  Perception q = c.render(w, v, GimbalState{0.0, apnav::kPi / 4});
+  gt->update(*st, ctx, q, rng);
+  EXPECT_GT(q.exploration.new_voxels, 0u);
+}
