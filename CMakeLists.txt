@@ -44,6 +44,18 @@ find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
 find_package(fcl REQUIRED)
 find_package(embree 3 REQUIRED)
+# OpenCV: only core/imgproc/imgcodecs (Debian's per-module -dev packages ship no CMake config).
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+if(NOT OpenCV_FOUND)
+  find_path(APNAV_OPENCV_INCLUDE opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  foreach(m core imgproc imgcodecs)
+    find_library(APNAV_OPENCV_${m} opencv_${m} REQUIRED)
+  endforeach()
+  add_library(apnav_opencv INTERFACE)
+  target_include_directories(apnav_opencv INTERFACE ${APNAV_OPENCV_INCLUDE})
+  target_link_libraries(apnav_opencv INTERFACE ${APNAV_OPENCV_imgcodecs} ${APNAV_OPENCV_imgproc} ${APNAV_OPENCV_core})
+  set(OpenCV_LIBS apnav_opencv)
+endif()
 
 include(cmake/ApnavPlugin.cmake)
 

@@ -6,6 +6,8 @@
 #include <iostream>
 
 #include "apnav/error.hpp"
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/pictures.hpp"
 #include "apnav/plugin/policy.hpp"
 #include "apnav/robot_model.hpp"
 #include "apnav/scenario.hpp"
@@ -25,6 +27,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     int threads = -1;
     std::string out;
     std::string trajectory;
+    std::string frames_dir;
+    std::vector<int> frame_steps = {0, 10, 20, 50};
+    std::vector<int> frame_envs = {0};
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("scenario", o->scenario, "scenario YAML file")->required();
@@ -37,6 +42,11 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
   cmd->add_option("--out", o->out, "run directory for the resolved scenario (default: runs/run_<scenario name>)");
   cmd->add_option("--trajectory", o->trajectory, "write every env's state at every step to this CSV file");
+  cmd->add_option("--save-frames", o->frames_dir,
+                  "write depth image, local-grid slices and top-down map PNGs at the --frame-steps into this directory");
+  cmd->add_option("--frame-steps", o->frame_steps, "control steps whose frames --save-frames writes (after the step)")
+      ->delimiter(',');
+  cmd->add_option("--frame-envs", o->frame_envs, "environments whose frames --save-frames writes")->delimiter(',');
   cmd->callback([o, &g] {
     auto registry = make_registry(g);
     Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
@@ -77,10 +87,37 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     int counts[4] = {0, 0, 0, 0};
     double sum_len = 0, sum_path = 0;
     int episodes = 0;
+    int pictures = 0;
+    auto save_frames = [&](int step) {
+      if (o->frames_dir.empty()) return;
+      if (std::find(o->frame_steps.begin(), o->frame_steps.end(), step) == o->frame_steps.end()) return;
+      for (int i : o->frame_envs) {
+        if (i < 0 || i >= n) throw Error("--frame-envs: env " + std::to_string(i) + " does not exist (0.." + std::to_string(n - 1) + ")");
+        const Env& e = env.env(i);
+        const std::filesystem::path base = std::filesystem::path(o->frames_dir) / fmt::format("env{}_step{:04d}", i, step);
+        if (!e.perception.depth.metres.empty()) {
+          write_depth_png(e.perception.depth, base.string() + "_depth.png");
+          ++pictures;
+        }
+        if (e.perception.has_local_grid) {
+          write_grid_png(e.perception.local_grid, base.string() + "_grid.png");
+          ++pictures;
+        }
+        if (e.perception.own_map != nullptr) {
+          const Vec3 cam_axis = e.perception.depth.T_W_C.linear() * Vec3::UnitZ();
+          write_topdown_png(*e.perception.own_map, e.world, e.vehicle, std::atan2(cam_axis.y(), cam_axis.x()),
+                            e.layout.goal, base.string() + "_map.png");
+          ++pictures;
+        }
+      }
+    };
+    if (!o->frames_dir.empty() && env.env(0).perception.depth.metres.empty())
+      throw ConfigError(o->scenario + ": --save-frames needs a sensor (e.g. apnav.sensor.depth_camera) in the scenario");
     const auto t0 = std::chrono::steady_clock::now();
     for (int s = 0; s < o->steps; ++s) {
       policy->act(obs, actions);
       env.step(actions);
+      save_frames(s);
       for (const auto& r : env.finished()) {
         ++counts[static_cast<int>(r.outcome)];
         ++episodes;
@@ -113,6 +150,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
                                sum_path / episodes);
     std::cout << fmt::format("wall time {:.3f} s: {:.0f} env steps/s\n", wall, env_steps / std::max(wall, 1e-9));
     std::cout << fmt::format("resolved scenario: {}/scenario.resolved.yaml\n", out_dir);
+    if (pictures > 0) std::cout << fmt::format("wrote {} pictures to {}\n", pictures, o->frames_dir);
   });
 }
 

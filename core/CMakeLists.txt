@@ -16,6 +16,7 @@ add_library(apnav_core SHARED
   src/vec_env.cpp
   src/ray_scene.cpp
   src/mapping/voxel_map.cpp
+  src/pictures.cpp
 )
 add_library(apnav::core ALIAS apnav_core)
 set_target_properties(apnav_core PROPERTIES OUTPUT_NAME apnav_core EXPORT_NAME core
@@ -28,7 +29,7 @@ target_compile_features(apnav_core PUBLIC cxx_std_20)
 target_compile_options(apnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict)
 target_link_libraries(apnav_core
   PUBLIC Threads::Threads Eigen3::Eigen fmt::fmt
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp fcl embree ${CMAKE_DL_LIBS})
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp fcl embree ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
 
 install(TARGETS apnav_core EXPORT apnavTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -171,3 +171,16 @@ TEST(Cli, WorldExportWritesWorldsThatLoadBack) {
   EXPECT_EQ(c.exit_code, 0) << c.output;
   EXPECT_NE(run_apnav("world export atlantis --out " + d.path().string()).exit_code, 0);
 }
+
+TEST(Cli, SaveFramesWritesPictures) {
+  apnav::test::TempDir d;
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy hover --steps 3 --envs 1 --out " +
+                     d.path().string() + " --save-frames " + (d.path() / "frames").string() + " --frame-steps 0,2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"env0_step0000_depth.png", "env0_step0000_grid.png", "env0_step0000_map.png", "env0_step0002_map.png"})
+    EXPECT_TRUE(std::filesystem::exists(d.path() / "frames" / f)) << f;
+  auto bad = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy hover --steps 1 --envs 1 --out " +
+                       d.path().string() + " --save-frames " + d.path().string() + " --frame-envs 5");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.output, HasSubstr("--frame-envs: env 5 does not exist"));
+}

@@ -94,6 +94,7 @@ class LocalMap final : public Mapper {
     if (body_) s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
     else s.map.extract_yaw_aligned(T_W_B.translation(), yaw_of(Quat(T_W_B.linear())), io.local_grid);
     io.has_local_grid = true;
+    io.own_map = &s.map;
   }
 
  private:

@@ -62,12 +62,15 @@ struct ExplorationStats {
   }
 };
 
+class RollingVoxelMap;
+
 /// Everything perception produces for one env, refreshed every control step.
 struct Perception {
   GimbalState gimbal;
   DepthFrame depth;
   LocalGrid local_grid;
   bool has_local_grid = false;
+  const RollingVoxelMap* own_map = nullptr;  ///< the robot's map, when a mapping plugin keeps one
   ExplorationStats exploration;
   bool has_exploration = false;
 };

@@ -1,0 +1,27 @@
+// Pictures for people: depth images, local-grid slices and top-down maps as PNG (OpenCV).
+#pragma once
+
+#include <filesystem>
+
+#include "apnav/sim/perception.hpp"
+#include "apnav/sim/types.hpp"
+#include "apnav/world.hpp"
+
+namespace apnav {
+
+class RollingVoxelMap;
+
+/// Depth image, near = warm, far = cool (turbo colour map); invalid pixels black, no return white.
+void write_depth_png(const DepthFrame& frame, const std::filesystem::path& file);
+
+/// The 21 z-slices of the local grid side by side (bottom slice first), 8 px per cell: unknown grey,
+/// free white, occupied black; the robot's cell outlined in red. Grid x points up in each slice.
+void write_grid_png(const LocalGrid& grid, const std::filesystem::path& file);
+
+/// Top-down view of the robot's map around it (each column: occupied if any voxel within +-1 m of
+/// the robot's height is, else free if any is), the true obstacles' outlines (blue), the robot
+/// (red, with its heading), the camera heading (green) and the direction to the goal (magenta).
+void write_topdown_png(const RollingVoxelMap& map, const World& world, const VehicleState& vehicle,
+                       double camera_heading, const Vec3& goal, const std::filesystem::path& file);
+
+}  // namespace apnav

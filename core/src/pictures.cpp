@@ -1,0 +1,110 @@
+#include "apnav/pictures.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apnav/error.hpp"
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/sim/types.hpp"
+
+namespace apnav {
+namespace {
+
+void save(const cv::Mat& img, const std::filesystem::path& file) {
+  std::error_code ec;
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
+  if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write the picture");
+}
+
+cv::Vec3b cell_colour(std::uint8_t s) {
+  switch (s) {
+    case LocalGrid::kFree: return {255, 255, 255};
+    case LocalGrid::kOccupied: return {0, 0, 0};
+    default: return {150, 150, 150};
+  }
+}
+
+}  // namespace
+
+void write_depth_png(const DepthFrame& f, const std::filesystem::path& file) {
+  cv::Mat grey(f.height, f.width, CV_8UC1);
+  cv::Mat mask_invalid(f.height, f.width, CV_8UC1, cv::Scalar(0));
+  cv::Mat mask_far(f.height, f.width, CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < f.height; ++v)
+    for (int u = 0; u < f.width; ++u) {
+      const float z = f.metres[static_cast<std::size_t>(v * f.width + u)];
+      grey.at<std::uint8_t>(v, u) = std::isfinite(z) ? static_cast<std::uint8_t>(255.0f * std::clamp(1.0f - z / f.max_range, 0.0f, 1.0f)) : 0;
+      if (std::isnan(z)) mask_invalid.at<std::uint8_t>(v, u) = 255;
+      else if (!std::isfinite(z)) mask_far.at<std::uint8_t>(v, u) = 255;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), mask_invalid);
+  colour.setTo(cv::Scalar(255, 255, 255), mask_far);
+  cv::Mat big;
+  cv::resize(colour, big, cv::Size(), 2.0, 2.0, cv::INTER_NEAREST);
+  save(big, file);
+}
+
+void write_grid_png(const LocalGrid& g, const std::filesystem::path& file) {
+  constexpr int S = LocalGrid::kSide, px = 8, gap = 4, cols = 7;
+  const int rows = (S + cols - 1) / cols;
+  cv::Mat img(rows * (S * px + gap) + gap, cols * (S * px + gap) + gap, CV_8UC3, cv::Scalar(60, 60, 60));
+  for (int k = 0; k < S; ++k) {
+    const int ox = gap + (k % cols) * (S * px + gap), oy = gap + (k / cols) * (S * px + gap);
+    for (int i = 0; i < S; ++i)
+      for (int j = 0; j < S; ++j) {
+        // Grid x up the picture, grid y to the left (as seen from above).
+        const int r = oy + (S - 1 - i) * px, c = ox + (S - 1 - j) * px;
+        img(cv::Rect(c, r, px, px)).setTo(cell_colour(g.at(i, j, k)));
+      }
+    if (k == LocalGrid::kCenter) {
+      const int r = oy + (S - 1 - LocalGrid::kCenter) * px, c = ox + (S - 1 - LocalGrid::kCenter) * px;
+      cv::rectangle(img, cv::Rect(c, r, px, px), cv::Scalar(0, 0, 255), 2);
+    }
+  }
+  save(img, file);
+}
+
+void write_topdown_png(const RollingVoxelMap& map, const World& world, const VehicleState& v, double camera_heading,
+                       const Vec3& goal, const std::filesystem::path& file) {
+  const int S = map.side(), px = 8;
+  const double res = map.resolution();
+  const Eigen::Vector3i c0 = map.cell_of(v.position) - Eigen::Vector3i(S / 2, S / 2, 0);
+  const int zr = static_cast<int>(std::lround(1.0 / res));
+  cv::Mat img(S * px, S * px, CV_8UC3);
+  // Picture row r <-> world y decreasing (north up), column c <-> world x increasing.
+  for (int a = 0; a < S; ++a)
+    for (int b = 0; b < S; ++b) {
+      std::uint8_t best = LocalGrid::kUnknown;
+      for (int dz = -zr; dz <= zr && best != LocalGrid::kOccupied; ++dz) {
+        const std::uint8_t s = map.state(Eigen::Vector3i(c0.x() + a, c0.y() + b, map.cell_of(v.position).z() + dz));
+        if (s == LocalGrid::kOccupied || (s == LocalGrid::kFree && best == LocalGrid::kUnknown)) best = s;
+      }
+      img(cv::Rect(a * px, (S - 1 - b) * px, px, px)).setTo(cell_colour(best));
+    }
+  auto to_px = [&](const Vec3& p) {
+    return cv::Point(static_cast<int>((p.x() / res - c0.x()) * px), static_cast<int>((S - (p.y() / res - c0.y())) * px));
+  };
+  for (const auto& o : world.objects()) {
+    if (o.shape != WorldObject::Shape::kBox) continue;
+    const Vec3 h = 0.5 * o.size;
+    std::vector<cv::Point> pts;
+    for (const Vec3& corner : {Vec3(-h.x(), -h.y(), 0), Vec3(h.x(), -h.y(), 0), Vec3(h.x(), h.y(), 0), Vec3(-h.x(), h.y(), 0)})
+      pts.push_back(to_px(o.T_W_O * corner));
+    cv::polylines(img, pts, true, cv::Scalar(255, 120, 0), 1);
+  }
+  const cv::Point rp = to_px(v.position);
+  const double yaw = yaw_of(v.attitude);
+  cv::circle(img, rp, 6, cv::Scalar(0, 0, 255), -1);
+  cv::line(img, rp, to_px(v.position + 0.8 * Vec3(std::cos(yaw), std::sin(yaw), 0)), cv::Scalar(0, 0, 255), 2);
+  cv::line(img, rp, to_px(v.position + 1.2 * Vec3(std::cos(camera_heading), std::sin(camera_heading), 0)),
+           cv::Scalar(0, 200, 0), 2);
+  const Vec3 to_goal = goal - v.position;
+  if (to_goal.head<2>().norm() > 1e-6)
+    cv::arrowedLine(img, rp, to_px(v.position + 1.5 * Vec3(to_goal.x(), to_goal.y(), 0).normalized()),
+                    cv::Scalar(255, 0, 255), 2);
+  save(img, file);
+}
+
+}  // namespace apnav
