@@ -25,6 +25,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     int steps = 100;
     int envs = 0;
     int threads = -1;
+    std::int64_t episodes = -1;
     std::string out;
     std::string trajectory;
     std::string frames_dir;
@@ -39,6 +40,8 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--envs", o->envs, "number of environments (default: env.num_envs)")->check(CLI::Range(1, 65536));
   cmd->add_option("--threads", o->threads, "worker threads (default: env.threads; never more than the cores)")
       ->check(CLI::Range(0, 1024));
+  cmd->add_option("--episodes", o->episodes, "stop after this many episodes (episode k always has the same world)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{100000000}));
   cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
   cmd->add_option("--out", o->out, "run directory for the resolved scenario (default: runs/run_<scenario name>)");
   cmd->add_option("--trajectory", o->trajectory, "write every env's state at every step to this CSV file");
@@ -70,6 +73,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     VecEnv::Options opts;
     opts.num_envs = o->envs;
     opts.threads = o->threads;
+    opts.episode_limit = o->episodes;
     VecEnv env(scenario, robot, opts);
     const int n = env.num_envs();
     policy->configure(n);
@@ -82,9 +86,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
       traj << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,outcome\n";
     }
     std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
-    ObservationBatch obs;
-    obs.num_envs = n;
     int counts[4] = {0, 0, 0, 0};
+    double sum_return = 0, sum_explored = 0;
+    std::vector<double> sum_terms(env.reward_terms().size(), 0.0);
     double sum_len = 0, sum_path = 0;
     int episodes = 0;
     int pictures = 0;
@@ -114,8 +118,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     if (!o->frames_dir.empty() && env.env(0).perception.depth.metres.empty())
       throw ConfigError(o->scenario + ": --save-frames needs a sensor (e.g. apnav.sensor.depth_camera) in the scenario");
     const auto t0 = std::chrono::steady_clock::now();
-    for (int s = 0; s < o->steps; ++s) {
-      policy->act(obs, actions);
+    int steps_done = 0;
+    for (int s = 0; s < o->steps && !env.all_done(); ++s, ++steps_done) {
+      policy->act(env.observations(), actions);
       env.step(actions);
       save_frames(s);
       for (const auto& r : env.finished()) {
@@ -123,6 +128,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         ++episodes;
         sum_len += r.duration_s;
         sum_path += r.path_length_m;
+        sum_return += r.episode_return;
+        sum_explored += r.explored_fraction;
+        for (std::size_t k = 0; k < sum_terms.size(); ++k) sum_terms[k] += r.term_sums[k];
         policy->reset(r.env, stream_seed(scenario.spec().seed, env.env(r.env).episode, Stream::kPolicy));
       }
       if (traj.is_open()) {
@@ -137,17 +145,26 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
       }
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double env_steps = static_cast<double>(o->steps) * n;
+    const double env_steps = static_cast<double>(steps_done) * n;
     std::cout << fmt::format("scenario '{}': robot '{}' ({:.3g} kg), world {}, policy {}\n", scenario.spec().name,
                              robot.name(), robot.mass(), scenario.find("world")->plugin_name(), policy->plugin_name());
     std::cout << fmt::format("{} envs x {} control steps ({:.0f} Hz control, {} physics substeps), {} thread(s)\n", n,
-                             o->steps, 1.0 / env.control_dt(), env.substeps(), env.threads());
+                             steps_done, 1.0 / env.control_dt(), env.substeps(), env.threads());
     std::cout << fmt::format("episodes finished: {}  success {}  crash {}  timeout {}\n", episodes,
                              counts[static_cast<int>(Outcome::kSuccess)], counts[static_cast<int>(Outcome::kCrash)],
                              counts[static_cast<int>(Outcome::kTimeout)]);
-    if (episodes > 0)
-      std::cout << fmt::format("mean episode length {:.2f} s, mean path length {:.2f} m\n", sum_len / episodes,
-                               sum_path / episodes);
+    if (episodes > 0) {
+      std::cout << fmt::format("rates: success {:.1f} %  crash {:.1f} %  timeout {:.1f} %\n",
+                               100.0 * counts[static_cast<int>(Outcome::kSuccess)] / episodes,
+                               100.0 * counts[static_cast<int>(Outcome::kCrash)] / episodes,
+                               100.0 * counts[static_cast<int>(Outcome::kTimeout)] / episodes);
+      std::cout << fmt::format("mean episode length {:.2f} s, mean path length {:.2f} m, mean return {:.2f}, mean explored {:.1f} %\n",
+                               sum_len / episodes, sum_path / episodes, sum_return / episodes, 100.0 * sum_explored / episodes);
+      std::string terms;
+      for (std::size_t k = 0; k < sum_terms.size(); ++k)
+        terms += fmt::format("  {} {:.3f}", env.reward_terms()[k], sum_terms[k] / episodes);
+      if (!terms.empty()) std::cout << "mean episode sum per reward term:" << terms << "\n";
+    }
     std::cout << fmt::format("wall time {:.3f} s: {:.0f} env steps/s\n", wall, env_steps / std::max(wall, 1e-9));
     std::cout << fmt::format("resolved scenario: {}/scenario.resolved.yaml\n", out_dir);
     if (pictures > 0) std::cout << fmt::format("wrote {} pictures to {}\n", pictures, o->frames_dir);

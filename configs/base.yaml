@@ -26,6 +26,9 @@ controller:
 action_filters:
   scale:
     plugin: apnav.action_filter.scale
+  fov:
+    plugin: apnav.action_filter.fov
+    enabled: false
 
 policy:
   plugin: apnav.policy.hover
@@ -42,3 +45,25 @@ mapping:
     plugin: apnav.mapping.local_map
   ground_truth:
     plugin: apnav.mapping.ground_truth
+
+# The paper's reward R = r_t + l_t + n_t + p_t, plus the crash penalty. n_t is off by default (the
+# paper: "not used unless explicitly stated"); the +n_t variant switches it on.
+rewards:
+  progress:
+    plugin: apnav.reward.progress
+  smoothness:
+    plugin: apnav.reward.smoothness
+  proximity:
+    plugin: apnav.reward.proximity
+  info_gain:
+    plugin: apnav.reward.info_gain
+    enabled: false
+  collision:
+    plugin: apnav.reward.collision
+
+encoder:
+  plugin: apnav.encoder.pooled_depth
+
+# The vector observation plus (in the +Grid variants) the local grid.
+observation:
+  grid: false

@@ -16,6 +16,7 @@ add_library(apnav_core SHARED
   src/vec_env.cpp
   src/ray_scene.cpp
   src/mapping/voxel_map.cpp
+  src/mapping/voxelized_world.cpp
   src/pictures.cpp
 )
 add_library(apnav::core ALIAS apnav_core)

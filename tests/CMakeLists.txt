@@ -37,3 +37,4 @@ target_compile_definitions(test_out_of_tree PRIVATE APNAV_CMAKE="${CMAKE_COMMAND
 apnav_test(test_robot_world test_robot_world.cpp)
 apnav_test(test_dynamics test_dynamics.cpp)
 apnav_test(test_perception test_perception.cpp)
+apnav_test(test_task test_task.cpp)

@@ -15,7 +15,7 @@ const std::vector<ScenarioSlot>& scenario_slots() {
       {"controller", "controller", false}, {"camera_actuator", "actuator", false},
       {"sensors", "sensor", true},         {"mapping", "mapping", true},
       {"rewards", "reward", true},         {"action_filters", "action_filter", true},
-      {"policy", "policy", false},
+      {"encoder", "encoder", false},       {"policy", "policy", false},
   };
   return slots;
 }
@@ -39,6 +39,7 @@ std::vector<std::pair<std::string, const config::PluginRef*>> refs_of(const Scen
   else if (k == "mapping") many(s.mapping);
   else if (k == "rewards") many(s.rewards);
   else if (k == "action_filters") many(s.action_filters);
+  else if (k == "encoder") one(s.encoder);
   else if (k == "policy") one(s.policy);
   return out;
 }

@@ -16,6 +16,21 @@ const char* outcome_name(Outcome o) {
   return "?";
 }
 
+std::vector<ObservationField> observation_layout(int latent_dim) {
+  return {
+      {"goal_direction", 3, "unit vector to the goal, vehicle frame (from the noisy position)"},
+      {"goal_distance", 1, "distance to the goal (m)"},
+      {"roll", 1, "roll (rad)"},
+      {"pitch", 1, "pitch (rad)"},
+      {"linear_velocity", 3, "body-frame linear velocity (m/s, noisy)"},
+      {"angular_velocity", 3, "body-frame angular velocity (rad/s)"},
+      {"camera_pitch", 1, "measured camera pitch (rad, positive looks down)"},
+      {"camera_yaw", 1, "measured camera yaw (rad, positive looks left)"},
+      {"previous_action", 6, "previous action in physical units: vx, vy, vz (m/s), yaw rate (rad/s), camera pitch and yaw setpoints (rad)"},
+      {"depth_latent", latent_dim, "the encoder plugin's latent of the current depth frame"},
+  };
+}
+
 std::uint64_t stream_seed(std::uint64_t scenario_seed, std::uint64_t episode, Stream stream) {
   return derive_seed(scenario_seed, episode, static_cast<std::uint64_t>(stream));
 }
@@ -45,6 +60,15 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   actuator_ = dynamic_cast<CameraActuator*>(scenario.find("camera_actuator"));
   for (Plugin* p : scenario.enabled("sensors")) sensors_.push_back(dynamic_cast<Sensor*>(p));
   for (Plugin* p : scenario.enabled("mapping")) mappers_.push_back(dynamic_cast<Mapper*>(p));
+  for (const auto& sp : scenario.plugins()) {
+    if (sp.slot != "rewards" || !sp.enabled) continue;
+    reward_terms_.push_back(dynamic_cast<RewardTerm*>(sp.plugin.get()));
+    reward_names_.push_back(sp.key_path.substr(std::string("rewards.").size()));
+  }
+  encoder_ = dynamic_cast<DepthEncoder*>(scenario.find("encoder"));
+  obs_settings_ = scenario.spec().observation;
+  if (encoder_ != nullptr && sensors_.empty())
+    throw ConfigError("scenario '" + scenario.spec().name + "': the encoder needs a depth sensor");
   if (!mappers_.empty() && sensors_.empty())
     throw ConfigError("scenario '" + scenario.spec().name + "': mapping plugins need a sensor to map from");
   dynamics_->bind(robot);
@@ -59,8 +83,17 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   control_dt_ = 1.0 / es.control_rate_hz;
   physics_dt_ = control_dt_ / substeps_;
   max_steps_ = static_cast<int>(std::llround(es.episode_timeout_s / control_dt_));
+  success_radius_ = es.success_radius;
+  success_at_timeout_ = es.success_rule == "at_timeout";
   const int n = options.num_envs > 0 ? options.num_envs : es.num_envs;
   envs_.resize(static_cast<std::size_t>(n));
+  latent_dim_ = encoder_ != nullptr ? encoder_->latent_dim() : 0;
+  state_dim_ = kStateBaseDim + latent_dim_;
+  obs_state_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(state_dim_), 0.0f);
+  if (obs_settings_.grid) obs_grid_.assign(static_cast<std::size_t>(n) * LocalGrid::kCells, 0);
+  latents_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(latent_dim_), 0.0f);
+  rewards_.assign(static_cast<std::size_t>(n), 0.0f);
+  privileged_.resize(static_cast<std::size_t>(n));
   for (auto& e : envs_) {
     e.dynamics_state = dynamics_->make_state();
     e.controller_state = controller_->make_state();
@@ -68,6 +101,9 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
     if (actuator_ != nullptr) e.actuator_state = actuator_->make_state();
     for (Sensor* x : sensors_) e.sensor_states.push_back(x->make_state());
     for (Mapper* x : mappers_) e.mapper_states.push_back(x->make_state());
+    for (RewardTerm* r : reward_terms_) e.reward_states.push_back(r->make_state());
+    e.term_values.assign(reward_terms_.size(), 0.0);
+    e.term_sums.assign(reward_terms_.size(), 0.0);
   }
   reset();
 }
@@ -80,6 +116,7 @@ void VecEnv::reset() {
   std::vector<std::uint64_t> episodes(envs_.size());
   for (auto& ep : episodes) ep = next_episode_++;
   pool_.parallel_for(num_envs(), [&](int i) { reset_env(envs_[static_cast<std::size_t>(i)], episodes[static_cast<std::size_t>(i)]); });
+  observe();
 }
 
 void VecEnv::reset_env(Env& e, std::uint64_t episode) {
@@ -103,6 +140,14 @@ void VecEnv::reset_env(Env& e, std::uint64_t episode) {
   dynamics_->reset(*e.dynamics_state, e.vehicle, e.vehicle_rng);
   controller_->reset(*e.controller_state, e.vehicle_rng);
   e.command = Command{};
+  e.action.fill(0.0);
+  e.prev_action.fill(0.0);
+  e.reward = 0.0;
+  e.episode_return = 0.0;
+  std::fill(e.term_sums.begin(), e.term_sums.end(), 0.0);
+  std::fill(e.term_values.begin(), e.term_values.end(), 0.0);
+  for (std::size_t k = 0; k < reward_terms_.size(); ++k) reward_terms_[k]->reset(e.reward_states[k].get());
+  e.prev_goal_distance = (e.layout.goal - e.vehicle.position).norm();
   e.sensor_rng.seed(stream_seed(seed_, episode, Stream::kSensor));
   e.perception.gimbal = GimbalState{};
   if (actuator_ != nullptr) actuator_->reset(*e.actuator_state, e.perception.gimbal, e.sensor_rng);
@@ -145,20 +190,58 @@ void VecEnv::step_env(Env& e, std::span<const float> raw) {
   }
   e.path_length += (e.vehicle.position - start).norm();
   ++e.step;
-  if (e.outcome == Outcome::kCrash) return;
-  if (actuator_ != nullptr)
-    actuator_->step(*e.actuator_state, e.perception.gimbal, e.command.camera_pitch, e.command.camera_yaw, control_dt_);
-  perceive(e);
-  const double d = (e.layout.goal - e.vehicle.position).norm();
-  const bool near = d < options_.termination.success_radius;
-  const bool timeout = e.step >= max_steps_;
-  if (options_.termination.success_at_timeout_only) {
-    if (timeout) e.outcome = near ? Outcome::kSuccess : Outcome::kTimeout;
-  } else if (near) {
-    e.outcome = Outcome::kSuccess;
-  } else if (timeout) {
-    e.outcome = Outcome::kTimeout;
+  e.action = e.command.as_array();
+  if (e.outcome == Outcome::kCrash) {
+    e.perception.exploration.new_voxels = 0;  // nothing was seen on the way into the obstacle
+  } else {
+    if (actuator_ != nullptr)
+      actuator_->step(*e.actuator_state, e.perception.gimbal, e.command.camera_pitch, e.command.camera_yaw, control_dt_);
+    perceive(e);
+    // The labels exclude each other: crash first, then success, then timeout.
+    const double d = (e.layout.goal - e.vehicle.position).norm();
+    const bool near = d < success_radius_;
+    const bool timeout = e.step >= max_steps_;
+    if (success_at_timeout_) {
+      if (timeout) e.outcome = near ? Outcome::kSuccess : Outcome::kTimeout;
+    } else if (near) {
+      e.outcome = Outcome::kSuccess;
+    } else if (timeout) {
+      e.outcome = Outcome::kTimeout;
+    }
   }
+  compute_reward(e, e.step == 1);
+  e.prev_action = e.action;
+}
+
+void VecEnv::compute_reward(Env& e, bool first_step) {
+  RewardContext ctx;
+  ctx.vehicle = &e.vehicle;
+  ctx.layout = &e.layout;
+  ctx.perception = &e.perception;
+  ctx.goal_distance = (e.layout.goal - e.vehicle.position).norm();
+  ctx.previous_goal_distance = e.prev_goal_distance;
+  ctx.first_step = first_step;
+  ctx.action = e.action;
+  ctx.previous_action = e.prev_action;
+  ctx.outcome = e.outcome;
+  ctx.step = e.step;
+  double total = 0.0;
+  const RewardValue* winner = nullptr;
+  RewardValue values[64];
+  const std::size_t nterms = std::min<std::size_t>(reward_terms_.size(), 64);
+  for (std::size_t k = 0; k < nterms; ++k) {
+    values[k] = reward_terms_[k]->compute(e.reward_states[k].get(), ctx);
+    e.term_values[k] = values[k].value;
+    e.term_sums[k] += values[k].value;
+    if (values[k].overrides) {
+      if (winner == nullptr || values[k].priority > winner->priority) winner = &values[k];
+    } else {
+      total += values[k].value;
+    }
+  }
+  e.reward = winner != nullptr ? winner->value : total;
+  e.episode_return += e.reward;
+  e.prev_goal_distance = ctx.goal_distance;
 }
 
 void VecEnv::step(std::span<const float> raw_actions) {
@@ -173,6 +256,7 @@ void VecEnv::step(std::span<const float> raw_actions) {
   std::vector<std::pair<int, std::uint64_t>> to_reset;
   for (int i = 0; i < num_envs(); ++i) {
     Env& e = envs_[static_cast<std::size_t>(i)];
+    rewards_[static_cast<std::size_t>(i)] = e.active ? static_cast<float>(e.reward) : 0.0f;
     if (!e.active || e.outcome == Outcome::kRunning) continue;
     EpisodeResult r;
     r.episode = e.episode;
@@ -184,6 +268,9 @@ void VecEnv::step(std::span<const float> raw_actions) {
     r.path_length_m = e.path_length;
     r.final_goal_distance_m = (e.layout.goal - e.vehicle.position).norm();
     r.final_state = e.vehicle;
+    r.episode_return = e.episode_return;
+    r.term_sums = e.term_sums;
+    r.explored_fraction = e.perception.has_exploration ? e.perception.exploration.explored_fraction() : 0.0;
     finished_.push_back(r);
     to_reset.emplace_back(i, next_episode_++);
   }
@@ -191,6 +278,60 @@ void VecEnv::step(std::span<const float> raw_actions) {
     reset_env(envs_[static_cast<std::size_t>(to_reset[static_cast<std::size_t>(k)].first)],
               to_reset[static_cast<std::size_t>(k)].second);
   });
+  observe();
+}
+
+void VecEnv::observe() {
+  const int n = num_envs();
+  if (encoder_ != nullptr) {
+    frames_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) frames_[static_cast<std::size_t>(i)] = &envs_[static_cast<std::size_t>(i)].perception.depth;
+    encoder_->encode(frames_, latents_);
+  }
+  pool_.parallel_for(n, [&](int i) {
+    Env& e = envs_[static_cast<std::size_t>(i)];
+    privileged_[static_cast<std::size_t>(i)] = {&e.world, &e.layout, &e.vehicle, &e.perception.gimbal, e.episode};
+    float* o = obs_state_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(state_dim_);
+    const auto& v = e.vehicle;
+    const ObservationSettings& ns = obs_settings_;
+    Rng& rng = e.sensor_rng;
+    // Goal in the vehicle frame, from a noisy position.
+    Vec3 p = v.position;
+    for (int k = 0; k < 3; ++k) p[k] += ns.position_noise > 0 ? rng.uniform(-ns.position_noise, ns.position_noise) : 0.0;
+    const Vec3 to_goal = vehicle_quat(v.attitude).inverse() * (e.layout.goal - p);
+    const double dist = to_goal.norm();
+    const Vec3 unit = dist > 1e-9 ? Vec3(to_goal / dist) : Vec3::Zero();
+    const Vec3 euler = euler_from_quat(v.attitude);
+    const Mat3 Rt = v.attitude.toRotationMatrix().transpose();
+    Vec3 vb = Rt * v.velocity;
+    for (int k = 0; k < 3; ++k) vb[k] += ns.velocity_noise > 0 ? rng.uniform(-ns.velocity_noise, ns.velocity_noise) : 0.0;
+    const double an = ns.attitude_noise;
+    const float state[kStateBaseDim] = {
+        float(unit.x()), float(unit.y()), float(unit.z()), float(dist),
+        float(euler.x() + (an > 0 ? rng.uniform(-an, an) : 0.0)), float(euler.y() + (an > 0 ? rng.uniform(-an, an) : 0.0)),
+        float(vb.x()), float(vb.y()), float(vb.z()),
+        float(v.body_rates.x()), float(v.body_rates.y()), float(v.body_rates.z()),
+        float(e.perception.gimbal.pitch), float(e.perception.gimbal.yaw),
+        float(e.prev_action[0]), float(e.prev_action[1]), float(e.prev_action[2]),
+        float(e.prev_action[3]), float(e.prev_action[4]), float(e.prev_action[5])};
+    std::copy(state, state + kStateBaseDim, o);
+    std::copy_n(latents_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(latent_dim_), latent_dim_,
+                o + kStateBaseDim);
+    if (ns.grid)
+      std::copy(e.perception.local_grid.cells.begin(), e.perception.local_grid.cells.end(),
+                obs_grid_.begin() + static_cast<std::ptrdiff_t>(i) * LocalGrid::kCells);
+  });
+}
+
+ObservationBatch VecEnv::observations() const {
+  ObservationBatch b;
+  b.num_envs = num_envs();
+  b.state_dim = state_dim_;
+  b.state = obs_state_.data();
+  b.grid_cells = obs_settings_.grid ? LocalGrid::kCells : 0;
+  b.grid = obs_settings_.grid ? obs_grid_.data() : nullptr;
+  b.privileged = privileged_.data();
+  return b;
 }
 
 bool VecEnv::all_done() const {

@@ -23,15 +23,41 @@ struct EnvSettings {
   double control_rate_hz = 10.0;    ///< policy / camera / mapping rate
   int physics_substeps = 10;        ///< physics steps per control step (100 Hz at the defaults)
   double episode_timeout_s = 10.0;  ///< the paper's 10 s
+  double success_radius = 1.0;
+  std::string success_rule = "reach";
 
   template <class A>
   void describe(A& a) {
     using namespace config;
+    a("success_radius", success_radius, "success: within this distance of the goal (m)", greater_than(0.0));
+    a("success_rule", success_rule,
+      "reach: the episode succeeds when the robot comes within success_radius (the paper); at_timeout: "
+      "episodes run to the timeout and succeed if the robot is then within it (the reference)",
+      one_of({"reach", "at_timeout"}));
     a("num_envs", num_envs, "environments stepped together", between(1, 65536));
     a("threads", threads, "worker threads; 0 = one per core (never more than the cores)", between(0, 1024));
     a("control_rate_hz", control_rate_hz, "control, camera and mapping rate", greater_than(0.0));
     a("physics_substeps", physics_substeps, "physics steps per control step", between(1, 1000));
     a("episode_timeout_s", episode_timeout_s, "episode length before a timeout", greater_than(0.0));
+  }
+};
+
+/// What the policy observes besides the vector state (docs/OBSERVATIONS.md).
+struct ObservationSettings {
+  bool grid = true;
+  double position_noise = 0.1;
+  double velocity_noise = 0.05;
+  double attitude_noise = 0.0;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("grid", grid, "observe the 21^3 local occupancy grid (the +Grid variants)");
+    a("position_noise", position_noise, "position error in the goal terms: U(-value, value) per axis (m); the paper: 0.1",
+      at_least(0.0));
+    a("velocity_noise", velocity_noise, "linear velocity error: U(-value, value) per axis (m/s); the paper: 0.05",
+      at_least(0.0));
+    a("attitude_noise", attitude_noise, "roll and pitch error: U(-value, value) (rad); the reference: 0.05",
+      at_least(0.0));
   }
 };
 
@@ -50,6 +76,8 @@ struct ScenarioSpec {
   config::Named<config::PluginRef> mapping;
   config::Named<config::PluginRef> rewards;
   config::Named<config::PluginRef> action_filters;
+  std::optional<config::PluginRef> encoder;
+  ObservationSettings observation;
   std::optional<config::PluginRef> policy;
 
   template <class A>
@@ -68,6 +96,8 @@ struct ScenarioSpec {
     a("mapping", mapping, "named mapping plugins");
     a("rewards", rewards, "named reward-term plugins; the reward is their sum");
     a("action_filters", action_filters, "named action filters, applied in the order written");
+    a("encoder", encoder, "depth encoder plugin: the latent part of the observation");
+    a("observation", observation, "observation contents and noise");
     a("policy", policy, "default policy plugin");
   }
 };

@@ -2,6 +2,7 @@
 // libapnav_core, so the host's dynamic_cast recognises objects created inside plugin libraries.
 #include "apnav/plugin/policy.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
+#include "apnav/plugin/task_plugins.hpp"
 
 namespace apnav {
 PluginState::~PluginState() = default;
@@ -13,4 +14,6 @@ ActionFilter::~ActionFilter() = default;
 CameraActuator::~CameraActuator() = default;
 Sensor::~Sensor() = default;
 Mapper::~Mapper() = default;
+RewardTerm::~RewardTerm() = default;
+DepthEncoder::~DepthEncoder() = default;
 }  // namespace apnav

@@ -18,6 +18,7 @@ std::vector<PluginKind>& kinds_table() {
       {"mapping", "builds occupancy maps and exploration bookkeeping"},
       {"reward", "one term of the reward"},
       {"action_filter", "transforms the policy's raw action before it is applied"},
+      {"encoder", "compresses depth images into the latent vector the policy observes"},
       {"policy", "chooses actions from observations"},
   };
   return kinds;

@@ -11,13 +11,29 @@ namespace apnav {
 
 inline constexpr int kActionDim = 6;
 
-/// Observations of a batch of envs, row-major. `grid` is null for variants without the local grid.
+struct EpisodeLayout;
+struct VehicleState;
+struct GimbalState;
+class World;
+
+/// Ground truth about one env, for privileged policies (the expert); absent on a real robot.
+struct PrivilegedView {
+  const World* world = nullptr;
+  const EpisodeLayout* layout = nullptr;
+  const VehicleState* vehicle = nullptr;
+  const GimbalState* gimbal = nullptr;
+  std::uint64_t episode = 0;
+};
+
+/// Observations of a batch of envs, row-major (layout in docs/OBSERVATIONS.md). `grid` is null for
+/// variants without the local grid; `privileged` is null outside simulation.
 struct ObservationBatch {
   int num_envs = 0;
   int state_dim = 0;
-  const float* state = nullptr;         ///< num_envs x state_dim
+  const float* state = nullptr;             ///< num_envs x state_dim
   int grid_cells = 0;
-  const std::int8_t* grid = nullptr;    ///< num_envs x grid_cells
+  const std::uint8_t* grid = nullptr;       ///< num_envs x grid_cells: 0 unknown, 1 free, 2 occupied
+  const PrivilegedView* privileged = nullptr;  ///< num_envs entries
 };
 
 class Policy : public Plugin {

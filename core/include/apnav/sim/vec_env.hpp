@@ -11,7 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "apnav/plugin/policy.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
+#include "apnav/plugin/task_plugins.hpp"
 #include "apnav/rng.hpp"
 #include "apnav/robot_model.hpp"
 #include "apnav/scenario.hpp"
@@ -21,8 +23,6 @@
 
 namespace apnav {
 
-enum class Outcome : std::uint8_t { kRunning = 0, kSuccess, kCrash, kTimeout };
-const char* outcome_name(Outcome o);
 
 /// Random streams of one episode; separate so that a plugin drawing more numbers in one stage does
 /// not change what another stage sees.
@@ -40,6 +40,9 @@ struct EpisodeResult {
   double path_length_m = 0.0;
   double final_goal_distance_m = 0.0;
   VehicleState final_state;   ///< vehicle state at the end (at the contact for crashes)
+  double episode_return = 0.0;
+  std::vector<double> term_sums;  ///< per reward term (VecEnv::reward_terms() order)
+  double explored_fraction = 0.0; ///< ground-truth exploration at the end (0 without the plugin)
 };
 
 /// Everything one environment holds.
@@ -57,6 +60,15 @@ struct Env {
   std::vector<std::unique_ptr<PluginState>> mapper_states;
   Rng vehicle_rng;
   Rng sensor_rng;
+  // Task bookkeeping.
+  std::vector<std::unique_ptr<PluginState>> reward_states;
+  std::vector<double> term_values;  ///< this step, per reward term
+  std::vector<double> term_sums;    ///< this episode, per reward term
+  double reward = 0.0;              ///< this step
+  double episode_return = 0.0;
+  std::array<double, 6> action{};       ///< this step's action in physical units
+  std::array<double, 6> prev_action{};  ///< the previous step's
+  double prev_goal_distance = 0.0;
   std::uint64_t episode = 0;
   int step = 0;
   bool active = true;          ///< false once the episode limit is reached
@@ -65,11 +77,17 @@ struct Env {
   double path_length = 0.0;
 };
 
-/// How the VecEnv decides an episode is over.
-struct TerminationSettings {
-  double success_radius = 1.0;
-  bool success_at_timeout_only = false;  ///< the reference: judged only at the timeout step
+/// The fixed part of the observation vector, before the depth latent (docs/OBSERVATIONS.md).
+inline constexpr int kStateBaseDim = 20;
+
+/// One named block of the observation vector.
+struct ObservationField {
+  std::string name;
+  int size;
+  std::string meaning;
 };
+/// The observation vector's blocks in order (the depth latent last, `latent_dim` wide).
+std::vector<ObservationField> observation_layout(int latent_dim);
 
 class VecEnv {
  public:
@@ -77,7 +95,6 @@ class VecEnv {
     int num_envs = 0;                   ///< 0: the scenario's env.num_envs
     int threads = -1;                   ///< -1: the scenario's env.threads
     std::int64_t episode_limit = -1;    ///< stop starting episodes at this index (-1: never)
-    TerminationSettings termination;
     bool check_collisions = true;       ///< false only for benchmarks and debugging
   };
 
@@ -102,6 +119,15 @@ class VecEnv {
   [[nodiscard]] const Env& env(int i) const { return envs_.at(static_cast<std::size_t>(i)); }
   /// Episodes that ended during the last step(), in env order.
   [[nodiscard]] const std::vector<EpisodeResult>& finished() const { return finished_; }
+  /// Per-env reward of the last step.
+  [[nodiscard]] const std::vector<float>& rewards() const { return rewards_; }
+  /// Names of the reward terms (scenario keys: "progress", "smoothness", ...).
+  [[nodiscard]] const std::vector<std::string>& reward_terms() const { return reward_names_; }
+  /// The observations after the last step() or reset(): for envs whose episode just ended, the
+  /// first observation of their next episode.
+  [[nodiscard]] ObservationBatch observations() const;
+  [[nodiscard]] int state_dim() const { return state_dim_; }
+  [[nodiscard]] int latent_dim() const { return latent_dim_; }
   /// True when the episode limit is reached and no env is active.
   [[nodiscard]] bool all_done() const;
   [[nodiscard]] const RobotModel& robot() const { return robot_; }
@@ -112,6 +138,9 @@ class VecEnv {
   void step_env(Env& e, std::span<const float> raw);
   /// Renders the sensors and updates the maps from the env's current state.
   void perceive(Env& e);
+  void compute_reward(Env& e, bool first_step);
+  /// Encodes every env's depth frame and assembles the observation buffers.
+  void observe();
 
   const RobotModel& robot_;
   std::uint64_t seed_;
@@ -122,14 +151,28 @@ class VecEnv {
   std::vector<Sensor*> sensors_;
   std::vector<Mapper*> mappers_;
   std::vector<ActionFilter*> filters_;
+  std::vector<RewardTerm*> reward_terms_;
+  std::vector<std::string> reward_names_;
+  DepthEncoder* encoder_ = nullptr;
+  ObservationSettings obs_settings_;
   Options options_;
   double control_dt_ = 0.1;
   double physics_dt_ = 0.01;
   int substeps_ = 10;
   int max_steps_ = 100;
+  double success_radius_ = 1.0;
+  bool success_at_timeout_ = false;
   std::uint64_t next_episode_ = 0;
   std::vector<Env> envs_;
   std::vector<EpisodeResult> finished_;
+  std::vector<float> rewards_;
+  int latent_dim_ = 0;
+  int state_dim_ = 0;
+  std::vector<float> obs_state_;
+  std::vector<std::uint8_t> obs_grid_;
+  std::vector<float> latents_;
+  std::vector<const DepthFrame*> frames_;
+  std::vector<PrivilegedView> privileged_;
   ThreadPool pool_;
 };
 

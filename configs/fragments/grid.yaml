@@ -1,0 +1,3 @@
+# +Grid: the 21^3 ego-centric occupancy grid is part of the observation.
+observation:
+  grid: true

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_action_filter_fov SOURCES fov_action_filter.cpp)

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_encoder_pooled_depth SOURCES pooled_depth_encoder.cpp)

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_policy_expert SOURCES expert_policy.cpp)

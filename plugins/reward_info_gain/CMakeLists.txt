@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_reward_info_gain SOURCES info_gain_reward.cpp)

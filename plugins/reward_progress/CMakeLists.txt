@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_reward_progress SOURCES progress_reward.cpp)

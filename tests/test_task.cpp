@@ -1,0 +1,305 @@
+// Reward terms (both forms) against hand-computed values, termination labels, the FOV filter on
+// constructed frusta, the observation layout against the docs, the variants and the expert.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include "apnav/plugin/policy.hpp"
+#include "apnav/plugin/sim_plugins.hpp"
+#include "apnav/plugin/task_plugins.hpp"
+#include "apnav/sim/vec_env.hpp"
+#include "sim_support.hpp"
+
+using apnav::RewardContext;
+using apnav::RewardValue;
+using apnav::Vec3;
+using ::testing::HasSubstr;
+
+namespace {
+
+RewardValue term(const std::string& name, const std::string& cfg, const RewardContext& ctx) {
+  auto t = apnav::test::make_plugin<apnav::RewardTerm>(name, cfg);
+  auto s = t->make_state();
+  t->reset(s.get());
+  return t->compute(s.get(), ctx);
+}
+
+RewardContext distances(double prev, double now, bool first = false) {
+  static apnav::Perception p;
+  RewardContext c;
+  c.perception = &p;
+  c.previous_goal_distance = prev;
+  c.goal_distance = now;
+  c.first_step = first;
+  return c;
+}
+
+}  // namespace
+
+TEST(Rewards, ProgressPaperForm) {
+  const auto r = term("apnav.reward.progress", "{}", distances(5.0, 4.5));
+  EXPECT_NEAR(r.value, 10.0 * 0.5 + 10.0 * std::exp(-4.5 * 4.5), 1e-12);
+  EXPECT_FALSE(r.overrides);
+  const auto near = term("apnav.reward.progress", "lambda_d: 2\nlambda_e: 3\nalpha: 0.5\n", distances(1.0, 1.2));
+  EXPECT_NEAR(near.value, 2.0 * -0.2 + 3.0 * std::exp(-0.5 * 1.44), 1e-12);
+  // No distance term on the first step.
+  EXPECT_NEAR(term("apnav.reward.progress", "{}", distances(100, 4.5, true)).value, 10.0 * std::exp(-20.25), 1e-12);
+}
+
+TEST(Rewards, ProgressReferenceForm) {
+  const double g = 5.0 * std::exp(-1.0 * 0.25) + 5.0 * std::exp(-5.0 * 0.25);
+  EXPECT_NEAR(term("apnav.reward.progress", "form: reference", distances(1.0, 0.5)).value, 10.0 * 0.5 + g, 1e-12);
+  const double g2 = 5.0 * std::exp(-1.0) + 5.0 * std::exp(-5.0);
+  EXPECT_NEAR(term("apnav.reward.progress", "form: reference", distances(0.5, 1.0)).value, 20.0 * -0.5 + g2, 1e-12);
+}
+
+TEST(Rewards, SmoothnessBothForms) {
+  RewardContext c = distances(1, 1);
+  c.action = {0.1, -0.2, 0.0, 0.5, 0.3, 0.0};
+  c.previous_action = {0.0, 0.0, 0.0, 0.0, 0.0, 0.1};
+  EXPECT_NEAR(term("apnav.reward.smoothness", "{}", c).value, -0.01 * (0.1 + 0.2 + 0.5 + 0.3 + 0.1), 1e-12);
+  EXPECT_NEAR(term("apnav.reward.smoothness", "lambda_a: [1, 0, 0, 0, 0, 2]", c).value, -(0.1 + 2 * 0.1), 1e-12);
+  double ref = 0;
+  for (double d : {0.1, -0.2, 0.0, 0.5, 0.3, -0.1}) ref += 0.01 * 0.25 * (std::exp(-5 * d * d) - 1);
+  EXPECT_NEAR(term("apnav.reward.smoothness", "form: reference", c).value, ref, 1e-12);
+}
+
+TEST(Rewards, InformationGainBothForms) {
+  apnav::Perception p;
+  p.has_exploration = true;
+  p.exploration = {1000, 5000, 100000};
+  RewardContext c = distances(1, 1);
+  c.perception = &p;
+  EXPECT_NEAR(term("apnav.reward.info_gain", "lambda_g: 0.001", c).value, 1.0, 1e-12);
+  // Reference: one step late. First step: the reset frame (5000 - 1000 observed before this step).
+  auto t = apnav::test::make_plugin<apnav::RewardTerm>("apnav.reward.info_gain", "form: reference");
+  auto s = t->make_state();
+  t->reset(s.get());
+  c.first_step = true;
+  EXPECT_NEAR(t->compute(s.get(), c).value, 100.0 * 4000 / 100000, 1e-12);
+  c.first_step = false;
+  p.exploration = {500, 5500, 100000};
+  EXPECT_NEAR(t->compute(s.get(), c).value, 100.0 * 1000 / 100000, 1e-12);  // the previous step's 1000
+  EXPECT_NEAR(t->compute(s.get(), c).value, 100.0 * 500 / 100000, 1e-12);
+  // Without the ground-truth plugin the term says what it needs.
+  apnav::Perception none;
+  c.perception = &none;
+  EXPECT_THROW(term("apnav.reward.info_gain", "{}", c), apnav::ConfigError);
+}
+
+TEST(Rewards, ProximityBothForms) {
+  apnav::Perception p;
+  p.has_local_grid = true;
+  p.local_grid.cells.fill(apnav::LocalGrid::kFree);
+  RewardContext c = distances(1, 1);
+  c.perception = &p;
+  auto at = [&](int i, int j, int k) -> std::uint8_t& {
+    return p.local_grid.cells[static_cast<std::size_t>(apnav::LocalGrid::index(10 + i, 10 + j, 10 + k))];
+  };
+  EXPECT_DOUBLE_EQ(term("apnav.reward.proximity", "{}", c).value, 0.0);
+  at(4, 0, 0) = apnav::LocalGrid::kOccupied;  // 0.4 m: inside the sphere
+  at(0, -3, 0) = apnav::LocalGrid::kUnknown;  // unknown counts too
+  at(3, 3, 0) = apnav::LocalGrid::kOccupied;  // 0.42 m: outside the sphere, inside the cube
+  EXPECT_NEAR(term("apnav.reward.proximity", "lambda_p: 0.5", c).value, -0.5 * 2, 1e-12);
+  const auto ref = term("apnav.reward.proximity", "form: reference", c);
+  EXPECT_TRUE(ref.overrides);
+  EXPECT_NEAR(ref.value, -1.0 - 2.0 / 343.0, 1e-12);  // (4,0,0) is outside the 7^3 block
+}
+
+TEST(Rewards, CollisionBothForms) {
+  RewardContext c = distances(1, 1);
+  c.outcome = apnav::Outcome::kCrash;
+  auto paper = term("apnav.reward.collision", "{}", c);
+  EXPECT_DOUBLE_EQ(paper.value, -2.0);
+  EXPECT_FALSE(paper.overrides);
+  auto ref = term("apnav.reward.collision", "form: reference", c);
+  EXPECT_TRUE(ref.overrides);
+  EXPECT_GT(ref.priority, 1);
+  c.outcome = apnav::Outcome::kSuccess;
+  EXPECT_DOUBLE_EQ(term("apnav.reward.collision", "success_bonus: 5", c).value, 5.0);
+}
+
+namespace {
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+std::string wall_task(const std::string& extra) {
+  return "name: task\nseed: 3\nrobot: " + apnav::test::kRobot + "\nenv: {num_envs: 1, threads: 1, episode_timeout_s: 3}\n"
+         "world: {plugin: apnav.world.corridor, num_obstacles: 0, lower_min: [-5, -3, -2], lower_max: [-5, -3, -2],"
+         " upper_min: [5, 3, 2], upper_max: [5, 3, 2], start_region: {min: [0.5, 0.5, 0.5], max: [0.5, 0.5, 0.5]},"
+         " start_yaw: [0, 0], goal_region: {min: [0.52, 0.5, 0.5], max: [0.52, 0.5, 0.5]}}\n"
+         "dynamics: {plugin: apnav.dynamics.quadrotor, disturbance: {distribution: none}, initial_velocity: 0, initial_body_rates: 0}\n"
+         "controller: {plugin: apnav.controller.lee_velocity, randomization: 0}\n"
+         "action_filters: {scale: {plugin: apnav.action_filter.scale}}\n" + extra;
+}
+}  // namespace
+
+TEST(Termination, SuccessOnReachOrOnlyAtTheTimeout) {
+  // The goal is 0.2 m from the start: reached at once with the paper's rule...
+  auto reach = apnav::test::scenario_from(wall_task(""));
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  apnav::VecEnv a(reach, robot);
+  std::vector<float> hover(6, 0.0f);
+  a.step(hover);
+  ASSERT_EQ(a.finished().size(), 1u);
+  EXPECT_EQ(a.finished()[0].outcome, apnav::Outcome::kSuccess);
+  EXPECT_EQ(a.finished()[0].steps, 1);
+  // ...and only at the 3 s timeout with the reference's.
+  auto late = apnav::test::scenario_from(
+      replaced(wall_task(""), "episode_timeout_s: 3", "episode_timeout_s: 3, success_rule: at_timeout"));
+  apnav::VecEnv b(late, robot);
+  int steps = 0;
+  while (b.finished().empty()) {
+    b.step(hover);
+    ++steps;
+  }
+  EXPECT_EQ(steps, 30);
+  EXPECT_EQ(b.finished()[0].outcome, apnav::Outcome::kSuccess);
+}
+
+TEST(Termination, ACrashIsNeverAlsoASuccessAndItsRewardIsTheCrashOverride) {
+  // Fly at the front wall with the goal beside the wall: the crash step is labelled crash only.
+  auto s = apnav::test::scenario_from(replaced(
+      replaced(wall_task("rewards:\n  progress: {plugin: apnav.reward.progress, form: reference}\n"
+                         "  collision: {plugin: apnav.reward.collision, form: reference}\n"),
+               "goal_region: {min: [0.52, 0.5, 0.5], max: [0.52, 0.5, 0.5]}",
+               "goal_region: {min: [0.5, 0.95, 0.5], max: [0.5, 0.95, 0.5]}"),
+      "episode_timeout_s: 3", "episode_timeout_s: 30"));
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  apnav::VecEnv env(s, robot);
+  std::vector<float> forward = {1, 0, 0, 0, 0, 0};
+  while (env.finished().empty()) env.step(forward);
+  EXPECT_EQ(env.finished()[0].outcome, apnav::Outcome::kCrash);
+  EXPECT_FLOAT_EQ(env.rewards()[0], -2.0f);  // the override replaces progress
+  ASSERT_EQ(env.reward_terms(), (std::vector<std::string>{"progress", "collision"}));
+  EXPECT_LT(env.finished()[0].term_sums[0], 0.0);  // flying away from the goal, logged though overridden
+  EXPECT_DOUBLE_EQ(env.finished()[0].term_sums[1], -2.0);
+}
+
+TEST(FovFilter, KeepsVelocityInsideTheFrustum) {
+  auto f = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.fov");
+  const double h = 43.5 * apnav::kPi / 180, v = 28.1 * apnav::kPi / 180;
+  apnav::ActionContext ctx;
+  std::vector<float> raw(6, 0.0f);
+  auto run = [&](const Vec3& cmd, double pitch, double yaw) {
+    ctx.camera_pitch = pitch;
+    ctx.camera_yaw = yaw;
+    apnav::Command c;
+    c.velocity = cmd;
+    f->apply(ctx, raw, c);
+    return c.velocity;
+  };
+  // Inside: unchanged.
+  EXPECT_TRUE(run(Vec3(0.8, 0.1, 0.0), 0, 0).isApprox(Vec3(0.8, 0.1, 0.0), 1e-12));
+  // Sideways: turned to the left edge, speed kept.
+  const Vec3 left = run(Vec3(0, 1, 0), 0, 0);
+  EXPECT_NEAR(left.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(std::atan2(left.y(), left.x()), h, 1e-9);
+  // Camera yawed 45 deg left: a sideways command is 1.5 deg outside, turned to the edge.
+  const Vec3 l2 = run(Vec3(0, 1, 0), 0, apnav::kPi / 4);
+  EXPECT_NEAR(std::atan2(l2.y(), l2.x()), apnav::kPi / 4 + h, 1e-9);
+  // Camera pitched 30 deg down: straight up is clamped to 28.1 deg above the camera axis.
+  const Vec3 up = run(Vec3(0, 0, 1), apnav::kPi / 6, 0);
+  EXPECT_NEAR(std::atan2(up.z(), std::hypot(up.x(), up.y())), v - apnav::kPi / 6, 1e-9);
+  EXPECT_NEAR(up.norm(), 1.0, 1e-12);
+  // Backwards folds to an edge, never behind the camera.
+  const Vec3 back = run(Vec3(-1, 0, 0), 0, 0);
+  EXPECT_GT(back.x(), 0.0);
+}
+
+TEST(Task, ObservationLayoutMatchesTheDocs) {
+  std::ifstream docs(std::string(APNAV_SOURCE_DIR) + "/docs/TASK.md");
+  std::stringstream ss;
+  ss << docs.rdbuf();
+  const std::string text = ss.str();
+  const std::regex row(R"(\| (\d+) \| ([a-z_]+) \| (\d+) \| ([^|]+) \|)");
+  std::vector<apnav::ObservationField> documented;
+  std::vector<int> indices;
+  for (std::sregex_iterator it(text.begin(), text.end(), row), end; it != end; ++it) {
+    indices.push_back(std::stoi((*it)[1]));
+    std::string meaning = (*it)[4];
+    meaning.erase(meaning.find_last_not_of(' ') + 1);
+    documented.push_back({(*it)[2], std::stoi((*it)[3]), meaning});
+  }
+  const auto layout = apnav::observation_layout(64);
+  ASSERT_EQ(documented.size(), layout.size());
+  int index = 0;
+  for (std::size_t k = 0; k < layout.size(); ++k) {
+    EXPECT_EQ(documented[k].name, layout[k].name);
+    EXPECT_EQ(documented[k].size, layout[k].size) << layout[k].name;
+    EXPECT_EQ(documented[k].meaning, layout[k].meaning) << layout[k].name;
+    EXPECT_EQ(indices[k], index) << layout[k].name;
+    index += layout[k].size;
+  }
+  EXPECT_EQ(index, apnav::kStateBaseDim + 64);
+}
+
+TEST(Task, ObservationValuesForAKnownState) {
+  auto s = apnav::test::scenario_from(
+      replaced(wall_task("sensors: {depth: {plugin: apnav.sensor.depth_camera, noise: false}}\n"
+                         "encoder: {plugin: apnav.encoder.pooled_depth}\n"
+                         "observation: {position_noise: 0, velocity_noise: 0, grid: true}\n"
+                         "mapping: {local_map: {plugin: apnav.mapping.local_map}}\n"),
+               "start_yaw: [0, 0]", "start_yaw: [1.5707963267948966, 1.5707963267948966]"));
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  apnav::VecEnv env(s, robot);
+  const auto obs = env.observations();
+  ASSERT_EQ(obs.state_dim, 84);
+  ASSERT_NE(obs.grid, nullptr);
+  // Goal 0.2 m along world +x; the robot faces +y, so the goal is to its right: vehicle -y.
+  EXPECT_NEAR(obs.state[0], 0.0, 1e-5);
+  EXPECT_NEAR(obs.state[1], -1.0, 1e-5);
+  EXPECT_NEAR(obs.state[3], 0.2, 1e-5);
+  for (int k = 20; k < 84; ++k) {
+    EXPECT_GE(obs.state[k], 0.0f);
+    EXPECT_LE(obs.state[k], 1.0f);
+  }
+}
+
+TEST(Variants, NineVariantsComposeTheRightPlugins) {
+  struct Expect {
+    const char* name;
+    bool static_camera, grid, fov, nt;
+  };
+  for (const Expect& e : {Expect{"static", true, false, false, false}, Expect{"static_fov", true, false, true, false},
+                          Expect{"static_grid", true, true, false, false}, Expect{"static_grid_fov", true, true, true, false},
+                          Expect{"active", false, false, false, false}, Expect{"active_fov", false, false, true, false},
+                          Expect{"active_grid", false, true, false, false}, Expect{"active_grid_fov", false, true, true, false},
+                          Expect{"active_grid_nt", false, true, false, true}}) {
+    auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/variants/" + e.name + ".yaml", {},
+                                   apnav::test::builtin_registry());
+    EXPECT_EQ(s.spec().name, e.name);
+    auto r = s.resolved();
+    EXPECT_EQ(r.find("camera_actuator")->find("mode")->value(), e.static_camera ? "static" : "active") << e.name;
+    EXPECT_EQ(r.find("observation")->find("grid")->value(), e.grid ? "true" : "false") << e.name;
+    EXPECT_EQ(s.find("action_filters.fov") != nullptr, e.fov) << e.name;
+    EXPECT_EQ(s.find("rewards.info_gain") != nullptr, e.nt) << e.name;
+  }
+}
+
+TEST(Expert, ReachesTheGoalInSeededCorridors) {
+  auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
+                                 {"env.num_envs=3", "world.num_obstacles=20"}, apnav::test::builtin_registry());
+  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
+  apnav::VecEnv::Options o;
+  o.episode_limit = 3;
+  apnav::VecEnv env(s, robot, o);
+  auto expert = apnav::test::make_plugin<apnav::Policy>("apnav.policy.expert");
+  expert->configure(env.num_envs());
+  std::vector<float> a(static_cast<std::size_t>(env.num_envs()) * 6);
+  int success = 0, crash = 0;
+  for (int step = 0; step < 200 && !env.all_done(); ++step) {
+    expert->act(env.observations(), a);
+    env.step(a);
+    for (const auto& r : env.finished()) {
+      success += r.outcome == apnav::Outcome::kSuccess;
+      crash += r.outcome == apnav::Outcome::kCrash;
+    }
+  }
+  EXPECT_EQ(success, 3);
+  EXPECT_EQ(crash, 0);
+}
