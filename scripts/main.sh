@@ -3,8 +3,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-echo "== default scenario, hover policy =="
-build/bin/apnav run configs/base.yaml --policy hover --steps 100
-echo
-echo "== default scenario, random policy =="
-build/bin/apnav run configs/base.yaml --policy random --steps 300
+echo "== default scenario (30-obstacle corridor), privileged expert, 48 seeded episodes =="
+build/bin/apnav run configs/base.yaml --policy expert --episodes 48 --envs 16 --steps 100000 --out runs/main

@@ -184,3 +184,15 @@ TEST(Cli, SaveFramesWritesPictures) {
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_THAT(bad.output, HasSubstr("--frame-envs: env 5 does not exist"));
 }
+
+TEST(Cli, CheckValidatesAllNineVariants) {
+  const std::string v = std::string(APNAV_SOURCE_DIR) + "/configs/variants/";
+  std::string files;
+  for (const char* n : {"static", "static_fov", "static_grid", "static_grid_fov", "active", "active_fov", "active_grid",
+                        "active_grid_fov", "active_grid_nt"})
+    files += " " + v + n + ".yaml";
+  auto r = run_apnav("check" + files);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n') > 9, true);
+  EXPECT_THAT(r.output, HasSubstr("ok: scenario 'active_grid_nt'"));
+}

@@ -39,3 +39,25 @@ TEST(OutOfTreePlugin, BuildsAgainstInstalledApnavAndLoadsByName) {
                                         (d.path() / "s.yaml").string());
   EXPECT_EQ(check.exit_code, 0) << check.output;
 }
+
+TEST(OutOfTreePlugin, AUserRewardTermSwitchedOnFromAnOverlay) {
+  apnav::test::TempDir d;
+  const std::string prefix = (d.path() / "prefix").string();
+  const std::string build = (d.path() / "build").string();
+  const std::string cmake = APNAV_CMAKE;
+  ASSERT_EQ(apnav::test::run_command(cmake + " --install " APNAV_BINARY_DIR " --prefix " + prefix).exit_code, 0);
+  auto configure = apnav::test::run_command(cmake + " -S " APNAV_SOURCE_DIR "/examples/altitude_reward -B " + build +
+                                            " -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix);
+  ASSERT_EQ(configure.exit_code, 0) << configure.output;
+  auto compile = apnav::test::run_command(cmake + " --build " + build);
+  ASSERT_EQ(compile.exit_code, 0) << compile.output;
+
+  // An overlay of the shipped base scenario adds the term.
+  d.write("with_altitude.yaml", "extends: " APNAV_SOURCE_DIR "/configs/base.yaml\nname: with_altitude\n"
+                                "rewards:\n  altitude:\n    plugin: mylab.reward.altitude\n    height: 2.0\n");
+  auto run = apnav::test::run_command("APNAV_PLUGIN_PATH=" + build + " " + prefix + "/bin/apnav run " +
+                                      (d.path() / "with_altitude.yaml").string() + " --policy expert --episodes 2 --envs 2 "
+                                      "--steps 200 --out " + (d.path() / "run").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("altitude -"));  // its per-episode sum is reported, and negative
+}
