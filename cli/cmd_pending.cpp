@@ -12,7 +12,6 @@ void add_pending_commands(CLI::App& app) {
   };
   static const Pending pending[] = {
       {"train", "train a policy for a scenario (APPO/PPO)"},
-      {"eval", "batch evaluation of variants x obstacle densities (the paper's Table I)"},
       {"node", "run the policy or the simulator as a ROS 2-compatible DDS node"},
   };
   for (const auto& p : pending) {

@@ -5,6 +5,7 @@
 
 #include "apnav/error.hpp"
 #include "apnav/mapping/voxel_map.hpp"
+#include "apnav/world.hpp"
 #include "apnav/sim/types.hpp"
 
 namespace apnav {
@@ -104,6 +105,97 @@ void write_topdown_png(const RollingVoxelMap& map, const World& world, const Veh
   if (to_goal.head<2>().norm() > 1e-6)
     cv::arrowedLine(img, rp, to_px(v.position + 1.5 * Vec3(to_goal.x(), to_goal.y(), 0).normalized()),
                     cv::Scalar(255, 0, 255), 2);
+  save(img, file);
+}
+
+void write_episode_png(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
+                       const std::vector<TrajectorySample>& traj, bool crashed, double success_radius,
+                       const std::string& title, const std::filesystem::path& file) {
+  const Eigen::AlignedBox3d& b = layout.bounds;
+  const double margin = 0.5;
+  const double wx = b.sizes().x() + 2 * margin, wy = b.sizes().y() + 2 * margin;
+  const double scale = 900.0 / std::max(wx, wy);  // pixels per metre
+  const int W = static_cast<int>(wx * scale), H = static_cast<int>(wy * scale) + 30;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](const Vec3& p) {
+    return cv::Point(static_cast<int>((p.x() - b.min().x() + margin) * scale),
+                     30 + static_cast<int>((b.max().y() + margin - p.y()) * scale));
+  };
+  // Observed ground truth: share of each column's voxels seen.
+  if (observed != nullptr) {
+    const auto& d = observed->dims();
+    const double r = observed->resolution();
+    for (int x = 0; x < d.x(); ++x)
+      for (int y = 0; y < d.y(); ++y) {
+        int n = 0;
+        for (int z = 0; z < d.z(); ++z) n += observed->is_observed({x, y, z}) ? 1 : 0;
+        if (n == 0) continue;
+        const double f = static_cast<double>(n) / d.z();
+        const Vec3 lo = observed->origin() + Vec3(x * r, (y + 1) * r, 0), hi = observed->origin() + Vec3((x + 1) * r, y * r, 0);
+        const cv::Vec3b c(static_cast<unsigned char>(255 - 120 * f), 255, static_cast<unsigned char>(255 - 120 * f));
+        cv::rectangle(img, px(lo), px(hi), cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
+      }
+  }
+  // Obstacles in the flight band.
+  double zlo = layout.start.z(), zhi = layout.start.z();
+  for (const auto& s : traj) {
+    zlo = std::min(zlo, s.position.z());
+    zhi = std::max(zhi, s.position.z());
+  }
+  zlo -= 0.5;
+  zhi += 0.5;
+  const cv::Scalar obstacle(90, 90, 90);
+  for (const auto& o : world.objects()) {
+    if (o.cls == ObjectClass::kWall) continue;
+    const auto wb = o.world_bounds();
+    if (wb.max().z() < zlo || wb.min().z() > zhi) continue;
+    if (o.shape == WorldObject::Shape::kMesh) {
+      for (const auto& t : o.mesh->triangles) {
+        std::vector<cv::Point> pts;
+        double tz_lo = 1e9, tz_hi = -1e9;
+        for (int k = 0; k < 3; ++k) {
+          const Vec3 p = o.T_W_O * o.mesh->vertices[static_cast<std::size_t>(t[k])].cast<double>();
+          tz_lo = std::min(tz_lo, p.z());
+          tz_hi = std::max(tz_hi, p.z());
+          pts.push_back(px(p));
+        }
+        // Floors, roofs and walls: only what stands inside the band.
+        if (tz_hi < zlo || tz_lo > zhi || (tz_hi - tz_lo < 0.05 && (tz_lo < zlo + 0.1 || tz_hi > zhi - 0.1))) continue;
+        cv::fillConvexPoly(img, pts, obstacle);
+      }
+      continue;
+    }
+    const Vec3 h = 0.5 * o.size;
+    std::vector<cv::Point> pts;
+    for (const Vec3& c : {Vec3(-h.x(), -h.y(), 0), Vec3(h.x(), -h.y(), 0), Vec3(h.x(), h.y(), 0), Vec3(-h.x(), h.y(), 0)})
+      pts.push_back(px(o.T_W_O * c));
+    std::vector<cv::Point> hull;
+    std::vector<cv::Point> all;
+    for (const Vec3& c : {Vec3(-h.x(), -h.y(), -h.z()), Vec3(h.x(), -h.y(), -h.z()), Vec3(h.x(), h.y(), -h.z()),
+                          Vec3(-h.x(), h.y(), -h.z()), Vec3(-h.x(), -h.y(), h.z()), Vec3(h.x(), -h.y(), h.z()),
+                          Vec3(h.x(), h.y(), h.z()), Vec3(-h.x(), h.y(), h.z())})
+      all.push_back(px(o.T_W_O * c));
+    cv::convexHull(all, hull);
+    cv::fillConvexPoly(img, hull, obstacle);
+  }
+  cv::rectangle(img, px(Vec3(b.min().x(), b.max().y(), 0)), px(Vec3(b.max().x(), b.min().y(), 0)), cv::Scalar(0, 0, 0), 2);
+  // Trajectory and camera headings.
+  for (std::size_t i = 1; i < traj.size(); ++i)
+    cv::line(img, px(traj[i - 1].position), px(traj[i].position), cv::Scalar(200, 80, 0), 2);
+  for (std::size_t i = 0; i < traj.size(); i += 5) {
+    const Vec3& p = traj[i].position;
+    const Vec3 q = p + 0.6 * Vec3(std::cos(traj[i].camera_heading), std::sin(traj[i].camera_heading), 0);
+    cv::arrowedLine(img, px(p), px(q), cv::Scalar(0, 130, 0), 1, cv::LINE_AA, 0, 0.3);
+  }
+  cv::circle(img, px(layout.start), 7, cv::Scalar(0, 170, 0), cv::FILLED);
+  cv::circle(img, px(layout.goal), 7, cv::Scalar(0, 0, 220), cv::FILLED);
+  cv::circle(img, px(layout.goal), static_cast<int>(success_radius * scale), cv::Scalar(0, 0, 220), 1);
+  if (crashed && !traj.empty()) {
+    const cv::Point c = px(traj.back().position);
+    cv::line(img, c + cv::Point(-9, -9), c + cv::Point(9, 9), cv::Scalar(0, 0, 255), 3);
+    cv::line(img, c + cv::Point(-9, 9), c + cv::Point(9, -9), cv::Scalar(0, 0, 255), 3);
+  }
+  cv::putText(img, title, cv::Point(8, 21), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   save(img, file);
 }
 

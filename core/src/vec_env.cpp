@@ -110,22 +110,32 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
 
 VecEnv::~VecEnv() = default;
 
+std::pair<std::uint64_t, bool> VecEnv::take_episode() {
+  const std::uint64_t k = next_episode_++;
+  if (!options_.episode_list.empty())
+    return k < options_.episode_list.size() ? std::pair{options_.episode_list[k], true} : std::pair{k, false};
+  return {k, options_.episode_limit < 0 || static_cast<std::int64_t>(k) < options_.episode_limit};
+}
+
 void VecEnv::reset() {
   next_episode_ = 0;
   finished_.clear();
-  std::vector<std::uint64_t> episodes(envs_.size());
-  for (auto& ep : episodes) ep = next_episode_++;
-  pool_.parallel_for(num_envs(), [&](int i) { reset_env(envs_[static_cast<std::size_t>(i)], episodes[static_cast<std::size_t>(i)]); });
+  std::vector<std::pair<std::uint64_t, bool>> episodes(envs_.size());
+  for (auto& ep : episodes) ep = take_episode();
+  pool_.parallel_for(num_envs(), [&](int i) {
+    const auto& [k, active] = episodes[static_cast<std::size_t>(i)];
+    reset_env(envs_[static_cast<std::size_t>(i)], k, active);
+  });
   observe();
 }
 
-void VecEnv::reset_env(Env& e, std::uint64_t episode) {
+void VecEnv::reset_env(Env& e, std::uint64_t episode, bool active) {
   e.episode = episode;
   e.step = 0;
   e.path_length = 0.0;
   e.crash_substep = -1;
   e.outcome = Outcome::kRunning;
-  e.active = options_.episode_limit < 0 || static_cast<std::int64_t>(episode) < options_.episode_limit;
+  e.active = active;
   if (!e.active) return;
   // A static world is built once per env; a generated one per episode, from the world stream.
   if (world_gen_->varies_per_episode() || e.world.objects().empty()) {
@@ -253,7 +263,7 @@ void VecEnv::step(std::span<const float> raw_actions) {
   });
   // Bookkeeping in env order keeps episode numbering independent of the thread count.
   finished_.clear();
-  std::vector<std::pair<int, std::uint64_t>> to_reset;
+  std::vector<std::pair<int, std::pair<std::uint64_t, bool>>> to_reset;
   for (int i = 0; i < num_envs(); ++i) {
     Env& e = envs_[static_cast<std::size_t>(i)];
     rewards_[static_cast<std::size_t>(i)] = e.active ? static_cast<float>(e.reward) : 0.0f;
@@ -271,12 +281,13 @@ void VecEnv::step(std::span<const float> raw_actions) {
     r.episode_return = e.episode_return;
     r.term_sums = e.term_sums;
     r.explored_fraction = e.perception.has_exploration ? e.perception.exploration.explored_fraction() : 0.0;
+    if (options_.on_episode_end) options_.on_episode_end(e, r);
     finished_.push_back(r);
-    to_reset.emplace_back(i, next_episode_++);
+    to_reset.emplace_back(i, take_episode());
   }
   pool_.parallel_for(static_cast<int>(to_reset.size()), [&](int k) {
-    reset_env(envs_[static_cast<std::size_t>(to_reset[static_cast<std::size_t>(k)].first)],
-              to_reset[static_cast<std::size_t>(k)].second);
+    const auto& [env, next] = to_reset[static_cast<std::size_t>(k)];
+    reset_env(envs_[static_cast<std::size_t>(env)], next.first, next.second);
   });
   observe();
 }

@@ -53,6 +53,7 @@ class GroundTruth final : public Mapper {
     io.exploration.observed_voxels = s.grid.observed();
     io.exploration.total_voxels = s.grid.total();
     io.has_exploration = true;
+    io.observed = &s.grid;
   }
 
  private:

@@ -24,4 +24,20 @@ void write_grid_png(const LocalGrid& grid, const std::filesystem::path& file);
 void write_topdown_png(const RollingVoxelMap& map, const World& world, const VehicleState& vehicle,
                        double camera_heading, const Vec3& goal, const std::filesystem::path& file);
 
+class ObservationGrid;
+
+/// One recorded moment of an episode, for pictures.
+struct TrajectorySample {
+  Vec3 position;
+  double camera_heading = 0.0;  ///< azimuth of the camera's optical axis (rad)
+};
+
+/// Top-down picture of a whole episode: the world's bounds and obstacles (those reaching the
+/// trajectory's height band), the ground-truth voxels the camera observed (green, darker = more of
+/// the column), the trajectory (blue) with camera-heading arrows (dark green), start (green), goal
+/// (red, with the success radius) and, for a crash, a red cross at its end.
+void write_episode_png(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
+                       const std::vector<TrajectorySample>& trajectory, bool crashed, double success_radius,
+                       const std::string& title, const std::filesystem::path& file);
+
 }  // namespace apnav

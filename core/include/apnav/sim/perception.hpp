@@ -63,6 +63,7 @@ struct ExplorationStats {
 };
 
 class RollingVoxelMap;
+class ObservationGrid;
 
 /// Everything perception produces for one env, refreshed every control step.
 struct Perception {
@@ -73,6 +74,7 @@ struct Perception {
   const RollingVoxelMap* own_map = nullptr;  ///< the robot's map, when a mapping plugin keeps one
   ExplorationStats exploration;
   bool has_exploration = false;
+  const ObservationGrid* observed = nullptr;  ///< the ground-truth observed voxels, when kept
 };
 
 }  // namespace apnav

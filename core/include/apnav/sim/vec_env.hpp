@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -95,6 +96,10 @@ class VecEnv {
     int num_envs = 0;                   ///< 0: the scenario's env.num_envs
     int threads = -1;                   ///< -1: the scenario's env.threads
     std::int64_t episode_limit = -1;    ///< stop starting episodes at this index (-1: never)
+    std::vector<std::uint64_t> episode_list;  ///< if set: run exactly these episodes, in this order
+    /// Called for each finished episode, before its env starts the next one (the env still holds
+    /// the finished episode's world and state).
+    std::function<void(const Env&, const EpisodeResult&)> on_episode_end;
     bool check_collisions = true;       ///< false only for benchmarks and debugging
   };
 
@@ -134,7 +139,9 @@ class VecEnv {
   [[nodiscard]] bool has_camera_actuator() const { return actuator_ != nullptr; }
 
  private:
-  void reset_env(Env& e, std::uint64_t episode);
+  void reset_env(Env& e, std::uint64_t episode, bool active);
+  /// The next episode to start, and whether there is one.
+  std::pair<std::uint64_t, bool> take_episode();
   void step_env(Env& e, std::span<const float> raw);
   /// Renders the sensors and updates the maps from the env's current state.
   void perceive(Env& e);

@@ -1,0 +1,121 @@
+// apnav eval: variants x obstacle densities (x mesh worlds) x episodes -> episodes.csv, summary.json,
+// table.md, pictures. Under mpirun the episodes are sharded across ranks (k % ranks == rank) and rank
+// 0 writes the summary: the same files as one process for the same seed.
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <iostream>
+
+#include "apnav/error.hpp"
+#include "apnav/eval/evaluation.hpp"
+#include "cli.hpp"
+
+#ifdef APNAV_WITH_MPI
+// The C API only: the deprecated C++ bindings need a library apnav does not link.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+namespace apnav::cli {
+namespace {
+
+// A scenario given by name is looked up as configs/variants/NAME.yaml, a world as worlds/NAME.yaml:
+// in the working directory first, then in apnav's own tree.
+std::filesystem::path find_data(const std::string& value, const std::string& folder) {
+  std::filesystem::path p(value);
+  if (value.find('/') != std::string::npos || p.extension() == ".yaml") return p;
+  for (const std::filesystem::path& root : {std::filesystem::current_path(), std::filesystem::path(APNAV_DATA_DIR)}) {
+    const auto candidate = root / folder / (value + ".yaml");
+    if (std::filesystem::exists(candidate)) return candidate;
+  }
+  throw Error("'" + value + "': no " + folder + "/" + value + ".yaml here or in " + APNAV_DATA_DIR);
+}
+
+bool under_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
+         std::getenv("PMIX_RANK") != nullptr;
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app, const GlobalOptions& g) {
+  auto* cmd = app.add_subcommand("eval", "batch evaluation of variants x obstacle densities (the paper's Table I)");
+  struct Opts {
+    std::vector<std::string> scenarios = {"active_grid_nt"};
+    std::vector<int> obstacles = {30};
+    std::vector<std::string> worlds;
+    eval::Options o;
+    bool no_progress = false;
+  };
+  auto x = std::make_shared<Opts>();
+  cmd->add_option("--scenarios", x->scenarios, "scenario files or variant names (configs/variants/NAME.yaml), comma-separated")
+      ->delimiter(',');
+  cmd->add_option("--obstacles", x->obstacles, "corridor obstacle densities, comma-separated (default 30)")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 10000));
+  cmd->add_option("--worlds", x->worlds, "mesh worlds too: files or names (worlds/NAME.yaml), comma-separated")->delimiter(',');
+  cmd->add_option("--episodes", x->o.episodes, "episodes per cell (variant x density or world)")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--seed", x->o.seed, "seed: episode k has the same world, start and goal in every variant");
+  cmd->add_option("--threads", x->o.threads, "worker threads per process (0: one per core)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--envs", x->o.envs, "parallel environments per cell (0: min(episodes, 32))")->check(CLI::Range(0, 65536));
+  cmd->add_option("--policy", x->o.policy, "policy for every cell: expert, hover, random or a plugin name (default: each scenario's)");
+  cmd->add_option("--set", x->o.sets, "override a value in every scenario: KEY.PATH=VALUE (repeatable)");
+  cmd->add_option("--out", x->o.out, "output directory")->required();
+  cmd->add_flag("--resume", x->o.resume, "complete an interrupted evaluation in --out");
+  cmd->add_option("--pictures", x->o.pictures, "top-down pictures of the first N episodes of each cell")->check(CLI::Range(0, 1000000));
+  cmd->add_option("--world-timeout", x->o.world_timeout_s, "episode timeout in mesh worlds (s)")->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-progress", x->no_progress, "no progress line on stderr");
+  cmd->callback([x, &g] {
+    eval::Options o = x->o;
+    std::vector<std::filesystem::path> scenarios, worlds;
+    for (const auto& s : x->scenarios) scenarios.push_back(find_data(s, "configs/variants"));
+    for (const auto& w : x->worlds) worlds.push_back(find_data(w, "worlds"));
+    o.cells = eval::make_cells(scenarios, x->obstacles, worlds);
+    o.progress = !x->no_progress;
+    auto registry = make_registry(g);
+
+    int rank = 0, ranks = 1;
+#ifdef APNAV_WITH_MPI
+    const bool mpi = under_mpirun();
+    if (mpi) {
+      MPI_Init(nullptr, nullptr);
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    }
+    auto fail_all = [&](const std::exception& e) {
+      std::cerr << "apnav: error: " << e.what() << "\n";
+      if (mpi) MPI_Abort(MPI_COMM_WORLD, 1);
+      std::exit(1);
+    };
+#else
+    if (under_mpirun()) throw Error("this apnav was built without MPI; rebuild with Open MPI installed");
+    auto fail_all = [](const std::exception& e) -> void { throw Error(e.what()); };
+#endif
+    o.rank = rank;
+    o.ranks = ranks;
+    if (rank != 0) o.progress = false;
+    try {
+      if (ranks > 1 && rank == 0) eval::prepare(o);
+#ifdef APNAV_WITH_MPI
+      if (mpi) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+      eval::run(o, *registry);
+#ifdef APNAV_WITH_MPI
+      if (mpi) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+      if (rank == 0) {
+        std::cout << eval::summarize(o);
+        std::cout << fmt::format("results: {}/summary.json, {}/episodes.csv, {}/table.md\n", o.out.string(), o.out.string(),
+                                 o.out.string());
+      }
+    } catch (const std::exception& e) {
+      fail_all(e);
+    }
+#ifdef APNAV_WITH_MPI
+    if (mpi) MPI_Finalize();
+#endif
+  });
+}
+
+}  // namespace apnav::cli

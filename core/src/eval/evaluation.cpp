@@ -1,0 +1,407 @@
+#include "apnav/eval/evaluation.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "apnav/error.hpp"
+#include "apnav/mapping/voxel_map.hpp"
+#include "apnav/mesh_world.hpp"
+#include "apnav/pictures.hpp"
+#include "apnav/plugin/policy.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/scenario.hpp"
+#include "apnav/sim/vec_env.hpp"
+
+namespace apnav::eval {
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+const char* const kHeader =
+    "variant,column,obstacles,world,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
+    "explored_fraction,terms";
+constexpr int kFields = 13;
+
+struct Row {
+  std::string variant, column;
+  int obstacles = -1;
+  std::string world;
+  std::uint64_t episode = 0;
+  std::string outcome;
+  int steps = 0;
+  double duration = 0, path = 0, final_distance = 0, ret = 0, explored = 0;
+  std::string terms;
+};
+
+std::string key_of(const std::string& variant, const std::string& column) { return variant + "|" + column; }
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+// Strict reading: any malformed line is an error naming the file and line; nothing is rewritten.
+std::vector<Row> read_rows(const fs::path& csv) {
+  std::vector<Row> rows;
+  std::error_code ec;
+  if (!fs::exists(csv, ec)) return rows;
+  std::ifstream in(csv, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.empty()) return rows;
+  const std::string where = csv.string();
+  if (text.back() != '\n')
+    throw Error(where + ": the last line is incomplete (the run was killed while writing it?); delete that line "
+                        "and pass --resume again");
+  std::istringstream lines(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    ++n;
+    if (n == 1) {
+      if (line != kHeader)
+        throw Error(where + ":1: not an apnav episodes file: expected the header '" + std::string(kHeader) + "'");
+      continue;
+    }
+    const auto f = split(line, ',');
+    auto bad = [&](const std::string& what) {
+      return Error(fmt::format("{}:{}: corrupt episode row ({}); the file is left as it is", where, n, what));
+    };
+    if (static_cast<int>(f.size()) != kFields)
+      throw bad(fmt::format("expected {} fields, found {}", kFields, f.size()));
+    Row r;
+    try {
+      std::size_t pos = 0;
+      r.variant = f[0];
+      r.column = f[1];
+      r.obstacles = std::stoi(f[2], &pos);
+      r.world = f[3];
+      r.episode = std::stoull(f[4], &pos);
+      r.outcome = f[5];
+      r.steps = std::stoi(f[6]);
+      r.duration = std::stod(f[7]);
+      r.path = std::stod(f[8]);
+      r.final_distance = std::stod(f[9]);
+      r.ret = std::stod(f[10]);
+      r.explored = std::stod(f[11]);
+      r.terms = f[12];
+    } catch (const std::exception&) {
+      throw bad("a number field is not a number");
+    }
+    if (r.outcome != "success" && r.outcome != "crash" && r.outcome != "timeout")
+      throw bad("outcome '" + r.outcome + "' is not success, crash or timeout");
+    if (r.variant.empty() || r.column.empty()) throw bad("empty variant or column");
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vector<std::string>& term_names) {
+  std::string terms;
+  for (std::size_t k = 0; k < term_names.size(); ++k)
+    terms += fmt::format("{}{}={:.6g}", k == 0 ? "" : ";", term_names[k], r.term_sums[k]);
+  return fmt::format("{},{},{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{}\n", cell.variant, cell.column(),
+                     cell.obstacles, cell.world.empty() ? "" : fs::path(cell.world).stem().string(), r.episode,
+                     outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
+                     r.episode_return, r.explored_fraction, terms);
+}
+
+// Appends one whole line with a single write(): lines from parallel processes never interleave.
+void append_line(const fs::path& csv, const std::string& line) {
+  const int fd = ::open(csv.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw Error(csv.string() + ": cannot open for appending");
+  const ssize_t w = ::write(fd, line.data(), line.size());
+  ::close(fd);
+  if (w != static_cast<ssize_t>(line.size())) throw Error(csv.string() + ": write failed (disk full?)");
+}
+
+Json params_json(const Options& o) {
+  Json cells = Json::array();
+  for (const auto& c : o.cells)
+    cells.push_back({{"variant", c.variant}, {"scenario", fs::absolute(c.scenario).lexically_normal().string()},
+                     {"obstacles", c.obstacles}, {"world", c.world}});
+  return {{"episodes", o.episodes}, {"seed", o.seed}, {"policy", o.policy}, {"sets", o.sets},
+          {"world_timeout_s", o.world_timeout_s}, {"cells", cells}};
+}
+
+std::vector<std::string> cell_overrides(const Options& o, const Cell& c) {
+  std::vector<std::string> sets = o.sets;
+  sets.push_back("seed=" + std::to_string(o.seed));
+  if (c.obstacles >= 0) {
+    sets.push_back("world.num_obstacles=" + std::to_string(c.obstacles));
+  } else {
+    sets.push_back("world={plugin: apnav.world.mesh, world: \"" + fs::absolute(c.world).string() + "\"}");
+    sets.push_back(fmt::format("env.episode_timeout_s={}", o.world_timeout_s));
+  }
+  return sets;
+}
+
+}  // namespace
+
+std::string Cell::column() const { return obstacles >= 0 ? std::to_string(obstacles) : fs::path(world).stem().string(); }
+
+Interval wilson(std::int64_t k, std::int64_t n, double z) {
+  if (n <= 0) return {0.0, 0.0, 0.0};
+  const double p = static_cast<double>(k) / static_cast<double>(n), nn = static_cast<double>(n), z2 = z * z;
+  const double denom = 1.0 + z2 / nn;
+  const double center = (p + z2 / (2 * nn)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn)) / denom;
+  return {p, std::max(0.0, center - half), std::min(1.0, center + half)};
+}
+
+std::vector<Cell> make_cells(const std::vector<fs::path>& scenarios, const std::vector<int>& obstacles,
+                             const std::vector<fs::path>& worlds) {
+  std::vector<Cell> cells;
+  for (const auto& s : scenarios) {
+    for (int n : obstacles) cells.push_back({s.stem().string(), s, n, ""});
+    for (const auto& w : worlds) cells.push_back({s.stem().string(), s, -1, w.string()});
+  }
+  return cells;
+}
+
+void prepare(const Options& o) {
+  const fs::path params = o.out / "eval.json";
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) throw Error(o.out.string() + ": cannot create the output directory: " + ec.message());
+  const Json want = params_json(o);
+  if (fs::exists(params)) {
+    if (!o.resume)
+      throw Error(o.out.string() + " already holds an evaluation (eval.json); pass --resume to complete it, or "
+                                   "choose another --out");
+    Json have;
+    try {
+      std::ifstream in(params);
+      have = Json::parse(in);
+    } catch (const std::exception& e) {
+      throw Error(params.string() + ": unreadable (" + e.what() + "); the directory is left as it is");
+    }
+    for (auto it = want.begin(); it != want.end(); ++it)
+      if (!have.contains(it.key()) || have[it.key()] != it.value())
+        throw Error(fmt::format("{}: --resume with other parameters: '{}' was {} and is now {}", params.string(), it.key(),
+                                have.contains(it.key()) ? have[it.key()].dump() : "absent", it.value().dump()));
+    (void)read_rows(o.out / "episodes.csv");  // validate before anything is appended
+    return;
+  }
+  if (fs::exists(o.out / "episodes.csv") && !o.resume)
+    throw Error((o.out / "episodes.csv").string() + " exists without eval.json; choose another --out");
+  std::ofstream(params) << want.dump(2) << "\n";
+  if (!fs::exists(o.out / "episodes.csv")) append_line(o.out / "episodes.csv", std::string(kHeader) + "\n");
+}
+
+std::int64_t run(const Options& o, const PluginRegistry& registry) {
+  if (o.rank == 0 && o.ranks == 1) prepare(o);
+  const fs::path csv = o.out / "episodes.csv";
+  std::set<std::string> done;
+  for (const auto& r : read_rows(csv)) done.insert(key_of(r.variant, r.column) + "#" + std::to_string(r.episode));
+
+  // What this process still has to run.
+  std::vector<std::vector<std::uint64_t>> todo(o.cells.size());
+  std::int64_t total = 0;
+  for (std::size_t c = 0; c < o.cells.size(); ++c) {
+    const std::string key = key_of(o.cells[c].variant, o.cells[c].column());
+    for (int k = 0; k < o.episodes; ++k)
+      if (k % o.ranks == o.rank && !done.count(key + "#" + std::to_string(k))) todo[c].push_back(static_cast<std::uint64_t>(k));
+    total += static_cast<std::int64_t>(todo[c].size());
+  }
+  std::int64_t ran = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_print = t0;
+  for (std::size_t c = 0; c < o.cells.size() && (o.stop_after < 0 || ran < o.stop_after); ++c) {
+    if (todo[c].empty()) continue;
+    const Cell& cell = o.cells[c];
+    Scenario scenario = Scenario::load(cell.scenario, cell_overrides(o, cell), registry);
+    scenario.save_resolved(o.out / "scenarios" / (cell.variant + "_" + cell.column() + ".yaml"));
+    RobotModel robot = RobotModel::load(scenario.spec().robot);
+    PluginPtr<Policy> own;
+    Policy* policy = nullptr;
+    if (!o.policy.empty()) {
+      const std::string name = o.policy.find('.') == std::string::npos ? "apnav.policy." + o.policy : o.policy;
+      own = registry.create_as<Policy>(name, config::Node::map(), "--policy");
+      policy = own.get();
+    } else {
+      policy = dynamic_cast<Policy*>(scenario.find("policy"));
+      if (policy == nullptr) throw ConfigError(cell.scenario.string() + ": no policy plugin; give one with --policy");
+    }
+    std::vector<std::uint64_t> list = todo[c];
+    if (o.stop_after >= 0 && static_cast<std::int64_t>(list.size()) > o.stop_after - ran)
+      list.resize(static_cast<std::size_t>(o.stop_after - ran));
+    std::map<std::uint64_t, std::vector<TrajectorySample>> traj;
+    VecEnv::Options vo;
+    vo.num_envs = std::min<int>(static_cast<int>(list.size()), o.envs > 0 ? o.envs : 32);
+    vo.threads = o.threads;
+    vo.episode_list = list;
+    std::vector<std::string> term_names;
+    const double success_radius = scenario.spec().env.success_radius;
+    auto camera_heading = [](const Env& e) {
+      const Vec3 ax = e.perception.depth.T_W_C.linear() * Vec3::UnitZ();
+      return std::atan2(ax.y(), ax.x());
+    };
+    vo.on_episode_end = [&](const Env& e, const EpisodeResult& r) {
+      append_line(csv, format_row(cell, r, term_names));
+      ++ran;
+      if (static_cast<int>(r.episode) < o.pictures) {
+        auto& t = traj[r.episode];
+        t.push_back({r.final_state.position, camera_heading(e)});
+        write_episode_png(e.world, e.layout, e.perception.observed, t, r.outcome == Outcome::kCrash, success_radius,
+                          fmt::format("{}  {}  episode {}: {}", cell.variant, cell.obstacles >= 0 ? cell.column() + " obstacles" : cell.column(),
+                                      r.episode, outcome_name(r.outcome)),
+                          o.out / "pictures" / fmt::format("{}_{}_ep{:04d}.png", cell.variant, cell.column(), r.episode));
+        traj.erase(r.episode);
+      }
+    };
+    VecEnv env(scenario, robot, vo);
+    term_names = env.reward_terms();
+    const int n = env.num_envs();
+    policy->configure(n);
+    auto reset_policy = [&](int i) { policy->reset(i, stream_seed(o.seed, env.env(i).episode, Stream::kPolicy)); };
+    for (int i = 0; i < n; ++i) reset_policy(i);
+    std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
+    auto record = [&] {
+      for (int i = 0; i < n; ++i) {
+        const Env& e = env.env(i);
+        if (e.active && static_cast<int>(e.episode) < o.pictures) traj[e.episode].push_back({e.vehicle.position, camera_heading(e)});
+      }
+    };
+    record();
+    while (!env.all_done()) {
+      policy->act(env.observations(), actions);
+      env.step(actions);
+      for (const auto& r : env.finished()) reset_policy(r.env);
+      record();
+      if (o.progress) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_print > std::chrono::seconds(1)) {
+          last_print = now;
+          const double el = std::chrono::duration<double>(now - t0).count();
+          const double rate = ran / std::max(el, 1e-9);
+          const double eta = rate > 0 ? (total - ran) / rate : 0.0;
+          std::cerr << fmt::format("\r[{} / {}] cell {}/{}: {} of {} episodes, {:.2f} episodes/s, ETA {:d}:{:02d}   ",
+                                   cell.variant, cell.column(), c + 1, o.cells.size(), ran, total, rate,
+                                   static_cast<int>(eta) / 60, static_cast<int>(eta) % 60)
+                    << std::flush;
+        }
+      }
+    }
+  }
+  if (o.progress) std::cerr << "\n";
+  return ran;
+}
+
+std::string summarize(const Options& o) {
+  const auto rows = read_rows(o.out / "episodes.csv");
+  std::map<std::string, std::vector<const Row*>> by_cell;
+  for (const auto& r : rows) by_cell[key_of(r.variant, r.column)].push_back(&r);
+  Json cells = Json::array();
+  std::map<std::string, Json> metrics;
+  for (const auto& cell : o.cells) {
+    const std::string key = key_of(cell.variant, cell.column());
+    auto list = by_cell[key];
+    std::sort(list.begin(), list.end(), [](const Row* a, const Row* b) { return a->episode < b->episode; });
+    std::int64_t n = 0, s = 0, c = 0, t = 0;
+    double e_sum = 0, e_sq = 0, time_sum = 0, path_sum = 0, ret_sum = 0;
+    for (const Row* r : list) {
+      ++n;
+      s += r->outcome == "success";
+      c += r->outcome == "crash";
+      t += r->outcome == "timeout";
+      e_sum += r->explored;
+      e_sq += r->explored * r->explored;
+      ret_sum += r->ret;
+      if (r->outcome == "success") {
+        time_sum += r->duration;
+        path_sum += r->path;
+      }
+    }
+    auto rate = [&](std::int64_t k) {
+      const Interval w = wilson(k, n);
+      return Json{{"count", k}, {"rate", w.rate}, {"ci95_low", w.low}, {"ci95_high", w.high}};
+    };
+    const double e_mean = n > 0 ? e_sum / static_cast<double>(n) : 0.0;
+    const double e_sd = n > 1 ? std::sqrt(std::max(0.0, (e_sq - e_sum * e_mean) / static_cast<double>(n - 1))) : 0.0;
+    const double e_half = n > 1 ? 1.96 * e_sd / std::sqrt(static_cast<double>(n)) : 0.0;
+    Json m = {{"variant", cell.variant},
+              {"scenario", cell.scenario.string()},
+              {"obstacles", cell.obstacles},
+              {"world", cell.world.empty() ? "" : fs::path(cell.world).stem().string()},
+              {"episodes", n},
+              {"success", rate(s)},
+              {"timeout", rate(t)},
+              {"crash", rate(c)},
+              {"exploration", {{"mean", e_mean}, {"ci95_low", std::max(0.0, e_mean - e_half)}, {"ci95_high", std::min(1.0, e_mean + e_half)}}},
+              {"time_to_goal_s", s > 0 ? Json(time_sum / static_cast<double>(s)) : Json(nullptr)},
+              {"path_length_m", s > 0 ? Json(path_sum / static_cast<double>(s)) : Json(nullptr)},
+              {"mean_return", n > 0 ? Json(ret_sum / static_cast<double>(n)) : Json(nullptr)}};
+    metrics[key] = m;
+    cells.push_back(m);
+  }
+  Json summary = {{"seed", o.seed}, {"episodes_per_cell", o.episodes}, {"policy", o.policy}, {"cells", cells}};
+  std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
+
+  // table.md: rows = variants, column groups = densities (success, timeout, crash), then mesh worlds
+  // (success, exploration), exploration at the highest density last.
+  std::vector<std::string> variants, densities, worlds;
+  for (const auto& c : o.cells) {
+    if (std::find(variants.begin(), variants.end(), c.variant) == variants.end()) variants.push_back(c.variant);
+    auto& list = c.obstacles >= 0 ? densities : worlds;
+    if (std::find(list.begin(), list.end(), c.column()) == list.end()) list.push_back(c.column());
+  }
+  auto pct = [](double x) { return fmt::format("{:.1f}%", 100.0 * x); };
+  std::string head = "| # obstacles |", sub = "|---|", second = "| |";
+  for (const auto& d : densities) {
+    head += fmt::format(" {} | | |", d);
+    sub += "---|---|---|";
+    second += " Success | Timeout | Crash |";
+  }
+  for (const auto& w : worlds) {
+    head += fmt::format(" {} | |", w);
+    sub += "---|---|";
+    second += " Success | Exploration |";
+  }
+  if (!densities.empty()) {
+    head += " |";
+    sub += "---|";
+    second += fmt::format(" *Exploration* ({}) |", densities.back());
+  }
+  std::string table = head + "\n" + sub + "\n" + second + "\n";
+  for (const auto& v : variants) {
+    std::string line = "| " + v + " |";
+    for (const auto& d : densities) {
+      const Json& m = metrics[key_of(v, d)];
+      line += " " + pct(m["success"]["rate"].get<double>()) + " | " + pct(m["timeout"]["rate"].get<double>()) + " | " +
+              pct(m["crash"]["rate"].get<double>()) + " |";
+    }
+    for (const auto& w : worlds) {
+      const Json& m = metrics[key_of(v, w)];
+      line += " " + pct(m["success"]["rate"].get<double>()) + " | " + pct(m["exploration"]["mean"].get<double>()) + " |";
+    }
+    if (!densities.empty()) line += " " + pct(metrics[key_of(v, densities.back())]["exploration"]["mean"].get<double>()) + " |";
+    table += line + "\n";
+  }
+  table += fmt::format("\n{} episodes per cell, seed {}{}. 95 % Wilson intervals of every rate are in summary.json.\n",
+                       o.episodes, o.seed, o.policy.empty() ? "" : ", policy " + o.policy);
+  std::ofstream(o.out / "table.md") << table;
+  return table;
+}
+
+}  // namespace apnav::eval

@@ -1,0 +1,161 @@
+// Batch evaluation: Wilson intervals, paired episodes, reproducibility across threads and MPI
+// ranks, interruption and resume, corrupt files.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "apnav/eval/evaluation.hpp"
+#include "apnav/sim/vec_env.hpp"
+#include "sim_support.hpp"
+
+using ::testing::HasSubstr;
+
+namespace {
+const std::string kSrc = APNAV_SOURCE_DIR;
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+apnav::eval::Options small(const std::filesystem::path& out, int threads) {
+  apnav::eval::Options o;
+  o.cells = apnav::eval::make_cells({kSrc + "/configs/variants/active.yaml", kSrc + "/configs/variants/static_fov.yaml"},
+                                    {10}, {});
+  o.episodes = 4;
+  o.seed = 21;
+  o.threads = threads;
+  o.envs = 2;
+  o.policy = "random";
+  o.sets = {"env.episode_timeout_s=3"};
+  o.pictures = 1;
+  o.out = out;
+  return o;
+}
+}  // namespace
+
+TEST(Wilson, MatchesKnownIntervals) {
+  auto w = apnav::eval::wilson(0, 10);
+  EXPECT_DOUBLE_EQ(w.rate, 0.0);
+  EXPECT_NEAR(w.low, 0.0, 1e-12);
+  EXPECT_NEAR(w.high, 0.2775, 1e-4);
+  w = apnav::eval::wilson(5, 10);
+  EXPECT_NEAR(w.low, 0.2366, 1e-4);
+  EXPECT_NEAR(w.high, 0.7634, 1e-4);
+  w = apnav::eval::wilson(95, 100);
+  EXPECT_NEAR(w.low, 0.8882, 1e-4);
+  EXPECT_NEAR(w.high, 0.9785, 1e-4);
+  w = apnav::eval::wilson(10, 10);
+  EXPECT_NEAR(w.low, 0.7225, 1e-4);
+  EXPECT_NEAR(w.high, 1.0, 1e-12);
+}
+
+TEST(Eval, EpisodesArePairedAcrossVariants) {
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  std::vector<std::unique_ptr<apnav::Scenario>> scenarios;
+  for (const char* v : {"static", "active_grid_nt"})
+    scenarios.push_back(std::make_unique<apnav::Scenario>(apnav::Scenario::load(
+        kSrc + "/configs/variants/" + v + ".yaml", {"seed=5", "world.num_obstacles=10"}, apnav::test::builtin_registry())));
+  apnav::VecEnv::Options o;
+  o.num_envs = 2;
+  o.episode_list = {7, 3};
+  apnav::VecEnv a(*scenarios[0], robot, o);
+  o.episode_list = {3, 7};
+  apnav::VecEnv b(*scenarios[1], robot, o);
+  // Episode 7 runs in env 0 of one and env 1 of the other: same world, start and goal.
+  for (auto [ia, ib] : {std::pair{0, 1}, std::pair{1, 0}}) {
+    const auto& ea = a.env(ia);
+    const auto& eb = b.env(ib);
+    ASSERT_EQ(ea.episode, eb.episode);
+    EXPECT_TRUE(ea.layout.start.isApprox(eb.layout.start));
+    EXPECT_TRUE(ea.layout.goal.isApprox(eb.layout.goal));
+    EXPECT_DOUBLE_EQ(ea.layout.start_yaw, eb.layout.start_yaw);
+    ASSERT_EQ(ea.world.objects().size(), eb.world.objects().size());
+    for (std::size_t k = 0; k < ea.world.objects().size(); ++k)
+      EXPECT_TRUE(ea.world.objects()[k].T_W_O.isApprox(eb.world.objects()[k].T_W_O));
+  }
+}
+
+TEST(Eval, SameSummaryWithOneAndTwoThreads) {
+  apnav::test::TempDir d;
+  auto o1 = small(d.path() / "t1", 1);
+  auto o2 = small(d.path() / "t2", 2);
+  EXPECT_EQ(apnav::eval::run(o1, apnav::test::builtin_registry()), 8);
+  apnav::eval::summarize(o1);
+  apnav::eval::run(o2, apnav::test::builtin_registry());
+  apnav::eval::summarize(o2);
+  EXPECT_EQ(slurp(o1.out / "summary.json"), slurp(o2.out / "summary.json"));
+  EXPECT_THAT(slurp(o1.out / "table.md"), HasSubstr("| active |"));
+  EXPECT_TRUE(std::filesystem::exists(o1.out / "pictures" / "active_10_ep0000.png"));
+  EXPECT_TRUE(std::filesystem::exists(o1.out / "scenarios" / "static_fov_10.yaml"));
+}
+
+TEST(Eval, InterruptedThenResumedEqualsUninterrupted) {
+  apnav::test::TempDir d;
+  auto whole = small(d.path() / "whole", 2);
+  apnav::eval::run(whole, apnav::test::builtin_registry());
+  apnav::eval::summarize(whole);
+
+  auto part = small(d.path() / "part", 2);
+  part.stop_after = 3;  // "killed" after three episodes
+  EXPECT_EQ(apnav::eval::run(part, apnav::test::builtin_registry()), 3);
+  part.stop_after = -1;
+  // Without --resume the directory is refused, not overwritten.
+  try {
+    apnav::eval::run(part, apnav::test::builtin_registry());
+    FAIL();
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("already holds an evaluation"));
+  }
+  part.resume = true;
+  EXPECT_EQ(apnav::eval::run(part, apnav::test::builtin_registry()), 5);
+  apnav::eval::summarize(part);
+  EXPECT_EQ(slurp(whole.out / "summary.json"), slurp(part.out / "summary.json"));
+  // A resume with other parameters is refused.
+  part.episodes = 5;
+  try {
+    apnav::eval::run(part, apnav::test::builtin_registry());
+    FAIL();
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'episodes' was 4 and is now 5"));
+  }
+}
+
+TEST(Eval, CorruptEpisodesFileIsReportedAndKept) {
+  apnav::test::TempDir d;
+  auto o = small(d.path() / "c", 1);
+  o.stop_after = 2;
+  apnav::eval::run(o, apnav::test::builtin_registry());
+  const auto csv = o.out / "episodes.csv";
+  std::ofstream(csv, std::ios::binary | std::ios::app) << "active,10,10,,9,exploded,1,0,0,0,0,0,\n";
+  const std::string before = slurp(csv);
+  o.stop_after = -1;
+  o.resume = true;
+  try {
+    apnav::eval::run(o, apnav::test::builtin_registry());
+    FAIL();
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("episodes.csv:"));
+    EXPECT_THAT(e.what(), HasSubstr("corrupt episode row"));
+  }
+  EXPECT_EQ(slurp(csv), before);  // nothing overwritten
+  // A truncated last line (a run killed mid-write) is reported too.
+  std::ofstream(csv, std::ios::binary | std::ios::app) << "active,10,10";
+  EXPECT_THROW(apnav::eval::run(o, apnav::test::builtin_registry()), apnav::Error);
+}
+
+TEST(Eval, TwoMpiRanksGiveTheSameSummaryAsOneProcess) {
+  ASSERT_EQ(apnav::test::run_command("command -v mpirun").exit_code, 0) << "mpirun (openmpi-bin) is required";
+  apnav::test::TempDir d;
+  const std::string common = " eval --scenarios " + kSrc + "/configs/variants/active.yaml," + kSrc +
+                             "/configs/variants/static_fov.yaml --obstacles 10 --episodes 4 --seed 21 --threads 1 --envs 2"
+                             " --policy random --set env.episode_timeout_s=3 --no-progress --out ";
+  auto one = apnav::test::run_command(std::string(APNAV_CLI) + common + (d.path() / "one").string());
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_plm=isolated "
+      "OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 ";
+  auto two = apnav::test::run_command(mpirun + APNAV_CLI + common + (d.path() / "two").string());
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_EQ(slurp(d.path() / "one" / "summary.json"), slurp(d.path() / "two" / "summary.json"));
+  EXPECT_THAT(two.output, HasSubstr("| static_fov |"));
+}
