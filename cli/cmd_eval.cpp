@@ -20,16 +20,19 @@
 namespace apnav::cli {
 namespace {
 
-// A scenario given by name is looked up as configs/variants/NAME.yaml, a world as worlds/NAME.yaml:
-// in the working directory first, then in apnav's own tree.
-std::filesystem::path find_data(const std::string& value, const std::string& folder) {
+// A scenario given by name is looked up as configs/variants/NAME.yaml or configs/NAME.yaml, a world
+// as worlds/NAME.yaml: in the working directory first, then in apnav's own tree.
+std::filesystem::path find_data(const std::string& value, const std::vector<std::string>& folders) {
   std::filesystem::path p(value);
   if (value.find('/') != std::string::npos || p.extension() == ".yaml") return p;
-  for (const std::filesystem::path& root : {std::filesystem::current_path(), std::filesystem::path(APNAV_DATA_DIR)}) {
-    const auto candidate = root / folder / (value + ".yaml");
-    if (std::filesystem::exists(candidate)) return candidate;
-  }
-  throw Error("'" + value + "': no " + folder + "/" + value + ".yaml here or in " + APNAV_DATA_DIR);
+  std::string tried;
+  for (const std::filesystem::path& root : {std::filesystem::current_path(), std::filesystem::path(APNAV_DATA_DIR)})
+    for (const auto& folder : folders) {
+      const auto candidate = root / folder / (value + ".yaml");
+      if (std::filesystem::exists(candidate)) return candidate;
+      tried += (tried.empty() ? "" : ", ") + candidate.string();
+    }
+  throw Error("'" + value + "': not found (tried " + tried + ")");
 }
 
 bool under_mpirun() {
@@ -45,6 +48,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
     std::vector<std::string> scenarios = {"active_grid_nt"};
     std::vector<int> obstacles = {30};
     std::vector<std::string> worlds;
+    std::vector<std::string> policies;
     eval::Options o;
     bool no_progress = false;
   };
@@ -59,7 +63,10 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--seed", x->o.seed, "seed: episode k has the same world, start and goal in every variant");
   cmd->add_option("--threads", x->o.threads, "worker threads per process (0: one per core)")->check(CLI::Range(0, 1024));
   cmd->add_option("--envs", x->o.envs, "parallel environments per cell (0: min(episodes, 32))")->check(CLI::Range(0, 65536));
-  cmd->add_option("--policy", x->o.policy, "policy for every cell: expert, hover, random or a plugin name (default: each scenario's)");
+  cmd->add_option("--policy,--policies", x->policies,
+                  "policies, comma-separated: expert, hover, random or plugin names (default: each scenario's own); "
+                  "with several, each is a row")
+      ->delimiter(',');
   cmd->add_option("--set", x->o.sets, "override a value in every scenario: KEY.PATH=VALUE (repeatable)");
   cmd->add_option("--out", x->o.out, "output directory")->required();
   cmd->add_flag("--resume", x->o.resume, "complete an interrupted evaluation in --out");
@@ -69,9 +76,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
   cmd->callback([x, &g] {
     eval::Options o = x->o;
     std::vector<std::filesystem::path> scenarios, worlds;
-    for (const auto& s : x->scenarios) scenarios.push_back(find_data(s, "configs/variants"));
-    for (const auto& w : x->worlds) worlds.push_back(find_data(w, "worlds"));
-    o.cells = eval::make_cells(scenarios, x->obstacles, worlds);
+    for (const auto& s : x->scenarios) scenarios.push_back(find_data(s, {"configs/variants", "configs"}));
+    for (const auto& w : x->worlds) worlds.push_back(find_data(w, {"worlds"}));
+    o.cells = eval::make_cells(scenarios, x->obstacles, worlds, x->policies);
     o.progress = !x->no_progress;
     auto registry = make_registry(g);
 

@@ -3,5 +3,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-echo "== default scenario (30-obstacle corridor), privileged expert, 48 seeded episodes =="
-build/bin/apnav run configs/base.yaml --policy expert --episodes 48 --envs 16 --steps 100000 --out runs/main
+# Evaluation of the best shipped policy (until a trained one ships: the privileged expert) on the
+# default scenario, the paper's 30-obstacle corridor; prints table.md.
+rm -rf runs/main
+build/bin/apnav eval --scenarios configs/base.yaml --policies expert --obstacles 30 --episodes 64 --seed 0 \
+  --out runs/main

@@ -6,6 +6,7 @@
 #include "apnav/config/compose.hpp"
 #include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
+#include "plugins/sample_config.hpp"
 #include "test_support.hpp"
 
 using apnav::ConfigError;
@@ -15,42 +16,7 @@ using ::testing::HasSubstr;
 
 namespace {
 
-struct Gains {
-  double kp = 1.0;
-  double kd = 0.1;
-  template <class A>
-  void describe(A& a) {
-    using namespace apnav::config;
-    a("kp", kp, "proportional gain", at_least(0.0));
-    a("kd", kd, "derivative gain", at_least(0.0));
-  }
-};
-
-struct Sample {
-  int count = 0;
-  double weight = 0.5;
-  bool flag = false;
-  std::string mode = "paper";
-  std::vector<double> levels = {0.0, 10.0};
-  std::array<double, 3> offset = {0.0, 0.0, 0.0};
-  std::optional<double> limit;
-  std::filesystem::path data_file;
-  Gains gains;
-  template <class A>
-  void describe(A& a) {
-    using namespace apnav::config;
-    a("count", count, "how many", required, between(0, 100));
-    a("weight", weight, "a weight", between(0.0, 1.0));
-    a("flag", flag, "a switch");
-    a("mode", mode, "which form", one_of({"paper", "reference"}));
-    a("levels", levels, "numbers");
-    a("offset", offset, "three numbers");
-    a("limit", limit, "optional limit");
-    a("data_file", data_file, "relative path", file_path);
-    a("gains", gains, "nested gains");
-  }
-  std::string validate() const { return gains.kd > gains.kp ? "gains.kd must not exceed gains.kp" : ""; }
-};
+using Sample = apnav::test::GoodConfig;
 
 Sample parse_text(const std::string& yaml) {
   return apnav::config::parse<Sample>(apnav::config::parse_yaml(yaml, "test.yaml"), "plugin");

@@ -20,12 +20,11 @@ std::string slurp(const std::filesystem::path& p) {
 apnav::eval::Options small(const std::filesystem::path& out, int threads) {
   apnav::eval::Options o;
   o.cells = apnav::eval::make_cells({kSrc + "/configs/variants/active.yaml", kSrc + "/configs/variants/static_fov.yaml"},
-                                    {10}, {});
+                                    {10}, {}, {"random"});
   o.episodes = 4;
   o.seed = 21;
   o.threads = threads;
   o.envs = 2;
-  o.policy = "random";
   o.sets = {"env.episode_timeout_s=3"};
   o.pictures = 1;
   o.out = out;

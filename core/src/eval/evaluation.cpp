@@ -139,8 +139,8 @@ Json params_json(const Options& o) {
   Json cells = Json::array();
   for (const auto& c : o.cells)
     cells.push_back({{"variant", c.variant}, {"scenario", fs::absolute(c.scenario).lexically_normal().string()},
-                     {"obstacles", c.obstacles}, {"world", c.world}});
-  return {{"episodes", o.episodes}, {"seed", o.seed}, {"policy", o.policy}, {"sets", o.sets},
+                     {"policy", c.policy}, {"obstacles", c.obstacles}, {"world", c.world}});
+  return {{"episodes", o.episodes}, {"seed", o.seed}, {"sets", o.sets},
           {"world_timeout_s", o.world_timeout_s}, {"cells", cells}};
 }
 
@@ -170,12 +170,15 @@ Interval wilson(std::int64_t k, std::int64_t n, double z) {
 }
 
 std::vector<Cell> make_cells(const std::vector<fs::path>& scenarios, const std::vector<int>& obstacles,
-                             const std::vector<fs::path>& worlds) {
+                             const std::vector<fs::path>& worlds, const std::vector<std::string>& policies) {
   std::vector<Cell> cells;
-  for (const auto& s : scenarios) {
-    for (int n : obstacles) cells.push_back({s.stem().string(), s, n, ""});
-    for (const auto& w : worlds) cells.push_back({s.stem().string(), s, -1, w.string()});
-  }
+  const std::vector<std::string> ps = policies.empty() ? std::vector<std::string>{""} : policies;
+  for (const auto& s : scenarios)
+    for (const auto& p : ps) {
+      const std::string row = s.stem().string() + (ps.size() > 1 ? "/" + p : "");
+      for (int n : obstacles) cells.push_back({row, s, p, n, ""});
+      for (const auto& w : worlds) cells.push_back({row, s, p, -1, w.string()});
+    }
   return cells;
 }
 
@@ -231,12 +234,17 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     if (todo[c].empty()) continue;
     const Cell& cell = o.cells[c];
     Scenario scenario = Scenario::load(cell.scenario, cell_overrides(o, cell), registry);
-    scenario.save_resolved(o.out / "scenarios" / (cell.variant + "_" + cell.column() + ".yaml"));
+    const std::string file_stem = [&] {
+      std::string v = cell.variant;
+      std::replace(v.begin(), v.end(), '/', '-');
+      return v + "_" + cell.column();
+    }();
+    scenario.save_resolved(o.out / "scenarios" / (file_stem + ".yaml"));
     RobotModel robot = RobotModel::load(scenario.spec().robot);
     PluginPtr<Policy> own;
     Policy* policy = nullptr;
-    if (!o.policy.empty()) {
-      const std::string name = o.policy.find('.') == std::string::npos ? "apnav.policy." + o.policy : o.policy;
+    if (!cell.policy.empty()) {
+      const std::string name = cell.policy.find('.') == std::string::npos ? "apnav.policy." + cell.policy : cell.policy;
       own = registry.create_as<Policy>(name, config::Node::map(), "--policy");
       policy = own.get();
     } else {
@@ -266,7 +274,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
         write_episode_png(e.world, e.layout, e.perception.observed, t, r.outcome == Outcome::kCrash, success_radius,
                           fmt::format("{}  {}  episode {}: {}", cell.variant, cell.obstacles >= 0 ? cell.column() + " obstacles" : cell.column(),
                                       r.episode, outcome_name(r.outcome)),
-                          o.out / "pictures" / fmt::format("{}_{}_ep{:04d}.png", cell.variant, cell.column(), r.episode));
+                          o.out / "pictures" / fmt::format("{}_ep{:04d}.png", file_stem, r.episode));
         traj.erase(r.episode);
       }
     };
@@ -342,6 +350,7 @@ std::string summarize(const Options& o) {
     const double e_half = n > 1 ? 1.96 * e_sd / std::sqrt(static_cast<double>(n)) : 0.0;
     Json m = {{"variant", cell.variant},
               {"scenario", cell.scenario.string()},
+              {"policy", cell.policy.empty() ? "(scenario's)" : cell.policy},
               {"obstacles", cell.obstacles},
               {"world", cell.world.empty() ? "" : fs::path(cell.world).stem().string()},
               {"episodes", n},
@@ -355,7 +364,7 @@ std::string summarize(const Options& o) {
     metrics[key] = m;
     cells.push_back(m);
   }
-  Json summary = {{"seed", o.seed}, {"episodes_per_cell", o.episodes}, {"policy", o.policy}, {"cells", cells}};
+  Json summary = {{"seed", o.seed}, {"episodes_per_cell", o.episodes}, {"cells", cells}};
   std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
 
   // table.md: rows = variants, column groups = densities (success, timeout, crash), then mesh worlds
@@ -398,8 +407,12 @@ std::string summarize(const Options& o) {
     if (!densities.empty()) line += " " + pct(metrics[key_of(v, densities.back())]["exploration"]["mean"].get<double>()) + " |";
     table += line + "\n";
   }
-  table += fmt::format("\n{} episodes per cell, seed {}{}. 95 % Wilson intervals of every rate are in summary.json.\n",
-                       o.episodes, o.seed, o.policy.empty() ? "" : ", policy " + o.policy);
+  std::set<std::string> policies;
+  for (const auto& c : o.cells) policies.insert(c.policy.empty() ? "each scenario's own" : c.policy);
+  std::string plist;
+  for (const auto& p : policies) plist += (plist.empty() ? "" : ", ") + p;
+  table += fmt::format("\n{} episodes per cell, seed {}, policy {}. 95 % Wilson intervals of every rate are in summary.json.\n",
+                       o.episodes, o.seed, plist);
   std::ofstream(o.out / "table.md") << table;
   return table;
 }

@@ -22,8 +22,9 @@ namespace apnav::eval {
 
 /// One row of the table, one column group: a scenario at one obstacle density or in one mesh world.
 struct Cell {
-  std::string variant;              ///< row name (the scenario's file stem)
+  std::string variant;              ///< row name: the scenario's file stem, plus "/policy" when several
   std::filesystem::path scenario;   ///< scenario file
+  std::string policy;               ///< policy plugin ("" = the scenario's own)
   int obstacles = -1;               ///< corridor density; -1 for a mesh world
   std::string world;                ///< mesh world description file ("" for the corridor)
   [[nodiscard]] std::string column() const;  ///< "30" or the world's name
@@ -35,7 +36,6 @@ struct Options {
   std::uint64_t seed = 0;
   int threads = 0;
   int envs = 0;                      ///< parallel environments per cell; 0 = min(episodes, 32)
-  std::string policy;                ///< policy plugin for every cell ("" = each scenario's own)
   std::vector<std::string> sets;     ///< --set overrides applied to every scenario
   double world_timeout_s = 90.0;     ///< episode timeout in mesh worlds
   std::filesystem::path out;
@@ -65,8 +65,10 @@ std::int64_t run(const Options& options, const PluginRegistry& registry);
 /// Reads episodes.csv and writes summary.json and table.md. Returns table.md's text.
 std::string summarize(const Options& options);
 
-/// Builds the cells of `scenarios` x `obstacles` (+ each of `worlds`).
+/// Builds the cells of `scenarios` x `policies` x (`obstacles` + `worlds`). An empty policy list
+/// means each scenario's own policy; with several policies the rows are "scenario/policy".
 std::vector<Cell> make_cells(const std::vector<std::filesystem::path>& scenarios, const std::vector<int>& obstacles,
-                             const std::vector<std::filesystem::path>& worlds);
+                             const std::vector<std::filesystem::path>& worlds,
+                             const std::vector<std::string>& policies = {});
 
 }  // namespace apnav::eval
