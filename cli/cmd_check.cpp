@@ -8,6 +8,7 @@
 #include "apnav/robot_model.hpp"
 #include "apnav/world.hpp"
 #include "apnav/scenario.hpp"
+#include "apnav/sim/vec_env.hpp"
 #include "cli.hpp"
 
 namespace apnav::cli {
@@ -31,6 +32,16 @@ void check_scenario(const std::string& file, const std::vector<std::string>& set
   if (!s.spec().robot.empty()) {
     RobotModel robot = RobotModel::load(s.spec().robot);
     std::cout << fmt::format("  robot {}: ok ({}, {:.3g} kg)\n", s.spec().robot.string(), robot.name(), robot.mass());
+    // Bind every plugin to the robot and build one episode: rotor links, camera joints and the
+    // world are checked too.
+    if (s.find("world") != nullptr && s.find("dynamics") != nullptr && s.find("controller") != nullptr) {
+      VecEnv::Options o;
+      o.num_envs = 1;
+      o.threads = 1;
+      VecEnv env(s, robot, o);
+      std::cout << fmt::format("  simulation: ok (observation {} values{})\n", env.state_dim(),
+                               env.observations().grid != nullptr ? " + the 21^3 grid" : "");
+    }
   }
 }
 

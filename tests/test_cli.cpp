@@ -196,3 +196,15 @@ TEST(Cli, CheckValidatesAllNineVariants) {
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n') > 9, true);
   EXPECT_THAT(r.output, HasSubstr("ok: scenario 'active_grid_nt'"));
 }
+
+TEST(Cli, CheckBindsThePluginsToTheRobot) {
+  apnav::test::TempDir d;
+  d.write("s.yaml", "extends: " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml\n"
+                    "camera_actuator: {pitch_joint: camera_tilt_joint}\n");
+  auto r = run_apnav("check " + (d.path() / "s.yaml").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("no joint named 'camera_tilt_joint'"), HasSubstr("camera_pitch_joint")));
+  auto ok = run_apnav("check " + std::string(APNAV_SOURCE_DIR) + "/configs/variants/active_grid_nt.yaml");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_THAT(ok.output, HasSubstr("simulation: ok (observation 84 values + the 21^3 grid)"));
+}

@@ -12,8 +12,8 @@
 namespace apnav::plugins {
 
 struct OdometryDriftConfig {
-  double position_walk = 0.0;
-  double yaw_walk = 0.0;
+  double position_walk = 0.002;
+  double yaw_walk = 0.001;
   template <class A>
   void describe(A& a) {
     using namespace config;
