@@ -57,15 +57,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     RobotModel robot = RobotModel::load(scenario.spec().robot);
 
     PluginPtr<Policy> own_policy;
-    Policy* policy = nullptr;
-    if (!o->policy.empty()) {
-      const std::string name = o->policy.find('.') == std::string::npos ? "apnav.policy." + o->policy : o->policy;
-      own_policy = registry->create_as<Policy>(name, config::Node::map(), "--policy");
-      policy = own_policy.get();
-    } else {
-      policy = dynamic_cast<Policy*>(scenario.find("policy"));
-      if (policy == nullptr) throw ConfigError(o->scenario + ": no policy plugin; give one with --policy");
-    }
+    Policy* policy = &select_policy(scenario, *registry, o->policy, own_policy);
 
     const std::string out_dir = o->out.empty() ? "runs/run_" + scenario.spec().name : o->out;
     scenario.save_resolved(std::filesystem::path(out_dir) / "scenario.resolved.yaml");
@@ -77,7 +69,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     VecEnv env(scenario, robot, opts);
     const int n = env.num_envs();
     policy->configure(n);
-    for (int i = 0; i < n; ++i) policy->reset(i, stream_seed(scenario.spec().seed, env.env(i).episode, Stream::kPolicy));
+    for (int i = 0; i < n; ++i) policy->reset(i, env.policy_seed(i));
 
     std::ofstream traj;
     if (!o->trajectory.empty()) {
@@ -108,8 +100,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
           ++pictures;
         }
         if (e.perception.own_map != nullptr) {
-          const Vec3 cam_axis = e.perception.depth.T_W_C.linear() * Vec3::UnitZ();
-          write_topdown_png(*e.perception.own_map, e.world, e.vehicle, std::atan2(cam_axis.y(), cam_axis.x()),
+          write_topdown_png(*e.perception.own_map, e.world, e.vehicle, e.perception.depth.optical_axis_heading(),
                             e.layout.goal, base.string() + "_map.png");
           ++pictures;
         }
@@ -131,7 +122,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         sum_return += r.episode_return;
         sum_explored += r.explored_fraction;
         for (std::size_t k = 0; k < sum_terms.size(); ++k) sum_terms[k] += r.term_sums[k];
-        policy->reset(r.env, stream_seed(scenario.spec().seed, env.env(r.env).episode, Stream::kPolicy));
+        policy->reset(r.env, env.policy_seed(r.env));
       }
       if (traj.is_open()) {
         for (int i = 0; i < n; ++i) {

@@ -181,55 +181,49 @@ TEST(DepthCamera, MountIsPerturbedPerEpisodeWithinBounds) {
 }
 
 // ------------------------------------------------------------------ servo
-TEST(Servo, StepResponseFollowsTheForwardEulerEquation) {
-  auto servo = apnav::test::make_plugin<apnav::CameraActuator>(
-      "apnav.actuator.servo", "rise_time: 0.55\nrate_limit: 0\ninitial_angle_noise_deg: 0\n");
-  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
-  servo->bind(robot);
-  auto s = servo->make_state();
-  apnav::Rng rng(1);
+namespace {
+struct Servo {
+  apnav::PluginPtr<apnav::CameraActuator> servo;
+  std::unique_ptr<apnav::PluginState> state;
   GimbalState g;
-  servo->reset(*s, g, rng);
+  explicit Servo(const std::string& cfg) : servo(apnav::test::make_plugin<apnav::CameraActuator>("apnav.actuator.servo", cfg)) {
+    servo->bind(apnav::RobotModel::load(apnav::test::kRobot));
+    state = servo->make_state();
+    apnav::Rng rng(1);
+    servo->reset(*state, g, rng);
+  }
+  void step(double pitch, double yaw, double dt = 0.1) { servo->step(*state, g, pitch, yaw, dt); }
+};
+}  // namespace
+
+TEST(Servo, StepResponseFollowsTheForwardEulerEquation) {
+  Servo s("rise_time: 0.55\nrate_limit: 0\ninitial_angle_noise_deg: 0\n");
   const double tau = 0.55 / 2.2, dt = 0.1, sp = 0.5;
   double expect = 0.0;
   for (int k = 0; k < 20; ++k) {
-    servo->step(*s, g, sp, 0.0, dt);
+    s.step(sp, 0.0, dt);
     expect += dt / tau * (sp - expect);
-    ASSERT_NEAR(g.pitch, expect, 1e-12) << k;
+    ASSERT_NEAR(s.g.pitch, expect, 1e-12) << k;
   }
-  // 10-90 % rise time of the discrete response is about t_r.
-  EXPECT_NEAR(g.pitch, sp, 1e-3);
+  EXPECT_NEAR(s.g.pitch, sp, 1e-3);
 }
 
 TEST(Servo, SaturatesSetpointsAtTheJointLimitsAndLimitsTheRate) {
-  auto servo = apnav::test::make_plugin<apnav::CameraActuator>(
-      "apnav.actuator.servo", "time_constant: [0.2, 0.2]\nrate_limit: 1.0\ninitial_angle_noise_deg: 0\n");
-  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
-  servo->bind(robot);
-  auto s = servo->make_state();
-  apnav::Rng rng(1);
-  GimbalState g;
-  servo->reset(*s, g, rng);
-  servo->step(*s, g, 3.0, -3.0, 0.1);
-  EXPECT_NEAR(g.pitch, 0.1, 1e-12);  // rate-limited: 1 rad/s x 0.1 s
-  EXPECT_NEAR(g.yaw, -0.1, 1e-12);
-  for (int k = 0; k < 100; ++k) servo->step(*s, g, 3.0, -3.0, 0.1);
-  EXPECT_NEAR(g.pitch, apnav::kPi / 3, 1e-6);  // URDF limits
-  EXPECT_NEAR(g.yaw, -apnav::kPi / 4, 1e-6);
+  Servo s("time_constant: [0.2, 0.2]\nrate_limit: 1.0\ninitial_angle_noise_deg: 0\n");
+  s.step(3.0, -3.0);
+  EXPECT_NEAR(s.g.pitch, 0.1, 1e-12);  // rate-limited: 1 rad/s x 0.1 s
+  EXPECT_NEAR(s.g.yaw, -0.1, 1e-12);
+  for (int k = 0; k < 100; ++k) s.step(3.0, -3.0);
+  EXPECT_NEAR(s.g.pitch, apnav::kPi / 3, 1e-6);  // URDF limits
+  EXPECT_NEAR(s.g.yaw, -apnav::kPi / 4, 1e-6);
 }
 
 TEST(Servo, StaticModeNeverMoves) {
-  auto servo = apnav::test::make_plugin<apnav::CameraActuator>("apnav.actuator.servo", "mode: static\nstatic_pitch: 0.2\n");
-  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
-  servo->bind(robot);
-  auto s = servo->make_state();
-  apnav::Rng rng(1);
-  GimbalState g;
-  servo->reset(*s, g, rng);
+  Servo s("mode: static\nstatic_pitch: 0.2\n");
   for (int k = 0; k < 50; ++k) {
-    servo->step(*s, g, -1.0, 1.0, 0.1);
-    ASSERT_DOUBLE_EQ(g.pitch, 0.2);
-    ASSERT_DOUBLE_EQ(g.yaw, 0.0);
+    s.step(-1.0, 1.0);
+    ASSERT_DOUBLE_EQ(s.g.pitch, 0.2);
+    ASSERT_DOUBLE_EQ(s.g.yaw, 0.0);
   }
 }
 

@@ -5,6 +5,7 @@
 #include "apnav/config/compose.hpp"
 #include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
+#include "apnav/plugin/policy.hpp"
 
 namespace apnav {
 namespace fs = std::filesystem;
@@ -127,6 +128,19 @@ void Scenario::save_resolved(const fs::path& path) const {
   for (const auto& f : files_) out << " " << f;
   out << "\n" << config::to_yaml(resolved());
   if (!out) throw Error(path.string() + ": write failed");
+}
+
+Policy& select_policy(const Scenario& scenario, const PluginRegistry& registry, const std::string& name,
+                      PluginPtr<Policy>& owned) {
+  if (!name.empty()) {
+    const std::string full = name.find('.') == std::string::npos ? "apnav.policy." + name : name;
+    owned = registry.create_as<Policy>(full, config::Node::map(), "--policy");
+    return *owned;
+  }
+  auto* p = dynamic_cast<Policy*>(scenario.find("policy"));
+  if (p == nullptr)
+    throw ConfigError("scenario '" + scenario.spec().name + "' has no enabled policy plugin; give one with --policy");
+  return *p;
 }
 
 }  // namespace apnav

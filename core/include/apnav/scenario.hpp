@@ -151,4 +151,12 @@ class Scenario {
   std::vector<std::string> files_;
 };
 
+class Policy;
+
+/// The policy to run: plugin `name` (a bare name such as "expert" means apnav.policy.expert)
+/// created into `owned`, or, when `name` is empty, the scenario's `policy` slot. Throws when
+/// neither gives a policy.
+Policy& select_policy(const Scenario& scenario, const PluginRegistry& registry, const std::string& name,
+                      PluginPtr<Policy>& owned);
+
 }  // namespace apnav

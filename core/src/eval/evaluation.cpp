@@ -242,15 +242,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     scenario.save_resolved(o.out / "scenarios" / (file_stem + ".yaml"));
     RobotModel robot = RobotModel::load(scenario.spec().robot);
     PluginPtr<Policy> own;
-    Policy* policy = nullptr;
-    if (!cell.policy.empty()) {
-      const std::string name = cell.policy.find('.') == std::string::npos ? "apnav.policy." + cell.policy : cell.policy;
-      own = registry.create_as<Policy>(name, config::Node::map(), "--policy");
-      policy = own.get();
-    } else {
-      policy = dynamic_cast<Policy*>(scenario.find("policy"));
-      if (policy == nullptr) throw ConfigError(cell.scenario.string() + ": no policy plugin; give one with --policy");
-    }
+    Policy* policy = &select_policy(scenario, registry, cell.policy, own);
     std::vector<std::uint64_t> list = todo[c];
     if (o.stop_after >= 0 && static_cast<std::int64_t>(list.size()) > o.stop_after - ran)
       list.resize(static_cast<std::size_t>(o.stop_after - ran));
@@ -261,10 +253,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     vo.episode_list = list;
     std::vector<std::string> term_names;
     const double success_radius = scenario.spec().env.success_radius;
-    auto camera_heading = [](const Env& e) {
-      const Vec3 ax = e.perception.depth.T_W_C.linear() * Vec3::UnitZ();
-      return std::atan2(ax.y(), ax.x());
-    };
+    auto camera_heading = [](const Env& e) { return e.perception.depth.optical_axis_heading(); };
     vo.on_episode_end = [&](const Env& e, const EpisodeResult& r) {
       append_line(csv, format_row(cell, r, term_names));
       ++ran;
@@ -282,7 +271,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     term_names = env.reward_terms();
     const int n = env.num_envs();
     policy->configure(n);
-    auto reset_policy = [&](int i) { policy->reset(i, stream_seed(o.seed, env.env(i).episode, Stream::kPolicy)); };
+    auto reset_policy = [&](int i) { policy->reset(i, env.policy_seed(i)); };
     for (int i = 0; i < n; ++i) reset_policy(i);
     std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
     auto record = [&] {

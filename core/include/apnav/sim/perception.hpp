@@ -29,6 +29,11 @@ struct DepthFrame {
   float max_range = 10.0f;
   Pose T_W_C = Pose::Identity();        ///< optical frame pose at capture (ground truth)
   std::vector<float> metres;
+  /// Azimuth (world frame) of the optical axis at capture (rad).
+  [[nodiscard]] double optical_axis_heading() const {
+    const Vec3 axis = T_W_C.linear() * Vec3::UnitZ();
+    return std::atan2(axis.y(), axis.x());
+  }
   /// The reference's encoding for networks: no return or beyond range -> 1, invalid -> -1,
   /// otherwise depth / max_range.
   [[nodiscard]] float normalized(std::size_t i) const {

@@ -137,6 +137,8 @@ class VecEnv {
   [[nodiscard]] bool all_done() const;
   [[nodiscard]] const RobotModel& robot() const { return robot_; }
   [[nodiscard]] bool has_camera_actuator() const { return actuator_ != nullptr; }
+  /// Seed for the policy's per-episode randomness in env `i` (depends on the episode alone).
+  [[nodiscard]] std::uint64_t policy_seed(int i) const { return stream_seed(seed_, env(i).episode, Stream::kPolicy); }
 
  private:
   void reset_env(Env& e, std::uint64_t episode, bool active);
