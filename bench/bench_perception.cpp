@@ -188,6 +188,23 @@ int main() {
                 100.0 * static_cast<double>(agree) / static_cast<double>(touched));
   }
 
+  // Every second pixel across and down, against OctoMap on all the rays.
+  {
+    apnav::RayBundle half;
+    apnav::rays_from_depth(f, f.T_W_C, 3.0f, half, 2);
+    apnav::RollingVoxelMap m(0.1, 6);
+    m.recenter(fx.vehicle.position);
+    const double fps = rate([&] { m.reset(); m.integrate(half, 8); });
+    report("map_integration_stride_2_merge_run_8", fps, octo_fps, "frames/s");
+    auto [agree, touched] = agreement(m);
+    std::printf("map_agreement_stride_2_merge_run_8: %zu of %zu touched voxels agree with OctoMap (all rays) = %.2f%%\n",
+                agree, touched, 100.0 * static_cast<double>(agree) / static_cast<double>(touched));
+    apnav::RollingVoxelMap ex(0.1, 6);
+    ex.recenter(fx.vehicle.position);
+    ex.integrate(half, 0);
+    auto [a2, t2] = agreement(ex);
+    std::printf("map_agreement_stride_2_exact: %zu of %zu = %.2f%%\n", a2, t2, 100.0 * static_cast<double>(a2) / static_cast<double>(t2));
+  }
   std::printf("merge_run trade-off (frames/s, agreement with OctoMap):");
   for (int run : {1, 2, 4, 6, 8, 12, 16}) {
     apnav::RollingVoxelMap m(0.1, 6);

@@ -12,6 +12,7 @@ struct GroundTruthConfig {
   double resolution = 0.1;
   double max_range = 3.0;
   int merge_run = 8;
+  int pixel_stride = 1;
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -21,6 +22,10 @@ struct GroundTruthConfig {
       "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
       "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
       between(0, 64));
+    a("pixel_stride", pixel_stride,
+      "integrate every n-th pixel across and down (1: all); 2 is ~2.5x faster and agrees with all rays on ~96 % "
+      "of voxels (docs/MAPPING.md)",
+      between(1, 16));
   }
   std::string validate() const {
     if (max_range / resolution > kMaxStampedRayCells)
@@ -48,7 +53,7 @@ class GroundTruth final : public Mapper {
 
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
     auto& s = static_cast<State&>(ps);
-    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.max_range), s.rays);
+    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.max_range), s.rays, c_.pixel_stride);
     io.exploration.new_voxels = s.grid.integrate(s.rays, c_.merge_run);
     io.exploration.observed_voxels = s.grid.observed();
     io.exploration.total_voxels = s.grid.total();

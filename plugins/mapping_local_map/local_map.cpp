@@ -26,6 +26,7 @@ struct LocalMapConfig {
   double resolution = 0.1;
   double max_range = 3.0;
   int merge_run = 8;
+  int pixel_stride = 1;
   std::string grid_frame = "vehicle";
   int region_log2 = 6;
   OdometryDriftConfig odometry_drift;
@@ -38,6 +39,10 @@ struct LocalMapConfig {
       "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
       "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
       between(0, 64));
+    a("pixel_stride", pixel_stride,
+      "integrate every n-th pixel across and down (1: all); 2 is ~2.5x faster and agrees with all rays on ~96 % "
+      "of voxels (docs/MAPPING.md)",
+      between(1, 16));
     a("grid_frame", grid_frame, "vehicle: yaw-aligned, level (the paper); body: full attitude (the reference)",
       one_of({"vehicle", "body"}));
     a("region_log2", region_log2, "the rolling map is 2^n voxels per side", between(5, 8));
@@ -89,7 +94,7 @@ class LocalMap final : public Mapper {
     const Pose T_W_C = drift * io.depth.T_W_C;
 
     s.map.recenter(T_W_B.translation());
-    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.max_range), s.rays);
+    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.max_range), s.rays, c_.pixel_stride);
     s.map.integrate(s.rays, c_.merge_run);
     if (body_) s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
     else s.map.extract_yaw_aligned(T_W_B.translation(), yaw_of(Quat(T_W_B.linear())), io.local_grid);

@@ -111,7 +111,7 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
 
 }  // namespace
 
-void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out) {
+void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out, int stride) {
   out.clear();
   const std::array<float, 6> key{static_cast<float>(f.width), static_cast<float>(f.height), f.fx, f.fy, f.cx, f.cy};
   if (key != out.pixel_key || out.pixel_dirs.size() != f.metres.size()) {
@@ -130,7 +130,10 @@ void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, Ra
   out.hit.reserve(f.metres.size());
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   out.origin = T_W_C.translation().cast<float>();
-  for (std::size_t i = 0; i < f.metres.size(); ++i) {
+  const int st = std::max(1, stride), off = st / 2;
+  for (int v = off; v < f.height; v += st)
+  for (int u = off; u < f.width; u += st) {
+    const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
     const float z = f.metres[i];
     if (std::isnan(z)) continue;
     const float range = z * out.pixel_norms[i];  // planar depth -> distance along the ray (inf stays inf)

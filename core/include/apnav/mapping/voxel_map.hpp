@@ -44,8 +44,10 @@ struct RayBundle {
 };
 
 /// Rays of `frame` seen from camera pose `T_W_C`, truncated at `max_range` metres along each ray.
-/// Invalid pixels are skipped; no-return pixels give free space up to max_range.
-void rays_from_depth(const DepthFrame& frame, const Pose& T_W_C, float max_range, RayBundle& out);
+/// Invalid pixels are skipped; no-return pixels give free space up to max_range. `stride` > 1 takes
+/// every stride-th pixel across and down (at 3 m, 240 x 135 pixels over 87 deg are 2.4 cm apart:
+/// a stride of 2 still puts several rays through every 0.1 m voxel).
+void rays_from_depth(const DepthFrame& frame, const Pose& T_W_C, float max_range, RayBundle& out, int stride = 1);
 
 /// Per-frame "already visited" marks for the voxels within 32 cells of the camera (rays of one frame
 /// never reach farther than that at 0.1 m and 3 m range): a 64^3 ring of bytes keyed by the global
