@@ -19,6 +19,7 @@ add_library(apnav_core SHARED
   src/mapping/voxelized_world.cpp
   src/pictures.cpp
   src/eval/evaluation.cpp
+  src/learning/dce_dataset.cpp
 )
 add_library(apnav::core ALIAS apnav_core)
 set_target_properties(apnav_core PROPERTIES OUTPUT_NAME apnav_core EXPORT_NAME core

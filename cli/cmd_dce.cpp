@@ -1,0 +1,56 @@
+// apnav dce: the Deep Collision Encoder's data (and, later, its training).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+
+#include "apnav/error.hpp"
+#include "apnav/learning/dce_dataset.hpp"
+#include "cli.hpp"
+
+namespace apnav::cli {
+
+void add_dce_command(CLI::App& app, const GlobalOptions& g) {
+  auto* dce = app.add_subcommand("dce", "the Deep Collision Encoder: training data, training");
+  dce->require_subcommand(1);
+  auto* ds = dce->add_subcommand("dataset", "render depth images and their collision images from random poses");
+  struct Opts {
+    std::string scenario;
+    std::vector<std::string> sets;
+    std::vector<std::string> worlds;
+    DceDatasetOptions o;
+  };
+  auto x = std::make_shared<Opts>();
+  ds->add_option("scenario", x->scenario, "scenario whose depth camera and corridor settings are used")->required();
+  ds->add_option("--images", x->o.images, "images to write")->check(CLI::Range(1, 10000000));
+  ds->add_option("--images-per-world", x->o.images_per_world, "images per generated world")->check(CLI::Range(1, 100000));
+  ds->add_option("--seed", x->o.seed, "seed");
+  ds->add_option("--obstacles", x->o.obstacle_counts, "corridor obstacle counts to draw from, comma-separated")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 10000));
+  ds->add_option("--worlds", x->worlds, "mesh-world descriptions mixed in (one world in four), comma-separated")->delimiter(',');
+  ds->add_option("--robot-radius", x->o.robot_radius, "radius the obstacles are inflated by (m)")->check(CLI::Range(0.0, 5.0));
+  ds->add_option("--voxel", x->o.voxel, "resolution of the clearance field the collision images are traced in (m)")
+      ->check(CLI::Range(0.01, 1.0));
+  ds->add_option("--previews", x->o.previews, "also write the first N pairs as PNG (previews/)")->check(CLI::Range(0, 100000));
+  ds->add_option("--set", x->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
+  ds->add_option("--out", x->o.out, "output directory")->required();
+  ds->callback([x, &g] {
+    auto registry = make_registry(g);
+    Scenario s = Scenario::load(x->scenario, x->sets, *registry);
+    RobotModel robot = RobotModel::load(s.spec().robot);
+    for (const auto& w : x->worlds) x->o.mesh_worlds.emplace_back(w);
+    if (std::filesystem::exists(x->o.out / "meta.json"))
+      throw Error(x->o.out.string() + " already holds a dataset (meta.json); choose another --out");
+    const auto t0 = std::chrono::steady_clock::now();
+    const int n = write_dce_dataset(s, robot, *registry, x->o);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << fmt::format("wrote {} depth + collision images to {} in {:.1f} s ({:.1f} images/s)\n", n,
+                             x->o.out.string(), sec, n / sec);
+  });
+  auto* train = dce->add_subcommand("train", "train the VAE on a dataset [not in this build yet]");
+  train->allow_extras();
+  train->callback([] { throw Error("'apnav dce train' is not available in this build yet"); });
+}
+
+}  // namespace apnav::cli
