@@ -292,10 +292,10 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
           last_print = now;
           const double el = std::chrono::duration<double>(now - t0).count();
           const double rate = ran / std::max(el, 1e-9);
-          const double eta = rate > 0 ? (total - ran) / rate : 0.0;
-          std::cerr << fmt::format("\r[{} / {}] cell {}/{}: {} of {} episodes, {:.2f} episodes/s, ETA {:d}:{:02d}   ",
-                                   cell.variant, cell.column(), c + 1, o.cells.size(), ran, total, rate,
-                                   static_cast<int>(eta) / 60, static_cast<int>(eta) % 60)
+          const int eta = rate > 0 ? static_cast<int>((total - ran) / rate) : -1;
+          const std::string eta_text = eta < 0 ? "--:--" : fmt::format("{:d}:{:02d}", eta / 60, eta % 60);
+          std::cerr << fmt::format("\r[{} / {}] cell {}/{}: {} of {} episodes, {:.2f} episodes/s, ETA {}   ",
+                                   cell.variant, cell.column(), c + 1, o.cells.size(), ran, total, rate, eta_text)
                     << std::flush;
         }
       }
