@@ -236,20 +236,20 @@ void VecEnv::compute_reward(Env& e, bool first_step) {
   ctx.outcome = e.outcome;
   ctx.step = e.step;
   double total = 0.0;
-  const RewardValue* winner = nullptr;
-  RewardValue values[64];
-  const std::size_t nterms = std::min<std::size_t>(reward_terms_.size(), 64);
-  for (std::size_t k = 0; k < nterms; ++k) {
-    values[k] = reward_terms_[k]->compute(e.reward_states[k].get(), ctx);
-    e.term_values[k] = values[k].value;
-    e.term_sums[k] += values[k].value;
-    if (values[k].overrides) {
-      if (winner == nullptr || values[k].priority > winner->priority) winner = &values[k];
-    } else {
-      total += values[k].value;
+  bool overridden = false;
+  RewardValue winner;
+  for (std::size_t k = 0; k < reward_terms_.size(); ++k) {
+    const RewardValue v = reward_terms_[k]->compute(e.reward_states[k].get(), ctx);
+    e.term_values[k] = v.value;
+    e.term_sums[k] += v.value;
+    if (!v.overrides) {
+      total += v.value;
+    } else if (!overridden || v.priority > winner.priority) {
+      winner = v;
+      overridden = true;
     }
   }
-  e.reward = winner != nullptr ? winner->value : total;
+  e.reward = overridden ? winner.value : total;
   e.episode_return += e.reward;
   e.prev_goal_distance = ctx.goal_distance;
 }
