@@ -114,6 +114,7 @@ TEST(TypedConfig, OutOfRangeValuesAreNamed) {
   EXPECT_THAT(error_of("count: 1\nweight: 1.5\n"),
               AllOf(HasSubstr("test.yaml:2:9"), HasSubstr("plugin.weight"), HasSubstr("in [0, 1]"), HasSubstr("1.5")));
   EXPECT_THAT(error_of("count: 101\n"), AllOf(HasSubstr("plugin.count"), HasSubstr("in [0, 100]")));
+  EXPECT_THAT(error_of("count: -3\n"), AllOf(HasSubstr("plugin.count"), HasSubstr("in [0, 100]"), HasSubstr("'-3'")));
   EXPECT_THAT(error_of("count: 1\ngains: {kp: -1}\n"), AllOf(HasSubstr("plugin.gains.kp"), HasSubstr(">= 0")));
   EXPECT_THAT(error_of("count: 1\nmode: fancy\n"), AllOf(HasSubstr("plugin.mode"), HasSubstr("one of: paper, reference")));
 }

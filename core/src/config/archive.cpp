@@ -178,8 +178,8 @@ void Reader::missing(const FieldSpec& spec) const {
   throw_at(node_->origin(), path_, what);
 }
 
-void Reader::check_range(const Node& n, double v, const FieldSpec& s, const std::string& path) {
-  if (!s.range.contains(v)) throw_expected(n, path, "a number " + s.range.describe());
+void Reader::check_range(const Node& n, double v, const FieldSpec& s, const std::string& path, bool integer) {
+  if (!s.range.contains(v)) throw_expected(n, path, std::string(integer ? "an integer " : "a number ") + s.range.describe());
 }
 
 void Reader::read_scalar(const Node& n, std::string& out, const FieldSpec& s, const std::string& path) {

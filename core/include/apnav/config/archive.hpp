@@ -168,7 +168,7 @@ class Reader {
 
  private:
   [[noreturn]] void missing(const FieldSpec& spec) const;
-  static void check_range(const Node& n, double v, const FieldSpec& s, const std::string& path);
+  static void check_range(const Node& n, double v, const FieldSpec& s, const std::string& path, bool integer = false);
   static void read_scalar(const Node& n, std::string& out, const FieldSpec& s, const std::string& path);
   static void read_plugin_ref(const Node& n, PluginRef& out, const std::string& path);
 
@@ -181,10 +181,16 @@ class Reader {
     } else if constexpr (std::is_integral_v<T>) {
       auto v = parse_int(n);
       if (!v) throw_expected(n, path, "an integer" + suffix(s));
-      if (*v < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
-          static_cast<std::uint64_t>(*v) > static_cast<std::uint64_t>(std::numeric_limits<T>::max()))
-        throw_expected(n, path, "an integer that fits the field");
-      check_range(n, static_cast<double>(*v), s, path);
+      bool fits = true;
+      if constexpr (std::is_signed_v<T>) {
+        fits = *v >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+               *v <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+      } else {
+        fits = *v >= 0 && static_cast<std::uint64_t>(*v) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+      }
+      if (!fits)
+        throw_expected(n, path, std::is_signed_v<T> ? "an integer that fits the field" : "a non-negative integer");
+      check_range(n, static_cast<double>(*v), s, path, true);
       out = static_cast<T>(*v);
     } else if constexpr (std::is_floating_point_v<T>) {
       auto v = parse_double(n);
