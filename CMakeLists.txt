@@ -60,6 +60,11 @@ endif()
 include(cmake/ApnavPlugin.cmake)
 
 add_subdirectory(core)
+# Learning needs LibTorch (Debian's libtorch-dev, CPU).
+find_package(Torch QUIET)
+if(Torch_FOUND)
+  add_subdirectory(learning)
+endif()
 add_subdirectory(plugins)
 add_subdirectory(cli)
 

@@ -6,6 +6,9 @@
 
 #include "apnav/error.hpp"
 #include "apnav/learning/dce_dataset.hpp"
+#ifdef APNAV_WITH_TORCH
+#include "apnav/learning/dce_train.hpp"
+#endif
 #include "cli.hpp"
 
 namespace apnav::cli {
@@ -48,9 +51,33 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
     std::cout << fmt::format("wrote {} depth + collision images to {} in {:.1f} s ({:.1f} images/s)\n", n,
                              x->o.out.string(), sec, n / sec);
   });
-  auto* train = dce->add_subcommand("train", "train the VAE on a dataset [not in this build yet]");
+  auto* train = dce->add_subcommand("train", "train the collision-encoding VAE on a dataset (LibTorch, CPU)");
+#ifdef APNAV_WITH_TORCH
+  auto t = std::make_shared<learning::DceTrainOptions>();
+  train->add_option("data", t->data, "dataset directory written by apnav dce dataset")->required();
+  train->add_option("--out", t->out, "run directory")->required();
+  train->add_option("--epochs", t->epochs, "passes over the training images")->check(CLI::Range(0, 100000));
+  train->add_option("--batch", t->batch, "images per gradient step")->check(CLI::Range(1, 100000));
+  train->add_option("--lr", t->learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);
+  train->add_option("--kl-weight", t->kl_weight, "weight of the KL term (beta)")->check(CLI::NonNegativeNumber);
+  train->add_option("--held-out", t->held_out, "share of images kept for evaluation")->check(CLI::Range(0.0, 0.9));
+  train->add_option("--seed", t->seed, "seed");
+  train->add_option("--threads", t->threads, "LibTorch threads (0: one per core)")->check(CLI::Range(0, 1024));
+  train->callback([t] {
+    if (std::filesystem::exists(t->out / "dce_vae.pt"))
+      throw Error((t->out / "dce_vae.pt").string() + " exists; choose another --out");
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = learning::train_dce(*t);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << fmt::format("trained on {} images, {} held out: held-out reconstruction MSE {:.5f} -> {:.5f} in {:.1f} s\n"
+                             "weights: {}\n",
+                             r.train_images, r.held_out_images, r.first_held_out_mse, r.final_held_out_mse, sec,
+                             r.weights.string());
+  });
+#else
   train->allow_extras();
-  train->callback([] { throw Error("'apnav dce train' is not available in this build yet"); });
+  train->callback([] { throw Error("this apnav was built without LibTorch (install libtorch-dev and rebuild)"); });
+#endif
 }
 
 }  // namespace apnav::cli

@@ -1,0 +1,37 @@
+// Training the Deep Collision Encoder (a VAE over depth images whose decoder reconstructs the
+// collision image) on data written by `apnav dce dataset`. LibTorch stays behind this header.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace apnav::learning {
+
+struct DceTrainOptions {
+  std::filesystem::path data;        ///< a dataset directory (meta.json, depth.u16, collision.u16)
+  std::filesystem::path out;         ///< run directory: weights, metrics.csv, decoded examples
+  int epochs = 10;
+  int batch = 32;
+  double learning_rate = 1e-3;
+  double kl_weight = 3.0;            ///< beta; the authors' weights were trained with 3
+  double held_out = 0.1;             ///< share of the images kept for evaluation
+  int latent = 64;
+  int examples = 4;                  ///< decoded held-out examples written as PNG
+  std::uint64_t seed = 0;
+  int threads = 0;                   ///< LibTorch intra-op threads; 0 = one per core
+};
+
+struct DceTrainResult {
+  int train_images = 0, held_out_images = 0;
+  double first_held_out_mse = 0.0;   ///< reconstruction error before training
+  double final_held_out_mse = 0.0;   ///< after the last epoch
+  std::filesystem::path weights;
+};
+
+/// Trains, writing `out`/dce_vae.pt (the whole model), `out`/dce_encoder.pt (the encoder alone,
+/// frozen), `out`/metrics.csv (epoch, train loss, held-out MSE) and decoded examples. Throws
+/// apnav::Error on a missing or malformed dataset.
+DceTrainResult train_dce(const DceTrainOptions& options);
+
+}  // namespace apnav::learning

@@ -1,0 +1,208 @@
+#include "apnav/learning/dce_train.hpp"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "apnav/error.hpp"
+#include "apnav/pictures.hpp"
+
+namespace apnav::learning {
+namespace fs = std::filesystem;
+namespace {
+
+// The CPU default of the encoder: the camera's native 135 x 240 input and fewer channels than the
+// paper's 270 x 480 network (docs/DCE.md); the decoder mirrors it.
+struct VaeImpl : torch::nn::Module {
+  explicit VaeImpl(int latent)
+      : c1(torch::nn::Conv2dOptions(1, 16, 5).stride(2).padding(2)),
+        c2(torch::nn::Conv2dOptions(16, 32, 3).stride(2).padding(1)),
+        c3(torch::nn::Conv2dOptions(32, 64, 3).stride(2).padding(1)),
+        c4(torch::nn::Conv2dOptions(64, 64, 3).stride(2).padding(1)),
+        fc(64 * 9 * 15, 256),
+        head(256, 2 * latent),
+        dfc(latent, 64 * 9 * 15),
+        d1(torch::nn::ConvTranspose2dOptions(64, 64, 3).stride(2).padding(1).output_padding({0, 1})),
+        d2(torch::nn::ConvTranspose2dOptions(64, 32, 3).stride(2).padding(1).output_padding({1, 1})),
+        d3(torch::nn::ConvTranspose2dOptions(32, 16, 3).stride(2).padding(1).output_padding({1, 1})),
+        d4(torch::nn::ConvTranspose2dOptions(16, 1, 5).stride(2).padding(2).output_padding({0, 1})),
+        latent_(latent) {
+    register_module("c1", c1);
+    register_module("c2", c2);
+    register_module("c3", c3);
+    register_module("c4", c4);
+    register_module("fc", fc);
+    register_module("head", head);
+    register_module("dfc", dfc);
+    register_module("d1", d1);
+    register_module("d2", d2);
+    register_module("d3", d3);
+    register_module("d4", d4);
+  }
+  std::pair<torch::Tensor, torch::Tensor> encode(torch::Tensor x) {
+    x = torch::elu(c1(x));
+    x = torch::elu(c2(x));
+    x = torch::elu(c3(x));
+    x = torch::elu(c4(x));
+    x = torch::elu(fc(x.flatten(1)));
+    auto h = head(x);
+    return {h.narrow(1, 0, latent_), h.narrow(1, latent_, latent_)};
+  }
+  torch::Tensor decode(torch::Tensor z) {
+    auto x = torch::relu(dfc(z)).view({-1, 64, 9, 15});
+    x = torch::relu(d1(x));
+    x = torch::relu(d2(x));
+    x = torch::relu(d3(x));
+    return torch::sigmoid(d4(x));
+  }
+  torch::nn::Conv2d c1, c2, c3, c4;
+  torch::nn::Linear fc, head, dfc;
+  torch::nn::ConvTranspose2d d1, d2, d3, d4;
+  int latent_;
+};
+TORCH_MODULE(Vae);
+
+struct Data {
+  torch::Tensor depth;      // N x 1 x H x W, the reference encoding: -1 invalid, 1 far, else z / max
+  torch::Tensor collision;  // N x 1 x H x W in [0, 1]: collision distance / max range (1 = beyond)
+  int width = 0, height = 0;
+  float max_range = 10.0f;
+};
+
+Data load(const fs::path& dir) {
+  const fs::path meta_file = dir / "meta.json";
+  if (!fs::exists(meta_file)) throw Error(dir.string() + ": not a DCE dataset (no meta.json; make one with apnav dce dataset)");
+  nlohmann::json meta;
+  try {
+    std::ifstream in(meta_file);
+    meta = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw Error(meta_file.string() + ": unreadable: " + e.what());
+  }
+  Data d;
+  std::int64_t n = 0;
+  try {
+    n = meta.at("count").get<std::int64_t>();
+    d.width = meta.at("width").get<int>();
+    d.height = meta.at("height").get<int>();
+    d.max_range = meta.at("max_range").get<float>();
+  } catch (const std::exception& e) {
+    throw Error(meta_file.string() + ": missing or wrong key (" + e.what() + ")");
+  }
+  if (d.width != 240 || d.height != 135)
+    throw Error(fmt::format("{}: images are {}x{}; this encoder takes 240x135", meta_file.string(), d.width, d.height));
+  const std::int64_t px = static_cast<std::int64_t>(d.width) * d.height;
+  auto read = [&](const char* name) {
+    const fs::path f = dir / name;
+    std::error_code ec;
+    const auto size = fs::file_size(f, ec);
+    if (ec || size != static_cast<std::uintmax_t>(n * px * 2))
+      throw Error(fmt::format("{}: expected {} bytes for {} images, found {}", f.string(), n * px * 2, n,
+                              ec ? std::string("no file") : std::to_string(size)));
+    std::vector<std::uint16_t> raw(static_cast<std::size_t>(n * px));
+    std::ifstream in(f, std::ios::binary);
+    in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size() * 2));
+    return raw;
+  };
+  const auto depth = read("depth.u16");
+  const auto coll = read("collision.u16");
+  d.depth = torch::empty({n, 1, d.height, d.width});
+  d.collision = torch::empty({n, 1, d.height, d.width});
+  float* dp = d.depth.data_ptr<float>();
+  float* cp = d.collision.data_ptr<float>();
+  const float inv = 1.0f / (1000.0f * d.max_range);
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    dp[i] = depth[i] == 0 ? -1.0f : depth[i] == 65535 ? 1.0f : std::min(1.0f, depth[i] * inv);
+    cp[i] = coll[i] == 65535 ? 1.0f : std::min(1.0f, coll[i] * inv);
+  }
+  return d;
+}
+
+void write_example(const torch::Tensor& img, const Data& d, const fs::path& file) {
+  DepthFrame f;
+  f.width = d.width;
+  f.height = d.height;
+  f.max_range = d.max_range;
+  auto c = img.contiguous();
+  const float* p = c.data_ptr<float>();
+  f.metres.assign(p, p + d.width * d.height);
+  for (float& v : f.metres) v = v >= 0.999f ? std::numeric_limits<float>::infinity() : v * d.max_range;
+  write_depth_png(f, file);
+}
+
+}  // namespace
+
+DceTrainResult train_dce(const DceTrainOptions& o) {
+  torch::manual_seed(o.seed);
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(threads);
+  Data d = load(o.data);
+  const std::int64_t n = d.depth.size(0);
+  const std::int64_t n_eval = std::max<std::int64_t>(1, static_cast<std::int64_t>(o.held_out * static_cast<double>(n)));
+  const std::int64_t n_train = n - n_eval;
+  if (n_train < 1) throw Error(o.data.string() + ": too few images to train (" + std::to_string(n) + ")");
+  auto train_x = d.depth.narrow(0, 0, n_train), train_y = d.collision.narrow(0, 0, n_train);
+  auto eval_x = d.depth.narrow(0, n_train, n_eval), eval_y = d.collision.narrow(0, n_train, n_eval);
+
+  Vae vae(o.latent);
+  torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  auto held_out_mse = [&] {
+    torch::NoGradGuard ng;
+    vae->eval();
+    auto [mu, logvar] = vae->encode(eval_x);
+    return torch::mse_loss(vae->decode(mu), eval_y).item<double>();
+  };
+  fs::create_directories(o.out);
+  std::ofstream metrics(o.out / "metrics.csv");
+  metrics << "epoch,train_loss,held_out_mse\n";
+  DceTrainResult r;
+  r.train_images = static_cast<int>(n_train);
+  r.held_out_images = static_cast<int>(n_eval);
+  r.first_held_out_mse = held_out_mse();
+  metrics << fmt::format("0,,{:.6f}\n", r.first_held_out_mse);
+  for (int epoch = 1; epoch <= o.epochs; ++epoch) {
+    vae->train();
+    auto perm = torch::randperm(n_train, torch::kLong);
+    double sum = 0.0;
+    int batches = 0;
+    for (std::int64_t b = 0; b < n_train; b += o.batch) {
+      auto idx = perm.narrow(0, b, std::min<std::int64_t>(o.batch, n_train - b));
+      auto x = train_x.index_select(0, idx), y = train_y.index_select(0, idx);
+      auto [mu, logvar] = vae->encode(x);
+      auto z = mu + torch::exp(0.5 * logvar) * torch::randn_like(mu);
+      auto recon = vae->decode(z);
+      auto rec = torch::mse_loss(recon, y, torch::Reduction::Sum) / static_cast<double>(x.size(0));
+      auto kl = -0.5 * torch::sum(1 + logvar - mu.pow(2) - logvar.exp()) / static_cast<double>(x.size(0));
+      auto loss = rec + o.kl_weight * kl;
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      sum += loss.item<double>();
+      ++batches;
+    }
+    r.final_held_out_mse = held_out_mse();
+    metrics << fmt::format("{},{:.6f},{:.6f}\n", epoch, sum / std::max(1, batches), r.final_held_out_mse) << std::flush;
+  }
+  if (o.epochs == 0) r.final_held_out_mse = r.first_held_out_mse;
+  {
+    torch::NoGradGuard ng;
+    vae->eval();
+    const std::int64_t k = std::min<std::int64_t>(o.examples, n_eval);
+    auto [mu, logvar] = vae->encode(eval_x.narrow(0, 0, k));
+    auto recon = vae->decode(mu);
+    for (std::int64_t i = 0; i < k; ++i) {
+      write_example(eval_y[i][0], d, o.out / "examples" / fmt::format("{:02d}_target.png", i));
+      write_example(recon[i][0], d, o.out / "examples" / fmt::format("{:02d}_decoded.png", i));
+    }
+  }
+  // Written to a temporary name, then renamed: a reader never sees half a file.
+  r.weights = o.out / "dce_vae.pt";
+  torch::save(vae, (o.out / "dce_vae.pt.tmp").string());
+  fs::rename(o.out / "dce_vae.pt.tmp", r.weights);
+  return r;
+}
+
+}  // namespace apnav::learning

@@ -1,0 +1,62 @@
+// Training the collision-encoding VAE: it learns on a small seeded dataset, and bad datasets get a
+// clear error.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "apnav/error.hpp"
+#include "apnav/learning/dce_dataset.hpp"
+#include "apnav/learning/dce_train.hpp"
+#include "sim_support.hpp"
+
+using ::testing::HasSubstr;
+
+TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
+  apnav::test::TempDir d;
+  auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
+  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
+  apnav::DceDatasetOptions data;
+  data.images = 48;
+  data.images_per_world = 12;
+  data.voxel = 0.1;
+  data.out = d.path() / "data";
+  apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), data);
+  apnav::learning::DceTrainOptions o;
+  o.data = data.out;
+  o.out = d.path() / "run";
+  o.epochs = 3;
+  o.batch = 8;
+  o.held_out = 0.25;
+  o.seed = 1;
+  const auto r = apnav::learning::train_dce(o);
+  EXPECT_EQ(r.train_images, 36);
+  EXPECT_EQ(r.held_out_images, 12);
+  EXPECT_LT(r.final_held_out_mse, 0.7 * r.first_held_out_mse);
+  EXPECT_TRUE(std::filesystem::exists(o.out / "dce_vae.pt"));
+  EXPECT_TRUE(std::filesystem::exists(o.out / "metrics.csv"));
+  EXPECT_TRUE(std::filesystem::exists(o.out / "examples" / "00_decoded.png"));
+}
+
+TEST(DceTrain, BadDatasetsAreNamed) {
+  apnav::test::TempDir d;
+  apnav::learning::DceTrainOptions o;
+  o.data = d.path() / "none";
+  o.out = d.path() / "run";
+  try {
+    apnav::learning::train_dce(o);
+    FAIL();
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("not a DCE dataset (no meta.json"));
+  }
+  d.write("short/meta.json", R"({"count": 3, "width": 240, "height": 135, "max_range": 10.0})");
+  d.write("short/depth.u16", "too short");
+  o.data = d.path() / "short";
+  try {
+    apnav::learning::train_dce(o);
+    FAIL();
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("depth.u16: expected 194400 bytes for 3 images, found 9"));
+  }
+  d.write("garbled/meta.json", "{not json");
+  o.data = d.path() / "garbled";
+  EXPECT_THROW(apnav::learning::train_dce(o), apnav::Error);
+}
