@@ -5,7 +5,10 @@
 
 #include "apnav/error.hpp"
 #include "apnav/learning/dce_dataset.hpp"
+#include "apnav/learning/dce_encoder.hpp"
 #include "apnav/learning/dce_train.hpp"
+#include "apnav/plugin/task_plugins.hpp"
+#include "apnav/sim/vec_env.hpp"
 #include "sim_support.hpp"
 
 using ::testing::HasSubstr;
@@ -34,6 +37,27 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   EXPECT_TRUE(std::filesystem::exists(o.out / "dce_vae.pt"));
   EXPECT_TRUE(std::filesystem::exists(o.out / "metrics.csv"));
   EXPECT_TRUE(std::filesystem::exists(o.out / "examples" / "00_decoded.png"));
+
+  // The trained encoder drives the observation: a scenario with apnav.encoder.dce.
+  auto with_dce = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
+                                        {"encoder={plugin: apnav.encoder.dce, weights: \"" + (o.out / "dce_vae.pt").string() + "\"}",
+                                         "env.num_envs=2"},
+                                        apnav::test::builtin_registry());
+  apnav::VecEnv env(with_dce, robot);
+  const auto obs = env.observations();
+  ASSERT_EQ(obs.state_dim, 84);
+  bool differs = false;
+  for (int k = 20; k < 84; ++k) {
+    ASSERT_TRUE(std::isfinite(obs.state[k]));
+    differs = differs || obs.state[k] != obs.state[84 + k];
+  }
+  EXPECT_TRUE(differs);  // two envs, two worlds, two latents
+  // Mean latents are deterministic.
+  apnav::learning::DceEncoder a(o.out / "dce_vae.pt", false, 0, 1), b(o.out / "dce_vae.pt", false, 0, 1);
+  std::vector<float> img(135 * 240, 0.5f), za(64), zb(64);
+  a.encode(img.data(), 1, za.data());
+  b.encode(img.data(), 1, zb.data());
+  EXPECT_EQ(za, zb);
 }
 
 TEST(DceTrain, BadDatasetsAreNamed) {
@@ -59,4 +83,13 @@ TEST(DceTrain, BadDatasetsAreNamed) {
   d.write("garbled/meta.json", "{not json");
   o.data = d.path() / "garbled";
   EXPECT_THROW(apnav::learning::train_dce(o), apnav::Error);
+  // Weights that are not this network's.
+  const auto bogus = d.write("bogus.pt", "not a torch archive");
+  try {
+    apnav::learning::DceEncoder enc(bogus, false, 0, 1);
+    FAIL();
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bogus.pt: not weights of apnav's collision-encoding VAE"));
+  }
+  EXPECT_THROW(apnav::learning::DceEncoder(d.path() / "missing.pt", false, 0, 1), apnav::Error);
 }

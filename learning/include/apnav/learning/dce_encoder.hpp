@@ -1,0 +1,30 @@
+// A trained Deep Collision Encoder for inference: depth images in, 64-D latents out (batched).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+
+namespace apnav::learning {
+
+class DceEncoder {
+ public:
+  /// Loads weights written by `apnav dce train` (dce_vae.pt). `sample`: z = mu + sigma * eps, as the
+  /// reference does; otherwise mu. Throws apnav::Error naming the file when it is missing or does
+  /// not hold this network's weights.
+  DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads);
+  ~DceEncoder();
+  DceEncoder(const DceEncoder&) = delete;
+  DceEncoder& operator=(const DceEncoder&) = delete;
+
+  [[nodiscard]] int latent_dim() const;
+  /// `images`: n x 135 x 240 in the reference encoding (-1 invalid, 1 no return, else depth / 10 m);
+  /// writes n x latent_dim() values.
+  void encode(const float* images, int n, float* latents);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace apnav::learning

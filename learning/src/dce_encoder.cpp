@@ -1,0 +1,44 @@
+#include "apnav/learning/dce_encoder.hpp"
+
+#include "apnav/error.hpp"
+#include "dce_vae.hpp"
+
+namespace apnav::learning {
+
+struct DceEncoder::Impl {
+  Vae vae{64};
+  bool sample = false;
+  torch::Generator gen;
+};
+
+DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads)
+    : impl_(std::make_unique<Impl>()) {
+  std::error_code ec;
+  if (!std::filesystem::exists(weights, ec)) throw Error(weights.string() + ": DCE weights not found");
+  try {
+    torch::load(impl_->vae, weights.string());
+  } catch (const c10::Error& e) {
+    throw Error(weights.string() + ": not weights of apnav's collision-encoding VAE (" +
+                std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  }
+  impl_->vae->eval();
+  impl_->sample = sample;
+  impl_->gen = at::detail::createCPUGenerator(seed);
+  if (threads > 0) torch::set_num_threads(threads);
+}
+
+DceEncoder::~DceEncoder() = default;
+
+int DceEncoder::latent_dim() const { return impl_->vae->latent_; }
+
+void DceEncoder::encode(const float* images, int n, float* latents) {
+  torch::NoGradGuard ng;
+  // from_blob: no copy of the caller's buffer.
+  auto x = torch::from_blob(const_cast<float*>(images), {n, 1, 135, 240});
+  auto [mu, logvar] = impl_->vae->encode(x);
+  auto z = impl_->sample ? mu + torch::exp(0.5 * logvar) * torch::randn(mu.sizes(), impl_->gen) : mu;
+  z = z.contiguous();
+  std::copy_n(z.data_ptr<float>(), static_cast<std::size_t>(n) * static_cast<std::size_t>(latent_dim()), latents);
+}
+
+}  // namespace apnav::learning
