@@ -13,3 +13,7 @@ target_compile_definitions(bench_perception PRIVATE APNAV_SOURCE_DIR="${PROJECT_
 add_executable(bench_eval bench_eval.cpp)
 target_link_libraries(bench_eval PRIVATE apnav::core)
 target_compile_definitions(bench_eval PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET apnav_learning)
+  add_executable(bench_dce bench_dce.cpp)
+  target_link_libraries(bench_dce PRIVATE apnav::core apnav::learning)
+endif()

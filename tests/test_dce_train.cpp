@@ -35,6 +35,9 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   EXPECT_EQ(r.held_out_images, 12);
   EXPECT_LT(r.final_held_out_mse, 0.7 * r.first_held_out_mse);
   EXPECT_TRUE(std::filesystem::exists(o.out / "dce_vae.pt"));
+  EXPECT_TRUE(std::filesystem::exists(o.out / "dce_vae_last.pt"));
+  EXPECT_GE(r.best_epoch, 1);
+  EXPECT_LE(r.best_held_out_mse, r.final_held_out_mse);
   EXPECT_TRUE(std::filesystem::exists(o.out / "metrics.csv"));
   EXPECT_TRUE(std::filesystem::exists(o.out / "examples" / "00_decoded.png"));
 

@@ -27,6 +27,16 @@ DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::u
   if (threads > 0) torch::set_num_threads(threads);
 }
 
+std::unique_ptr<DceEncoder> DceEncoder::untrained(std::uint64_t seed, int threads) {
+  torch::manual_seed(seed);
+  std::unique_ptr<DceEncoder> e(new DceEncoder());
+  e->impl_ = std::make_unique<Impl>();
+  e->impl_->vae->eval();
+  e->impl_->gen = at::detail::createCPUGenerator(seed);
+  if (threads > 0) torch::set_num_threads(threads);
+  return e;
+}
+
 DceEncoder::~DceEncoder() = default;
 
 int DceEncoder::latent_dim() const { return impl_->vae->latent_; }

@@ -137,6 +137,12 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
     }
     r.final_held_out_mse = held_out_mse();
     metrics << fmt::format("{},{:.6f},{:.6f}\n", epoch, sum / std::max(1, batches), r.final_held_out_mse) << std::flush;
+    if (r.final_held_out_mse < r.best_held_out_mse) {  // keep the best epoch (written atomically)
+      r.best_held_out_mse = r.final_held_out_mse;
+      r.best_epoch = epoch;
+      torch::save(vae, (o.out / "dce_vae.pt.tmp").string());
+      fs::rename(o.out / "dce_vae.pt.tmp", o.out / "dce_vae.pt");
+    }
   }
   if (o.epochs == 0) r.final_held_out_mse = r.first_held_out_mse;
   {
@@ -150,10 +156,12 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
       write_example(recon[i][0], d, o.out / "examples" / fmt::format("{:02d}_decoded.png", i));
     }
   }
-  // Written to a temporary name, then renamed: a reader never sees half a file.
+  // Written to a temporary name, then renamed: a reader never sees half a file. dce_vae.pt is the
+  // best epoch by held-out error, dce_vae_last.pt the last.
+  torch::save(vae, (o.out / "dce_vae_last.pt.tmp").string());
+  fs::rename(o.out / "dce_vae_last.pt.tmp", o.out / "dce_vae_last.pt");
+  if (!fs::exists(o.out / "dce_vae.pt")) fs::copy_file(o.out / "dce_vae_last.pt", o.out / "dce_vae.pt");
   r.weights = o.out / "dce_vae.pt";
-  torch::save(vae, (o.out / "dce_vae.pt.tmp").string());
-  fs::rename(o.out / "dce_vae.pt.tmp", r.weights);
   return r;
 }
 

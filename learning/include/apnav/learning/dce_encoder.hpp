@@ -13,6 +13,8 @@ class DceEncoder {
   /// reference does; otherwise mu. Throws apnav::Error naming the file when it is missing or does
   /// not hold this network's weights.
   DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads);
+  /// The same network with freshly initialised weights (for benchmarks).
+  static std::unique_ptr<DceEncoder> untrained(std::uint64_t seed, int threads);
   ~DceEncoder();
   DceEncoder(const DceEncoder&) = delete;
   DceEncoder& operator=(const DceEncoder&) = delete;
@@ -23,6 +25,7 @@ class DceEncoder {
   void encode(const float* images, int n, float* latents);
 
  private:
+  DceEncoder() = default;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -26,11 +26,13 @@ struct DceTrainResult {
   int train_images = 0, held_out_images = 0;
   double first_held_out_mse = 0.0;   ///< reconstruction error before training
   double final_held_out_mse = 0.0;   ///< after the last epoch
+  double best_held_out_mse = 1e30;   ///< of the best epoch (whose weights dce_vae.pt holds)
+  int best_epoch = 0;
   std::filesystem::path weights;
 };
 
-/// Trains, writing `out`/dce_vae.pt (the whole model), `out`/dce_encoder.pt (the encoder alone,
-/// frozen), `out`/metrics.csv (epoch, train loss, held-out MSE) and decoded examples. Throws
+/// Trains, writing `out`/dce_vae.pt (the epoch with the lowest held-out error), dce_vae_last.pt (the
+/// last epoch), metrics.csv (epoch, train loss, held-out MSE) and decoded held-out examples. Throws
 /// apnav::Error on a missing or malformed dataset.
 DceTrainResult train_dce(const DceTrainOptions& options);
 
