@@ -94,6 +94,7 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   latents_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(latent_dim_), 0.0f);
   rewards_.assign(static_cast<std::size_t>(n), 0.0f);
   privileged_.resize(static_cast<std::size_t>(n));
+  obs_rng_.resize(static_cast<std::size_t>(n));
   for (auto& e : envs_) {
     e.dynamics_state = dynamics_->make_state();
     e.controller_state = controller_->make_state();
@@ -126,7 +127,7 @@ void VecEnv::reset() {
     const auto& [k, active] = episodes[static_cast<std::size_t>(i)];
     reset_env(envs_[static_cast<std::size_t>(i)], k, active);
   });
-  observe();
+  observed_ = false;
 }
 
 void VecEnv::reset_env(Env& e, std::uint64_t episode, bool active) {
@@ -289,10 +290,11 @@ void VecEnv::step(std::span<const float> raw_actions) {
     const auto& [env, next] = to_reset[static_cast<std::size_t>(k)];
     reset_env(envs_[static_cast<std::size_t>(env)], next.first, next.second);
   });
-  observe();
+  observed_ = false;
 }
 
-void VecEnv::observe() {
+void VecEnv::observe() const {
+  observed_ = true;
   const int n = num_envs();
   if (encoder_ != nullptr) {
     frames_.resize(static_cast<std::size_t>(n));
@@ -300,12 +302,15 @@ void VecEnv::observe() {
     encoder_->encode(frames_, latents_);
   }
   pool_.parallel_for(n, [&](int i) {
-    Env& e = envs_[static_cast<std::size_t>(i)];
+    const Env& e = envs_[static_cast<std::size_t>(i)];
     privileged_[static_cast<std::size_t>(i)] = {&e.world, &e.layout, &e.vehicle, &e.perception.gimbal, e.episode};
     float* o = obs_state_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(state_dim_);
     const auto& v = e.vehicle;
     const ObservationSettings& ns = obs_settings_;
-    Rng& rng = e.sensor_rng;
+    // Its own stream, seeded from the episode and the step: the noise does not depend on whether
+    // or how often observations were asked for.
+    Rng& rng = obs_rng_[static_cast<std::size_t>(i)];
+    rng.seed(derive_seed(seed_, e.episode, static_cast<std::uint64_t>(Stream::kPolicy) + 16, static_cast<std::uint64_t>(e.step)));
     // Goal in the vehicle frame, from a noisy position.
     Vec3 p = v.position;
     for (int k = 0; k < 3; ++k) p[k] += ns.position_noise > 0 ? rng.uniform(-ns.position_noise, ns.position_noise) : 0.0;
@@ -335,6 +340,7 @@ void VecEnv::observe() {
 }
 
 ObservationBatch VecEnv::observations() const {
+  if (!observed_) observe();
   ObservationBatch b;
   b.num_envs = num_envs();
   b.state_dim = state_dim_;

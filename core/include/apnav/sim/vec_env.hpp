@@ -148,8 +148,9 @@ class VecEnv {
   /// Renders the sensors and updates the maps from the env's current state.
   void perceive(Env& e);
   void compute_reward(Env& e, bool first_step);
-  /// Encodes every env's depth frame and assembles the observation buffers.
-  void observe();
+  /// Encodes every env's depth frame and assembles the observation buffers (on demand: only when
+  /// observations() is asked for after a step).
+  void observe() const;
 
   const RobotModel& robot_;
   std::uint64_t seed_;
@@ -177,12 +178,14 @@ class VecEnv {
   std::vector<float> rewards_;
   int latent_dim_ = 0;
   int state_dim_ = 0;
-  std::vector<float> obs_state_;
-  std::vector<std::uint8_t> obs_grid_;
-  std::vector<float> latents_;
-  std::vector<const DepthFrame*> frames_;
-  std::vector<PrivilegedView> privileged_;
-  ThreadPool pool_;
+  mutable bool observed_ = false;
+  mutable std::vector<float> obs_state_;
+  mutable std::vector<std::uint8_t> obs_grid_;
+  mutable std::vector<float> latents_;
+  mutable std::vector<const DepthFrame*> frames_;
+  mutable std::vector<PrivilegedView> privileged_;
+  mutable std::vector<Rng> obs_rng_;  ///< observation noise, one stream per env
+  mutable ThreadPool pool_;
 };
 
 }  // namespace apnav
