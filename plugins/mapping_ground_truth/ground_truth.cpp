@@ -9,29 +9,12 @@
 namespace apnav::plugins {
 
 struct GroundTruthConfig {
-  double resolution = 0.1;
-  double max_range = 3.0;
-  int merge_run = 8;
-  int pixel_stride = 1;
+  RayIntegrationSettings rays;
   template <class A>
   void describe(A& a) {
-    using namespace config;
-    a("resolution", resolution, "voxel size (m)", between(0.01, 1.0));
-    a("max_range", max_range, "rays count as observing up to this distance (m)", greater_than(0.0));
-    a("merge_run", merge_run,
-      "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
-      "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
-      between(0, 64));
-    a("pixel_stride", pixel_stride,
-      "integrate every n-th pixel across and down (1: all); 2 is ~2.5x faster and agrees with all rays on ~96 % "
-      "of voxels (docs/MAPPING.md)",
-      between(1, 16));
+    rays.describe(a);
   }
-  std::string validate() const {
-    if (max_range / resolution > kMaxStampedRayCells)
-      return "max_range / resolution must be at most " + std::to_string(kMaxStampedRayCells) + " cells";
-    return {};
-  }
+  std::string validate() const { return rays.validate(); }
 };
 
 class GroundTruth final : public Mapper {
@@ -48,13 +31,13 @@ class GroundTruth final : public Mapper {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
 
   void reset(PluginState& ps, const MappingContext& ctx, Rng& /*rng*/) const override {
-    static_cast<State&>(ps).grid.reset(ctx.layout->bounds, c_.resolution);
+    static_cast<State&>(ps).grid.reset(ctx.layout->bounds, c_.rays.resolution);
   }
 
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
     auto& s = static_cast<State&>(ps);
-    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.max_range), s.rays, c_.pixel_stride);
-    io.exploration.new_voxels = s.grid.integrate(s.rays, c_.merge_run);
+    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
+    io.exploration.new_voxels = s.grid.integrate(s.rays, c_.rays.merge_run);
     io.exploration.observed_voxels = s.grid.observed();
     io.exploration.total_voxels = s.grid.total();
     io.has_exploration = true;

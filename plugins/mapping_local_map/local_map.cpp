@@ -23,36 +23,23 @@ struct OdometryDriftConfig {
 };
 
 struct LocalMapConfig {
-  double resolution = 0.1;
-  double max_range = 3.0;
-  int merge_run = 8;
-  int pixel_stride = 1;
+  RayIntegrationSettings rays;
   std::string grid_frame = "vehicle";
   int region_log2 = 6;
   OdometryDriftConfig odometry_drift;
   template <class A>
   void describe(A& a) {
     using namespace config;
-    a("resolution", resolution, "voxel size (m); the local grid uses it too", between(0.01, 1.0));
-    a("max_range", max_range, "rays are integrated up to this distance (m), the paper's d_m", greater_than(0.0));
-    a("merge_run", merge_run,
-      "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
-      "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
-      between(0, 64));
-    a("pixel_stride", pixel_stride,
-      "integrate every n-th pixel across and down (1: all); 2 is ~2.5x faster and agrees with all rays on ~96 % "
-      "of voxels (docs/MAPPING.md)",
-      between(1, 16));
+    rays.describe(a);  // resolution (the local grid's too), max_range, merge_run, pixel_stride
     a("grid_frame", grid_frame, "vehicle: yaw-aligned, level (the paper); body: full attitude (the reference)",
       one_of({"vehicle", "body"}));
     a("region_log2", region_log2, "the rolling map is 2^n voxels per side", between(5, 8));
     a("odometry_drift", odometry_drift, "drift of the odometry the map is built with");
   }
   std::string validate() const {
-    const double cells = max_range / resolution;
-    if (cells > kMaxStampedRayCells)
-      return "max_range / resolution must be at most " + std::to_string(kMaxStampedRayCells) + " cells";
-    if (cells >= (1 << region_log2) / 2) return "the rolling region (2^region_log2 cells) is too small for max_range";
+    if (auto err = rays.validate(); !err.empty()) return err;
+    if (rays.max_range / rays.resolution >= (1 << region_log2) / 2)
+      return "the rolling region (2^region_log2 cells) is too small for max_range";
     return {};
   }
 };
@@ -63,7 +50,7 @@ class LocalMap final : public Mapper {
   explicit LocalMap(const Config& c) : c_(c), body_(c.grid_frame == "body") {}
 
   struct State final : PluginState {
-    explicit State(const Config& c) : map(c.resolution, c.region_log2) {}
+    explicit State(const Config& c) : map(c.rays.resolution, c.region_log2) {}
     RollingVoxelMap map;
     RayBundle rays;
     Vec3 drift_p = Vec3::Zero();
@@ -94,8 +81,8 @@ class LocalMap final : public Mapper {
     const Pose T_W_C = drift * io.depth.T_W_C;
 
     s.map.recenter(T_W_B.translation());
-    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.max_range), s.rays, c_.pixel_stride);
-    s.map.integrate(s.rays, c_.merge_run);
+    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
+    s.map.integrate(s.rays, c_.rays.merge_run);
     if (body_) s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
     else s.map.extract_yaw_aligned(T_W_B.translation(), yaw_of(Quat(T_W_B.linear())), io.local_grid);
     io.has_local_grid = true;

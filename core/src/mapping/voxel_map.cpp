@@ -143,6 +143,12 @@ void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, Ra
   }
 }
 
+std::string RayIntegrationSettings::validate() const {
+  if (max_range / resolution > kMaxStampedRayCells)
+    return "max_range / resolution must be at most " + std::to_string(kMaxStampedRayCells) + " cells";
+  return {};
+}
+
 // ---------------------------------------------------------------- RollingVoxelMap
 RollingVoxelMap::RollingVoxelMap(double resolution, int log2_side)
     : res_(resolution), log2_(log2_side), side_(1 << log2_side), mask_((1 << log2_side) - 1) {

@@ -22,6 +22,7 @@
 #include <span>
 #include <vector>
 
+#include "apnav/config/archive.hpp"
 #include "apnav/math.hpp"
 #include "apnav/sim/perception.hpp"
 
@@ -85,6 +86,30 @@ class FrameStamps {
 
 /// Longest ray (in cells) FrameStamps can dedup without aliasing.
 inline constexpr int kMaxStampedRayCells = FrameStamps::kSide / 2 - 1;
+
+/// How a mapping plugin turns depth frames into voxel updates. Its keys sit directly in the plugin's
+/// config (the plugin's describe() calls this describe() with its own archive).
+struct RayIntegrationSettings {
+  double resolution = 0.1;
+  double max_range = 3.0;
+  int merge_run = 8;
+  int pixel_stride = 1;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("resolution", resolution, "voxel size (m)", between(0.01, 1.0));
+    a("max_range", max_range, "rays are integrated up to this distance (m), the paper's d_m", greater_than(0.0));
+    a("merge_run", merge_run,
+      "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
+      "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
+      between(0, 64));
+    a("pixel_stride", pixel_stride,
+      "integrate every n-th pixel across and down (1: all); 2 is ~2.5x faster and agrees with all rays on ~96 % "
+      "of voxels (docs/MAPPING.md)",
+      between(1, 16));
+  }
+  [[nodiscard]] std::string validate() const;
+};
 
 class RollingVoxelMap {
  public:
