@@ -1,4 +1,4 @@
-// Depth-encoder cost per image, batch 32: the Deep Collision Encoder's CPU default network
+// Depth-encoder cost per image, batch 32: the Deep Collision Encoder's CPU default and paper networks
 // (LibTorch, untrained weights: the cost does not depend on their values) against the placeholder
 // pooled encoder in the same run. Run: build/bin/bench_dce
 #include <chrono>
@@ -30,9 +30,11 @@ double per_call_s(const std::function<void()>& f) {
 int main() {
   constexpr int kBatch = 32, kPixels = 135 * 240;
   const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  auto dce = apnav::learning::DceEncoder::untrained(0, threads);
   std::vector<float> images(static_cast<std::size_t>(kBatch) * kPixels, 0.4f), latents(kBatch * 64);
+  auto dce = apnav::learning::DceEncoder::untrained("cpu", 0, threads);
   const double t_dce = per_call_s([&] { dce->encode(images.data(), kBatch, latents.data()); });
+  auto paper = apnav::learning::DceEncoder::untrained("paper", 0, threads);
+  const double t_paper = per_call_s([&] { paper->encode(images.data(), kBatch, latents.data()); });
 
   apnav::PluginRegistry reg(apnav::PluginRegistry::default_search_path());
   auto pooled = reg.create_as<apnav::DepthEncoder>("apnav.encoder.pooled_depth", apnav::config::Node::map(), "encoder");
@@ -47,5 +49,7 @@ int main() {
   const double t_pool = per_call_s([&] { pooled->encode(ptrs, latents); });
   std::printf("dce_encoder_per_image_batch32_%dthreads: %.3f ms vs %.3f ms (pooled placeholder) = %.1fx the cost\n", threads,
               1e3 * t_dce / kBatch, 1e3 * t_pool / kBatch, t_dce / t_pool);
+  std::printf("dce_encoder_paper_270x480_per_image_batch32_%dthreads: %.3f ms = %.1fx the CPU default\n", threads,
+              1e3 * t_paper / kBatch, t_paper / t_dce);
   return 0;
 }

@@ -29,6 +29,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g);
 void add_world_command(CLI::App& app, const GlobalOptions& g);
 void add_eval_command(CLI::App& app, const GlobalOptions& g);
 void add_dce_command(CLI::App& app, const GlobalOptions& g);
+void add_train_command(CLI::App& app, const GlobalOptions& g);
 void add_pending_commands(CLI::App& app);
 
 }  // namespace apnav::cli

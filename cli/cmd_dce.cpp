@@ -62,6 +62,8 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
   train->add_option("--kl-weight", t->kl_weight, "weight of the KL term (beta)")->check(CLI::NonNegativeNumber);
   train->add_option("--held-out", t->held_out, "share of images kept for evaluation")->check(CLI::Range(0.0, 0.9));
   train->add_option("--seed", t->seed, "seed");
+  train->add_option("--architecture", t->architecture, "cpu: the CPU default; paper: the paper's 270 x 480 network")
+      ->check(CLI::IsMember({"cpu", "paper"}));
   train->add_option("--threads", t->threads, "LibTorch threads (0: one per core)")->check(CLI::Range(0, 1024));
   train->callback([t] {
     if (std::filesystem::exists(t->out / "dce_vae.pt"))
@@ -70,9 +72,9 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
     const auto r = learning::train_dce(*t);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << fmt::format("trained on {} images, {} held out: held-out reconstruction MSE {:.5f} -> {:.5f} "
-                             "(best {:.5f} at epoch {}) in {:.1f} s\nweights (best epoch): {}\n",
+                             "(best {:.5f} at epoch {}) in {:.1f} s\nweights (best epoch, {} network, {} parameters): {}\n",
                              r.train_images, r.held_out_images, r.first_held_out_mse, r.final_held_out_mse,
-                             r.best_held_out_mse, r.best_epoch, sec, r.weights.string());
+                             r.best_held_out_mse, r.best_epoch, sec, t->architecture, r.parameters, r.weights.string());
   });
 #else
   train->allow_extras();

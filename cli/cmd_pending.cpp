@@ -11,7 +11,6 @@ void add_pending_commands(CLI::App& app) {
     const char* help;
   };
   static const Pending pending[] = {
-      {"train", "train a policy for a scenario (APPO/PPO)"},
       {"node", "run the policy or the simulator as a ROS 2-compatible DDS node"},
   };
   for (const auto& p : pending) {

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   apnav::cli::add_world_command(app, global);
   apnav::cli::add_eval_command(app, global);
   apnav::cli::add_dce_command(app, global);
+  apnav::cli::add_train_command(app, global);
   apnav::cli::add_pending_commands(app);
 
   try {

@@ -43,4 +43,8 @@ apnav_test(test_dce_dataset test_dce_dataset.cpp)
 if(TARGET apnav_learning)
   apnav_test(test_dce_train test_dce_train.cpp)
   target_link_libraries(test_dce_train PRIVATE apnav::learning)
+  # Tests the learner's private pieces (losses, normaliser, file format) too: needs LibTorch's headers.
+  apnav_test(test_learning test_learning.cpp)
+  target_link_libraries(test_learning PRIVATE apnav::learning ${TORCH_LIBRARIES})
+  target_compile_options(test_learning PRIVATE ${TORCH_CXX_FLAGS})
 endif()

@@ -1,5 +1,9 @@
 #include "apnav/pictures.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -196,6 +200,71 @@ void write_episode_png(const World& world, const EpisodeLayout& layout, const Ob
     cv::line(img, c + cv::Point(-9, 9), c + cv::Point(9, -9), cv::Scalar(0, 0, 255), 3);
   }
   cv::putText(img, title, cv::Point(8, 21), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  save(img, file);
+}
+
+}  // namespace apnav
+
+namespace apnav {
+
+void write_curves_png(const std::vector<CurvePanel>& panels, const std::string& x_label, const std::filesystem::path& file) {
+  constexpr int kW = 520, kH = 300, kLeft = 70, kRight = 16, kTop = 30, kBottom = 44;
+  const int cols = panels.size() > 1 ? 2 : 1;
+  const int rows = static_cast<int>((panels.size() + static_cast<std::size_t>(cols) - 1) / static_cast<std::size_t>(cols));
+  cv::Mat img(std::max(1, rows) * kH, cols * kW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    const CurvePanel& panel = panels[p];
+    const int ox = static_cast<int>(p % static_cast<std::size_t>(cols)) * kW;
+    const int oy = static_cast<int>(p / static_cast<std::size_t>(cols)) * kH;
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const auto& s : panel.series)
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+        x0 = std::min(x0, s.x[i]);
+        x1 = std::max(x1, s.x[i]);
+        y0 = std::min(y0, s.y[i]);
+        y1 = std::max(y1, s.y[i]);
+      }
+    if (panel.unit_range) y0 = 0.0, y1 = 1.0;
+    if (x0 > x1) x0 = 0.0, x1 = 1.0;
+    if (y0 > y1) y0 = 0.0, y1 = 1.0;
+    if (x1 - x0 < 1e-12) x1 = x0 + 1.0;
+    if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+    const int pw = kW - kLeft - kRight, ph = kH - kTop - kBottom;
+    auto to_px = [&](double x, double y) {
+      return cv::Point(ox + kLeft + static_cast<int>(std::lround((x - x0) / (x1 - x0) * pw)),
+                       oy + kTop + ph - static_cast<int>(std::lround((y - y0) / (y1 - y0) * ph)));
+    };
+    cv::rectangle(img, cv::Rect(ox + kLeft, oy + kTop, pw, ph), cv::Scalar(120, 120, 120), 1);
+    for (int g = 1; g < 4; ++g) {  // light grid at quarters
+      const int yy = oy + kTop + ph * g / 4;
+      cv::line(img, {ox + kLeft, yy}, {ox + kLeft + pw, yy}, cv::Scalar(230, 230, 230), 1);
+    }
+    cv::putText(img, panel.title, {ox + kLeft, oy + 20}, font, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    auto label = [](double v) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.3g", v);
+      return std::string(buf);
+    };
+    cv::putText(img, label(y1), {ox + 4, oy + kTop + 10}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, label(y0), {ox + 4, oy + kTop + ph}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, label(x0), {ox + kLeft, oy + kTop + ph + 16}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, label(x1), {ox + kLeft + pw - 50, oy + kTop + ph + 16}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, x_label, {ox + kLeft + pw / 2 - 40, oy + kTop + ph + 34}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    int legend_x = ox + kLeft + 8;
+    for (const auto& s : panel.series) {
+      const cv::Scalar colour(s.rgb[2], s.rgb[1], s.rgb[0]);
+      std::vector<cv::Point> pts;
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pts.push_back(to_px(s.x[i], std::clamp(s.y[i], y0, y1)));
+      if (pts.size() == 1) cv::circle(img, pts[0], 2, colour, cv::FILLED);
+      if (pts.size() > 1) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
+      cv::line(img, {legend_x, oy + kTop + 12}, {legend_x + 16, oy + kTop + 12}, colour, 2);
+      cv::putText(img, s.name, {legend_x + 20, oy + kTop + 16}, font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      legend_x += 30 + 8 * static_cast<int>(s.name.size());
+    }
+  }
   save(img, file);
 }
 

@@ -119,7 +119,7 @@ std::pair<std::uint64_t, bool> VecEnv::take_episode() {
 }
 
 void VecEnv::reset() {
-  next_episode_ = 0;
+  next_episode_ = options_.first_episode;
   finished_.clear();
   std::vector<std::pair<std::uint64_t, bool>> episodes(envs_.size());
   for (auto& ep : episodes) ep = take_episode();

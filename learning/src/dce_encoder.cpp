@@ -6,7 +6,7 @@
 namespace apnav::learning {
 
 struct DceEncoder::Impl {
-  Vae vae{64};
+  std::shared_ptr<VaeNet> vae;
   bool sample = false;
   torch::Generator gen;
 };
@@ -16,7 +16,9 @@ DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::u
   std::error_code ec;
   if (!std::filesystem::exists(weights, ec)) throw Error(weights.string() + ": DCE weights not found");
   try {
-    torch::load(impl_->vae, weights.string());
+    impl_->vae = load_vae(weights);
+  } catch (const std::invalid_argument& e) {
+    throw Error(weights.string() + ": not weights of apnav's collision-encoding VAE (" + e.what() + ")");
   } catch (const c10::Error& e) {
     throw Error(weights.string() + ": not weights of apnav's collision-encoding VAE (" +
                 std::string(e.what_without_backtrace()).substr(0, 200) + ")");
@@ -27,10 +29,11 @@ DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::u
   if (threads > 0) torch::set_num_threads(threads);
 }
 
-std::unique_ptr<DceEncoder> DceEncoder::untrained(std::uint64_t seed, int threads) {
+std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architecture, std::uint64_t seed, int threads) {
   torch::manual_seed(seed);
   std::unique_ptr<DceEncoder> e(new DceEncoder());
   e->impl_ = std::make_unique<Impl>();
+  e->impl_->vae = make_vae(parse_dce_architecture(architecture), 64);
   e->impl_->vae->eval();
   e->impl_->gen = at::detail::createCPUGenerator(seed);
   if (threads > 0) torch::set_num_threads(threads);

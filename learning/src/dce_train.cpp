@@ -99,7 +99,12 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   auto train_x = d.depth.narrow(0, 0, n_train), train_y = d.collision.narrow(0, 0, n_train);
   auto eval_x = d.depth.narrow(0, n_train, n_eval), eval_y = d.collision.narrow(0, n_train, n_eval);
 
-  Vae vae(o.latent);
+  std::shared_ptr<VaeNet> vae;
+  try {
+    vae = make_vae(parse_dce_architecture(o.architecture), o.latent);
+  } catch (const std::invalid_argument& e) {
+    throw Error(std::string("--architecture: ") + e.what());
+  }
   torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(o.learning_rate));
   auto held_out_mse = [&] {
     torch::NoGradGuard ng;
@@ -140,10 +145,11 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
     if (r.final_held_out_mse < r.best_held_out_mse) {  // keep the best epoch (written atomically)
       r.best_held_out_mse = r.final_held_out_mse;
       r.best_epoch = epoch;
-      torch::save(vae, (o.out / "dce_vae.pt.tmp").string());
-      fs::rename(o.out / "dce_vae.pt.tmp", o.out / "dce_vae.pt");
+      save_vae(*vae, o.out / "dce_vae.pt");
     }
   }
+  r.parameters = 0;
+  for (const auto& p : vae->parameters()) r.parameters += p.numel();
   if (o.epochs == 0) r.final_held_out_mse = r.first_held_out_mse;
   {
     torch::NoGradGuard ng;
@@ -158,8 +164,7 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   }
   // Written to a temporary name, then renamed: a reader never sees half a file. dce_vae.pt is the
   // best epoch by held-out error, dce_vae_last.pt the last.
-  torch::save(vae, (o.out / "dce_vae_last.pt.tmp").string());
-  fs::rename(o.out / "dce_vae_last.pt.tmp", o.out / "dce_vae_last.pt");
+  save_vae(*vae, o.out / "dce_vae_last.pt");
   if (!fs::exists(o.out / "dce_vae.pt")) fs::copy_file(o.out / "dce_vae_last.pt", o.out / "dce_vae.pt");
   r.weights = o.out / "dce_vae.pt";
   return r;

@@ -1,7 +1,10 @@
 // Pictures for people: depth images, local-grid slices and top-down maps as PNG (OpenCV).
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "apnav/sim/perception.hpp"
 #include "apnav/sim/types.hpp"
@@ -39,5 +42,20 @@ struct TrajectorySample {
 void write_episode_png(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
                        const std::vector<TrajectorySample>& trajectory, bool crashed, double success_radius,
                        const std::string& title, const std::filesystem::path& file);
+
+/// One line of a curve panel (colour as RGB).
+struct CurveSeries {
+  std::string name;
+  std::vector<double> x, y;
+  std::array<unsigned char, 3> rgb{31, 119, 180};
+};
+/// One plot: its lines share the axes; `unit_range` fixes y to [0, 1] (rates).
+struct CurvePanel {
+  std::string title;
+  std::vector<CurveSeries> series;
+  bool unit_range = false;
+};
+/// Learning curves: the panels in two columns, each with its axis ranges labelled and a legend.
+void write_curves_png(const std::vector<CurvePanel>& panels, const std::string& x_label, const std::filesystem::path& file);
 
 }  // namespace apnav

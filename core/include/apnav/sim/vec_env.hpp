@@ -96,6 +96,7 @@ class VecEnv {
     int num_envs = 0;                   ///< 0: the scenario's env.num_envs
     int threads = -1;                   ///< -1: the scenario's env.threads
     std::int64_t episode_limit = -1;    ///< stop starting episodes at this index (-1: never)
+    std::uint64_t first_episode = 0;    ///< reset() starts episodes from this index (a resumed run)
     std::vector<std::uint64_t> episode_list;  ///< if set: run exactly these episodes, in this order
     /// Called for each finished episode, before its env starts the next one (the env still holds
     /// the finished episode's world and state).
@@ -115,7 +116,7 @@ class VecEnv {
   [[nodiscard]] double physics_dt() const { return physics_dt_; }
   [[nodiscard]] int substeps() const { return substeps_; }
 
-  /// Starts episodes 0..N-1 in envs 0..N-1.
+  /// Starts episodes first_episode.. first_episode+N-1 in envs 0..N-1.
   void reset();
   /// Advances every active env by one control step with `raw_actions` (num_envs x 6). Envs whose
   /// episode ends are reset to their next episode at the end of the step (results in finished()).
@@ -133,6 +134,8 @@ class VecEnv {
   [[nodiscard]] ObservationBatch observations() const;
   [[nodiscard]] int state_dim() const { return state_dim_; }
   [[nodiscard]] int latent_dim() const { return latent_dim_; }
+  /// The index the next episode to start will get.
+  [[nodiscard]] std::uint64_t next_episode() const { return next_episode_; }
   /// True when the episode limit is reached and no env is active.
   [[nodiscard]] bool all_done() const;
   [[nodiscard]] const RobotModel& robot() const { return robot_; }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 namespace apnav::learning {
 
@@ -13,8 +14,8 @@ class DceEncoder {
   /// reference does; otherwise mu. Throws apnav::Error naming the file when it is missing or does
   /// not hold this network's weights.
   DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads);
-  /// The same network with freshly initialised weights (for benchmarks).
-  static std::unique_ptr<DceEncoder> untrained(std::uint64_t seed, int threads);
+  /// A network with freshly initialised weights (for benchmarks): "cpu" or "paper".
+  static std::unique_ptr<DceEncoder> untrained(const std::string& architecture, std::uint64_t seed, int threads);
   ~DceEncoder();
   DceEncoder(const DceEncoder&) = delete;
   DceEncoder& operator=(const DceEncoder&) = delete;

@@ -17,6 +17,7 @@ struct DceTrainOptions {
   double kl_weight = 3.0;            ///< beta; the authors' weights were trained with 3
   double held_out = 0.1;             ///< share of the images kept for evaluation
   int latent = 64;
+  std::string architecture = "cpu";  ///< cpu (the CPU default) or paper (270 x 480, docs/DCE.md)
   int examples = 4;                  ///< decoded held-out examples written as PNG
   std::uint64_t seed = 0;
   int threads = 0;                   ///< LibTorch intra-op threads; 0 = one per core
@@ -29,6 +30,7 @@ struct DceTrainResult {
   double best_held_out_mse = 1e30;   ///< of the best epoch (whose weights dce_vae.pt holds)
   int best_epoch = 0;
   std::filesystem::path weights;
+  std::int64_t parameters = 0;       ///< of the whole VAE (encoder + decoder)
 };
 
 /// Trains, writing `out`/dce_vae.pt (the epoch with the lowest held-out error), dce_vae_last.pt (the

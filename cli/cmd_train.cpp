@@ -1,0 +1,70 @@
+// apnav train: learn a policy for a scenario (APPO / PPO, optional DAgger warm start). The run
+// directory holds everything needed to follow, resume and reuse the run (docs/LEARNING.md).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+
+#include "apnav/config/compose.hpp"
+#include "apnav/error.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/scenario.hpp"
+#include "cli.hpp"
+#ifdef APNAV_WITH_TORCH
+#include "apnav/learning/train.hpp"
+#endif
+
+namespace apnav::cli {
+
+void add_train_command(CLI::App& app, const GlobalOptions& g) {
+  auto* cmd = app.add_subcommand("train", "train a policy for a scenario (APPO or PPO, optional DAgger warm start)");
+#ifdef APNAV_WITH_TORCH
+  struct Opts {
+    std::string scenario, config, out;
+    std::vector<std::string> sets, train_sets;
+    bool resume = false;
+    int iterations = -1;
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("scenario", o->scenario, "scenario YAML file")->required();
+  cmd->add_option("--out", o->out, "run directory (metrics, curves, checkpoints, policy.pt)")->required();
+  cmd->add_option("--config", o->config, "training settings YAML (configs/train/*.yaml; default: built-in defaults)");
+  cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
+  cmd->add_option("-t,--train-set", o->train_sets, "override a training setting: KEY.PATH=VALUE (repeatable)");
+  cmd->add_flag("--resume", o->resume, "continue the run in --out from its latest checkpoint");
+  cmd->add_option("--iterations", o->iterations, "stop after this many iterations in this call (the run can be resumed)")
+      ->check(CLI::Range(1, 100000000));
+  cmd->add_flag("-q,--quiet", o->quiet, "no progress line");
+  cmd->callback([o, &g] {
+    auto registry = make_registry(g);
+    Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
+    if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
+    RobotModel robot = RobotModel::load(scenario.spec().robot);
+    learning::TrainRequest req;
+    config::Node tree = o->config.empty() ? config::Node::map() : config::load_composed(o->config);
+    for (const auto& s : o->train_sets) config::apply_override(tree, s);
+    config::Reader::parse(tree, req.settings, "train");
+    req.scenario = &scenario;
+    req.robot = &robot;
+    req.registry = registry.get();
+    req.scenario_file = o->scenario;
+    req.out = o->out;
+    req.resume = o->resume;
+    req.max_iterations = o->iterations;
+    req.progress = !o->quiet;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = learning::train_policy(req);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << fmt::format("{} iterations, {} env steps ({:.1f} s in this call); best success over a window {:.1f} %\n"
+                             "policy: {}\n",
+                             r.iterations, r.env_steps, sec, 100.0 * std::max(0.0, r.best_success), r.policy.string());
+  });
+#else
+  (void)g;
+  cmd->allow_extras();
+  cmd->callback([] { throw Error("this apnav was built without LibTorch (install libtorch-dev and rebuild)"); });
+#endif
+}
+
+}  // namespace apnav::cli

@@ -1,0 +1,42 @@
+// The trained recurrent actor-critic for inference (deployment, evaluation): observations in,
+// raw actions out, one GRU state per env. LibTorch stays behind this header.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "apnav/plugin/policy.hpp"
+
+namespace apnav::learning {
+
+class ActorCriticModel {
+ public:
+  /// Loads a policy file (policy.pt) or a training checkpoint (checkpoint_*.pt) written by
+  /// `apnav train`. Throws apnav::Error naming the file when it is missing, corrupt or not one.
+  ActorCriticModel(const std::filesystem::path& file, int threads);
+  ~ActorCriticModel();
+  ActorCriticModel(const ActorCriticModel&) = delete;
+  ActorCriticModel& operator=(const ActorCriticModel&) = delete;
+
+  [[nodiscard]] int state_dim() const;
+  /// Cells of the local grid the network takes (0: a network without the grid encoder).
+  [[nodiscard]] int grid_cells() const;
+  [[nodiscard]] const std::filesystem::path& file() const;
+
+  /// Sizes the recurrent states for `num_envs` envs (all zero).
+  void configure(int num_envs);
+  /// Zeroes env `env`'s recurrent state and seeds its action noise.
+  void reset(int env, std::uint64_t seed);
+  /// Writes num_envs x 6 raw actions: the Gaussian's mean (`sample` false) or a sample of it, clipped
+  /// to [-1, 1]. Throws apnav::Error when the observation does not match the network's inputs.
+  void act(const ObservationBatch& obs, std::span<float> actions, bool sample);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace apnav::learning

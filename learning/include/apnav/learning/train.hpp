@@ -1,0 +1,207 @@
+// Training the actor-critic: APPO (collection and learning overlapped, policy lag bounded to one
+// update) or synchronous PPO, optionally warm-started by DAgger from the privileged expert.
+// Settings are a typed config (configs/train/*.yaml, `--set train.KEY=VALUE`); their defaults are
+// the reference's hyperparameters (reference doc section 7.1) where the reference has one.
+// LibTorch stays behind this header.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "apnav/config/archive.hpp"
+
+namespace apnav {
+class Scenario;
+class RobotModel;
+class PluginRegistry;
+}  // namespace apnav
+
+namespace apnav::learning {
+
+struct NetworkSettings {
+  std::string grid_encoder = "resnet2d";
+  std::vector<int> grid_channels{16, 32, 32};
+  int grid_blocks = 2;
+  std::string grid_downsample = "strided";
+  std::vector<int> mlp{256, 128, 64};
+  int gru = 64;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("grid_encoder", grid_encoder,
+      "resnet2d: IMPALA ResNet over the grid's x-y plane with its 21 z-slices as channels (CPU default: "
+      "LibTorch's CPU 3-D convolutions make learning ~7x slower); resnet3d: the reference's 3-D IMPALA ResNet",
+      one_of({"resnet2d", "resnet3d"}));
+    a("grid_channels", grid_channels, "channels of the grid encoder's stages (the reference, 3-D: 8, 16, 16)");
+    a("grid_blocks", grid_blocks, "residual blocks per stage (the reference: 2)", between(0, 16));
+    a("grid_downsample", grid_downsample,
+      "resnet3d only. strided: one stride-2 convolution per stage (same sizes, ~5x cheaper); maxpool: convolution "
+      "+ max-pool 3 s2 (the reference)",
+      one_of({"strided", "maxpool"}));
+    a("mlp", mlp, "widths of the ELU layers before the GRU (the reference: 256, 128, 64)");
+    a("gru", gru, "GRU hidden size (the reference: 64)", between(1, 4096));
+  }
+  [[nodiscard]] std::string validate() const {
+    if (mlp.empty()) return "mlp: needs at least one layer";
+    for (int w : mlp)
+      if (w < 1) return "mlp: widths must be >= 1";
+    for (int c : grid_channels)
+      if (c < 1) return "grid_channels: channels must be >= 1";
+    if (grid_channels.empty()) return "grid_channels: needs at least one stage";
+    return {};
+  }
+};
+
+struct PpoSettings {
+  double gamma = 0.98;
+  double gae_lambda = 0.95;
+  double clip_ratio = 0.2;          ///< ratio clipped to [1/(1+c), 1+c] (Sample Factory's unbiased clip)
+  double value_clip = 1.0;
+  double value_loss_coeff = 2.0;
+  double kl_loss_coeff = 0.1;
+  double entropy_coeff = 0.0;
+  double max_grad_norm = 1.0;
+  double learning_rate = 1e-4;
+  double lr_min = 1e-6;
+  double lr_max = 1e-2;
+  double kl_target = 0.016;         ///< KL-adaptive rule: > 2x -> lr / 1.5, < 0.5x -> lr x 1.5
+  std::string lr_schedule = "kl_adaptive";
+  double adam_eps = 1e-6;
+  int epochs = 4;
+  int minibatches = 4;              ///< per epoch, each a set of whole env sequences
+  double reward_scale = 0.1;
+  double reward_clip = 1000.0;
+  bool normalize_returns = true;
+  bool value_bootstrap = true;      ///< time-outs add gamma * V(s) to the last reward
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("gamma", gamma, "discount", between(0.0, 1.0));
+    a("gae_lambda", gae_lambda, "GAE lambda", between(0.0, 1.0));
+    a("clip_ratio", clip_ratio, "PPO ratio clip c: [1/(1+c), 1+c]", greater_than(0.0));
+    a("value_clip", value_clip, "value clipping around the behaviour value (normalised units)", greater_than(0.0));
+    a("value_loss_coeff", value_loss_coeff, "weight of the value loss", at_least(0.0));
+    a("kl_loss_coeff", kl_loss_coeff, "weight of the KL(behaviour || new) penalty", at_least(0.0));
+    a("entropy_coeff", entropy_coeff, "weight of the entropy bonus", at_least(0.0));
+    a("max_grad_norm", max_grad_norm, "gradient clipping (global L2 norm)", greater_than(0.0));
+    a("learning_rate", learning_rate, "Adam learning rate (initial)", greater_than(0.0));
+    a("lr_min", lr_min, "floor of the KL-adaptive learning rate", greater_than(0.0));
+    a("lr_max", lr_max, "cap of the KL-adaptive learning rate", greater_than(0.0));
+    a("kl_target", kl_target, "target KL of the adaptive rule", greater_than(0.0));
+    a("lr_schedule", lr_schedule, "kl_adaptive (after each epoch) or constant", one_of({"kl_adaptive", "constant"}));
+    a("adam_eps", adam_eps, "Adam epsilon", greater_than(0.0));
+    a("epochs", epochs, "passes over each rollout", between(1, 1000));
+    a("minibatches", minibatches, "minibatches per epoch (whole env sequences each)", between(1, 65536));
+    a("reward_scale", reward_scale, "rewards are multiplied by this before learning", greater_than(0.0));
+    a("reward_clip", reward_clip, "scaled rewards are clipped to +-this", greater_than(0.0));
+    a("normalize_returns", normalize_returns, "value head predicts returns normalised by running statistics");
+    a("value_bootstrap", value_bootstrap, "bootstrap the value at time-outs");
+  }
+};
+
+struct WarmStartSettings {
+  int iterations = 0;               ///< DAgger iterations before RL (0: none)
+  double beta_start = 1.0;          ///< share of steps that execute the expert's action, first iteration
+  double beta_end = 0.0;            ///< ... last warm-start iteration (linear in between)
+  std::string expert = "apnav.policy.expert";
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("iterations", iterations, "imitation (DAgger) iterations before RL; 0: start with RL", between(0, 1000000));
+    a("beta_start", beta_start, "share of steps that execute the expert's action in the first iteration", between(0.0, 1.0));
+    a("beta_end", beta_end, "the same in the last warm-start iteration", between(0.0, 1.0));
+    a("expert", expert, "policy plugin that labels the states (needs the simulator's privileged view)");
+  }
+};
+
+struct TrainSettings {
+  std::string mode = "appo";
+  std::int64_t env_steps = 2'000'000;
+  int num_envs = 64;
+  int rollout = 32;                 ///< steps per env per iteration (= BPTT length, the reference's recurrence)
+  int threads = 0;                  ///< 0: one per core
+  std::uint64_t seed = 0;
+  int checkpoint_every = 5;         ///< iterations between "latest" checkpoints
+  int stats_window = 100;           ///< episodes in the success / return averages
+  NetworkSettings network;
+  PpoSettings ppo;
+  WarmStartSettings warm_start;
+  template <class A>
+  void describe(A& a) {
+    using namespace config;
+    a("mode", mode, "appo: collection overlaps learning (policy lag <= 1 update); ppo: synchronous",
+      one_of({"appo", "ppo"}));
+    a("env_steps", env_steps, "stop after this many env steps", at_least(1));
+    a("num_envs", num_envs, "environments collected together", between(1, 65536));
+    a("rollout", rollout, "steps per env per iteration (BPTT length)", between(1, 4096));
+    a("threads", threads, "threads in all (envs + LibTorch); 0: one per core, never more", between(0, 1024));
+    a("seed", seed, "seed of the network initialisation and of the action noise");
+    a("checkpoint_every", checkpoint_every, "iterations between checkpoints", between(1, 1000000));
+    a("stats_window", stats_window, "episodes averaged in the success / return statistics", between(1, 1000000));
+    a("network", network, "actor-critic shape");
+    a("ppo", ppo, "loss and optimiser settings");
+    a("warm_start", warm_start, "imitation of the expert before RL");
+  }
+  [[nodiscard]] std::string validate() const {
+    if (num_envs % ppo.minibatches != 0)
+      return "ppo.minibatches (" + std::to_string(ppo.minibatches) + ") must divide num_envs (" + std::to_string(num_envs) + ")";
+    return {};
+  }
+};
+
+/// One row of metrics.csv (one per iteration).
+struct IterationMetrics {
+  int iteration = 0;
+  std::int64_t env_steps = 0;
+  double wall_s = 0.0;
+  double env_steps_per_s = 0.0;
+  std::string phase;              ///< "dagger" or "rl"
+  int episodes = 0;               ///< finished in this iteration
+  double success_rate = 0.0, crash_rate = 0.0, timeout_rate = 0.0;  ///< over the last stats_window episodes
+  double episode_return = 0.0;    ///< mean over the last stats_window episodes
+  std::vector<double> term_returns;  ///< per reward term, same window
+  double policy_loss = 0.0, value_loss = 0.0, kl = 0.0, entropy = 0.0, imitation_loss = 0.0;
+  double learning_rate = 0.0;
+  double policy_lag = 0.0;        ///< updates between the behaviour and the learner policy (mean)
+  double collect_s = 0.0, learn_s = 0.0;
+};
+
+struct TrainRequest {
+  const Scenario* scenario = nullptr;
+  const RobotModel* robot = nullptr;
+  const PluginRegistry* registry = nullptr;
+  std::filesystem::path scenario_file;  ///< for messages
+  TrainSettings settings;
+  std::filesystem::path out;
+  bool resume = false;
+  int max_iterations = -1;              ///< stop after this many (in this call) even if env_steps are not reached
+  bool progress = true;                 ///< print a progress line per iteration
+  std::function<void(const IterationMetrics&)> on_iteration;
+};
+
+struct TrainResult {
+  int iterations = 0;                   ///< in the whole run
+  std::int64_t env_steps = 0;
+  double best_success = 0.0;
+  std::filesystem::path policy;         ///< the run's policy.pt
+};
+
+/// Trains into `out`: scenario.yaml and train.yaml (resolved), metrics.csv, curves.png,
+/// checkpoint_latest.pt and checkpoint_best.pt (atomic), policy.pt / policy_best.pt (network only).
+/// With `resume`, continues the run in `out` from checkpoint_latest.pt (the scenario and settings
+/// must equal the run's). Throws apnav::Error / ConfigError.
+TrainResult train_policy(const TrainRequest& request);
+
+/// Generalised advantage estimation over a T x N rollout (row t = step t of every env).
+/// `values` holds T + 1 rows (the last: bootstrap values after the rollout); dones[t][i] = 1 when
+/// env i's episode ended with step t. Writes advantages and returns (advantage + value), T x N.
+void compute_gae(int steps, int envs, const float* rewards, const float* values, const std::uint8_t* dones, double gamma,
+                 double lambda, float* advantages, float* returns);
+
+/// The KL-adaptive learning-rate rule applied after an epoch with mean KL `kl`.
+double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s);
+
+}  // namespace apnav::learning

@@ -1,0 +1,78 @@
+#include "apnav/learning/actor_critic.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "apnav/error.hpp"
+#include "apnav/rng.hpp"
+#include "policy_file.hpp"
+
+namespace apnav::learning {
+
+struct ActorCriticModel::Impl {
+  std::filesystem::path file;
+  ActorCriticNet net{nullptr};
+  torch::Tensor hidden;  // num_envs x gru
+  std::vector<Rng> rngs;
+};
+
+ActorCriticModel::ActorCriticModel(const std::filesystem::path& file, int threads) : impl_(std::make_unique<Impl>()) {
+  impl_->file = file;
+  auto ar = open_policy_archive(file);
+  impl_->net = load_network(ar, file);
+  impl_->net->eval();
+  if (threads > 0) torch::set_num_threads(threads);
+}
+
+ActorCriticModel::~ActorCriticModel() = default;
+
+int ActorCriticModel::state_dim() const { return impl_->net->shape.state_dim; }
+int ActorCriticModel::grid_cells() const {
+  const int s = impl_->net->shape.grid_side;
+  return s * s * s;
+}
+const std::filesystem::path& ActorCriticModel::file() const { return impl_->file; }
+
+void ActorCriticModel::configure(int num_envs) {
+  impl_->hidden = torch::zeros({num_envs, impl_->net->shape.gru});
+  impl_->rngs.assign(static_cast<std::size_t>(num_envs), Rng(0));
+}
+
+void ActorCriticModel::reset(int env, std::uint64_t seed) {
+  impl_->hidden[env].zero_();
+  impl_->rngs.at(static_cast<std::size_t>(env)).seed(seed);
+}
+
+void ActorCriticModel::act(const ObservationBatch& obs, std::span<float> actions, bool sample) {
+  auto& m = *impl_;
+  if (obs.num_envs != m.hidden.size(0))
+    throw Error(fmt::format("{}: configured for {} envs, asked for {}", m.file.string(), m.hidden.size(0), obs.num_envs));
+  if (obs.state_dim != state_dim())
+    throw Error(fmt::format("{}: the network takes a {}-value state vector, the scenario gives {} (another encoder or "
+                            "observation layout?)", m.file.string(), state_dim(), obs.state_dim));
+  const bool wants_grid = m.net->shape.grid_side > 0;
+  if (wants_grid && (obs.grid == nullptr || obs.grid_cells != grid_cells()))
+    throw Error(fmt::format("{}: the network takes the {}-cell local grid; the scenario {}", m.file.string(), grid_cells(),
+                            obs.grid ? fmt::format("gives {} cells", obs.grid_cells) : std::string("observes no grid (observation.grid: false)")));
+  torch::NoGradGuard ng;
+  auto state = torch::from_blob(const_cast<float*>(obs.state), {obs.num_envs, obs.state_dim});
+  torch::Tensor grid;
+  if (wants_grid) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {obs.num_envs, obs.grid_cells}, torch::kUInt8);
+  auto [mu, log_std, value, h] = m.net->step(m.net->features(state, grid), m.hidden);
+  m.hidden = h;
+  auto mu_c = mu.contiguous();
+  auto std_c = log_std.exp().contiguous();
+  const float* pm = mu_c.data_ptr<float>();
+  const float* ps = std_c.data_ptr<float>();
+  for (int i = 0; i < obs.num_envs; ++i)
+    for (int k = 0; k < kActionDim; ++k) {
+      const int j = i * kActionDim + k;
+      float a = pm[j];
+      if (sample) a += ps[j] * static_cast<float>(m.rngs[static_cast<std::size_t>(i)].normal());
+      actions[static_cast<std::size_t>(j)] = std::clamp(a, -1.0f, 1.0f);
+    }
+}
+
+}  // namespace apnav::learning

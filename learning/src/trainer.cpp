@@ -1,0 +1,707 @@
+// apnav train: APPO / PPO over the vectorised environment (docs/LEARNING.md).
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "apnav/config/yaml.hpp"
+#include "apnav/error.hpp"
+#include "apnav/learning/train.hpp"
+#include "apnav/pictures.hpp"
+#include "apnav/plugin/registry.hpp"
+#include "apnav/scenario.hpp"
+#include "apnav/sim/vec_env.hpp"
+#include "apnav/thread_pool.hpp"
+#include "policy_file.hpp"
+#include "ppo_loss.hpp"
+
+namespace apnav::learning {
+namespace fs = std::filesystem;
+using torch::Tensor;
+
+void compute_gae(int steps, int envs, const float* rewards, const float* values, const std::uint8_t* dones, double gamma,
+                 double lambda, float* advantages, float* returns) {
+  std::vector<double> next_adv(static_cast<std::size_t>(envs), 0.0);
+  for (int t = steps - 1; t >= 0; --t)
+    for (int i = 0; i < envs; ++i) {
+      const std::size_t k = static_cast<std::size_t>(t) * static_cast<std::size_t>(envs) + static_cast<std::size_t>(i);
+      const double not_done = dones[k] ? 0.0 : 1.0;
+      const double delta = rewards[k] + gamma * values[k + static_cast<std::size_t>(envs)] * not_done - values[k];
+      const double adv = delta + gamma * lambda * not_done * next_adv[static_cast<std::size_t>(i)];
+      next_adv[static_cast<std::size_t>(i)] = adv;
+      advantages[k] = static_cast<float>(adv);
+      returns[k] = static_cast<float>(adv + values[k]);
+    }
+}
+
+double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s) {
+  if (s.lr_schedule != "kl_adaptive") return lr;
+  if (kl > 2.0 * s.kl_target) return std::max(lr / 1.5, s.lr_min);
+  if (kl < 0.5 * s.kl_target) return std::min(lr * 1.5, s.lr_max);
+  return lr;
+}
+
+namespace {
+
+/// One rollout: T steps of N envs.
+struct Rollout {
+  Tensor state, grid, actions, expert, log_prob, mu, log_std, values, rewards, dones, h0;
+  bool imitation = false;
+  int behaviour_iteration = 0;  ///< learner iterations the behaviour policy had seen
+  void allocate(int T, int N, int D, int cells, int gru) {
+    state = torch::zeros({T, N, D});
+    if (cells > 0) grid = torch::zeros({T, N, cells}, torch::kUInt8);
+    actions = torch::zeros({T, N, kActionDim});
+    expert = torch::zeros({T, N, kActionDim});
+    log_prob = torch::zeros({T, N});
+    mu = torch::zeros({T, N, kActionDim});
+    log_std = torch::zeros({T, N, kActionDim});
+    values = torch::zeros({T + 1, N});
+    rewards = torch::zeros({T, N});
+    dones = torch::zeros({T, N}, torch::kUInt8);
+    h0 = torch::zeros({N, gru});
+  }
+};
+
+struct EpisodeStats {
+  Outcome outcome;
+  double ret;
+  std::vector<double> terms;
+};
+
+double denormalize(const RunningNormImpl& n, double v) { return v * std::sqrt(n.var.item<double>() + n.eps_) + n.mean.item<double>(); }
+
+/// Copies parameters and buffers (normaliser statistics) of `src` into `dst`.
+void copy_network(ActorCriticNet& dst, ActorCriticNet& src) {
+  torch::NoGradGuard ng;
+  auto sp = src->named_parameters(), dp = dst->named_parameters();
+  for (auto& p : dp) p.value().copy_(sp[p.key()]);
+  auto sb = src->named_buffers(), db = dst->named_buffers();
+  for (auto& b : db) b.value().copy_(sb[b.key()]);
+}
+
+ActorCriticShape shape_for(const NetworkSettings& n, int state_dim, int grid_side) {
+  ActorCriticShape s;
+  s.state_dim = state_dim;
+  s.grid_side = grid_side;
+  s.grid_channels = n.grid_channels;
+  s.blocks = n.grid_blocks;
+  s.strided = n.grid_downsample == "strided";
+  s.planar = n.grid_encoder == "resnet2d";
+  s.mlp = n.mlp;
+  s.gru = n.gru;
+  return s;
+}
+
+bool same_shape(const ActorCriticShape& a, const ActorCriticShape& b) {
+  return a.state_dim == b.state_dim && a.grid_side == b.grid_side && a.grid_channels == b.grid_channels &&
+         a.blocks == b.blocks && a.strided == b.strided && a.planar == b.planar && a.mlp == b.mlp && a.gru == b.gru;
+}
+
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text_atomically(const fs::path& f, const std::string& text) {
+  const auto tmp = f.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw Error(tmp + ": cannot write");
+  }
+  fs::rename(tmp, f);
+}
+
+/// The first line where two texts differ, for messages.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ha = static_cast<bool>(std::getline(sa, la)), hb = static_cast<bool>(std::getline(sb, lb));
+    if (!ha && !hb) return "";
+    if (!ha || !hb || la != lb) return fmt::format("line {}: run has '{}', now '{}'", line, ha ? la : "", hb ? lb : "");
+  }
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto t = static_cast<long>(s);
+  return fmt::format("{}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+class Trainer {
+ public:
+  explicit Trainer(const TrainRequest& r) : req_(r), s_(r.settings) {}
+  TrainResult run();
+
+ private:
+  /// Collects the rollout learned in `iteration` with `net`, which has seen `version` updates.
+  void collect(Rollout& ro, ActorCriticNet& net, int iteration, int version);
+  void learn(Rollout& ro, IterationMetrics& m);
+  void save_checkpoint(const fs::path& file, double wall_total);
+  void save_policy(const fs::path& file);
+  void load_checkpoint(const fs::path& file);
+  void write_metrics_header();
+  void append_metrics(const IterationMetrics& m);
+  void write_curves();
+  void window_stats(IterationMetrics& m) const;
+  [[nodiscard]] double beta(int iteration) const;
+
+  const TrainRequest& req_;
+  TrainSettings s_;
+  std::unique_ptr<VecEnv> env_;
+  PluginPtr<Policy> expert_;
+  ActorCriticNet learner_{nullptr}, behaviour_{nullptr};
+  std::unique_ptr<torch::optim::Adam> opt_;
+  torch::Generator gen_;        // action noise (collector thread)
+  torch::Generator learn_gen_;  // minibatch order (learner thread)
+  Tensor hidden_;            // behaviour's recurrent state, N x gru
+  std::vector<float> expert_actions_;
+  Rng mix_rng_{0};
+  std::deque<EpisodeStats> window_;
+  int episodes_this_iteration_ = 0;
+  int iteration_ = 0;
+  std::int64_t env_steps_ = 0;
+  std::uint64_t first_episode_ = 0;
+  double lr_ = 0.0;
+  double best_success_ = -1.0, best_return_ = -1e300;
+  double wall_before_ = 0.0;  // wall time of earlier sessions of a resumed run
+  int state_dim_ = 0, grid_side_ = 0, grid_cells_ = 0;
+  std::vector<IterationMetrics> history_;
+  std::vector<std::string> term_names_;
+};
+
+double Trainer::beta(int iteration) const {
+  const auto& w = s_.warm_start;
+  if (iteration > w.iterations) return 0.0;
+  if (w.iterations <= 1) return w.beta_start;
+  return w.beta_start + (w.beta_end - w.beta_start) * (iteration - 1) / (w.iterations - 1);
+}
+
+void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int version) {
+  torch::NoGradGuard ng;
+  const int T = s_.rollout, N = s_.num_envs;
+  ro.imitation = iteration <= s_.warm_start.iterations;
+  ro.behaviour_iteration = version;
+  const double b = ro.imitation ? beta(iteration) : 0.0;
+  const double gamma = s_.ppo.gamma;
+  ro.h0.copy_(hidden_);
+  std::vector<float> actions(static_cast<std::size_t>(N) * kActionDim);
+  auto value_of = [&](const Tensor& v) {  // normalised value head -> return units
+    if (!s_.ppo.normalize_returns) return v;
+    const auto& rn = *net->return_norm;
+    return v * std::sqrt(rn.var.item<double>() + rn.eps_) + rn.mean.item<double>();
+  };
+  for (int t = 0; t < T; ++t) {
+    const ObservationBatch obs = env_->observations();
+    auto st = torch::from_blob(const_cast<float*>(obs.state), {N, state_dim_});
+    ro.state[t].copy_(st);
+    Tensor grid;
+    if (grid_cells_ > 0) {
+      grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8);
+      ro.grid[t].copy_(grid);
+    }
+    auto [mu, log_std, v, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
+    hidden_ = h;
+    auto a = mu + log_std.exp() * torch::randn(mu.sizes(), gen_);
+    ro.actions[t].copy_(a);
+    ro.mu[t].copy_(mu);
+    ro.log_std[t].copy_(log_std);
+    ro.log_prob[t].copy_(gaussian_log_prob(a, mu, log_std));
+    ro.values[t].copy_(value_of(v));
+    auto clipped = torch::clamp(a, -1.0, 1.0).contiguous();
+    std::copy_n(clipped.data_ptr<float>(), actions.size(), actions.begin());
+    if (ro.imitation) {
+      expert_->act(obs, expert_actions_);
+      ro.expert[t].copy_(torch::from_blob(expert_actions_.data(), {N, kActionDim}));
+      for (int i = 0; i < N; ++i)
+        if (mix_rng_.bernoulli(b))
+          std::copy_n(expert_actions_.begin() + i * kActionDim, kActionDim, actions.begin() + i * kActionDim);
+    }
+    env_->step(actions);
+    const auto& rw = env_->rewards();
+    auto r = ro.rewards[t];
+    auto* rp = r.data_ptr<float>();
+    for (int i = 0; i < N; ++i)
+      rp[i] = static_cast<float>(std::clamp(rw[static_cast<std::size_t>(i)] * s_.ppo.reward_scale, -s_.ppo.reward_clip, s_.ppo.reward_clip));
+    auto* dp = ro.dones[t].data_ptr<std::uint8_t>();
+    std::fill(dp, dp + N, std::uint8_t{0});
+    const float* vp = ro.values[t].data_ptr<float>();
+    for (const EpisodeResult& e : env_->finished()) {
+      dp[e.env] = 1;
+      if (e.outcome == Outcome::kTimeout && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(gamma) * vp[e.env];
+      hidden_[e.env].zero_();
+      if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
+      window_.push_back({e.outcome, e.episode_return, e.term_sums});
+      if (static_cast<int>(window_.size()) > s_.stats_window) window_.pop_front();
+      ++episodes_this_iteration_;
+    }
+  }
+  // Bootstrap values of the states after the rollout.
+  const ObservationBatch obs = env_->observations();
+  auto st = torch::from_blob(const_cast<float*>(obs.state), {N, state_dim_}).clone();
+  Tensor grid;
+  if (grid_cells_ > 0) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8).clone();
+  auto [mu, log_std, v, h] = net->step(net->features(st, grid), hidden_);
+  ro.values[T].copy_(value_of(v));
+}
+
+void Trainer::learn(Rollout& ro, IterationMetrics& m) {
+  const int T = s_.rollout, N = s_.num_envs;
+  const auto& p = s_.ppo;
+  // Advantages and returns in reward units, from the behaviour's values.
+  auto adv = torch::zeros({T, N}), ret = torch::zeros({T, N});
+  compute_gae(T, N, ro.rewards.data_ptr<float>(), ro.values.data_ptr<float>(), ro.dones.data_ptr<std::uint8_t>(), p.gamma,
+              p.gae_lambda, adv.data_ptr<float>(), ret.data_ptr<float>());
+  // Normaliser statistics: inputs and returns, from this rollout, before the epochs.
+  learner_->state_norm->update(ro.state.view({T * N, state_dim_}));
+  if (grid_cells_ > 0) learner_->grid_norm->update(ro.grid.view({T * N, 1, grid_side_, grid_side_, grid_side_}));
+  Tensor ret_n = ret, old_v = ro.values.narrow(0, 0, T);
+  if (p.normalize_returns) {
+    learner_->return_norm->update(ret.view({T * N, 1}));
+    const auto& rn = *learner_->return_norm;
+    const double mean = rn.mean.item<double>(), sd = std::sqrt(rn.var.item<double>() + rn.eps_);
+    ret_n = (ret - mean) / sd;
+    old_v = (old_v - mean) / sd;
+  }
+  adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+  const LossCoefficients coeff{p.clip_ratio, p.value_clip, p.value_loss_coeff, p.kl_loss_coeff, p.entropy_coeff};
+  const int per_mb = N / p.minibatches;
+  double sum_policy = 0, sum_value = 0, sum_kl = 0, sum_entropy = 0, sum_imit = 0;
+  int n_mb = 0;
+  const int sgd_per_iteration = p.epochs * p.minibatches;
+  const int lag_iterations = (iteration_ - 1) - ro.behaviour_iteration;  // learner updates the behaviour missed
+  double lag_sum = 0;
+  for (int epoch = 0; epoch < p.epochs; ++epoch) {
+    auto perm = torch::randperm(N, learn_gen_, torch::kLong);
+    double epoch_kl = 0;
+    for (int b = 0; b < p.minibatches; ++b) {
+      auto idx = perm.narrow(0, b * per_mb, per_mb);
+      const int B = per_mb;
+      auto sel = [&](const Tensor& x) { return x.index_select(1, idx); };
+      auto state = sel(ro.state).reshape({T * B, state_dim_});
+      Tensor grid;
+      if (grid_cells_ > 0) grid = sel(ro.grid).reshape({T * B, grid_cells_});
+      auto feat = learner_->features(state, grid).view({T, B, -1});
+      auto h = ro.h0.index_select(0, idx);
+      auto dones = sel(ro.dones).to(torch::kFloat);
+      std::vector<Tensor> hs;
+      hs.reserve(static_cast<std::size_t>(T));
+      for (int t = 0; t < T; ++t) {
+        if (t > 0) h = h * (1.0 - dones[t - 1]).unsqueeze(1);  // episode boundary: fresh state
+        h = learner_->gru(feat[t], h);
+        hs.push_back(h);
+      }
+      auto H = torch::stack(hs).view({T * B, -1});
+      auto [mu, log_std] = learner_->head(H);
+      LossInputs in;
+      in.mu = mu;
+      in.log_std = log_std;
+      in.value = learner_->critic(H).squeeze(1);
+      in.actions = sel(ro.actions).reshape({T * B, kActionDim});
+      in.old_log_prob = sel(ro.log_prob).reshape({T * B});
+      in.old_mu = sel(ro.mu).reshape({T * B, kActionDim});
+      in.old_log_std = sel(ro.log_std).reshape({T * B, kActionDim});
+      in.advantages = adv.index_select(1, idx).reshape({T * B});
+      in.old_value = old_v.index_select(1, idx).reshape({T * B});
+      in.returns = ret_n.index_select(1, idx).reshape({T * B});
+      if (ro.imitation) in.expert_actions = sel(ro.expert).reshape({T * B, kActionDim});
+      auto terms = ppo_loss_terms(in, coeff);
+      opt_->zero_grad();
+      terms.total.backward();
+      torch::nn::utils::clip_grad_norm_(learner_->parameters(), p.max_grad_norm);
+      opt_->step();
+      const double kl = terms.kl.item<double>();
+      epoch_kl += kl;
+      sum_policy += terms.policy.item<double>();
+      sum_value += terms.value.item<double>();
+      sum_kl += kl;
+      sum_entropy += terms.entropy.item<double>();
+      sum_imit += terms.imitation.item<double>();
+      lag_sum += lag_iterations * sgd_per_iteration + (epoch * p.minibatches + b);
+      ++n_mb;
+    }
+    if (!ro.imitation) {
+      lr_ = kl_adaptive_learning_rate(lr_, epoch_kl / p.minibatches, p);
+      for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
+    }
+  }
+  m.policy_loss = sum_policy / n_mb;
+  m.value_loss = sum_value / n_mb;
+  m.kl = sum_kl / n_mb;
+  m.entropy = sum_entropy / n_mb;
+  m.imitation_loss = ro.imitation ? sum_imit / n_mb : 0.0;
+  m.policy_lag = lag_sum / n_mb;
+}
+
+void Trainer::save_policy(const fs::path& file) {
+  torch::serialize::OutputArchive pol;
+  write_format(pol, false);
+  write_network(pol, learner_);
+  save_atomically(pol, file);
+}
+
+void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
+  torch::serialize::OutputArchive ar;
+  write_format(ar, true);
+  write_network(ar, learner_);
+  torch::serialize::OutputArchive opt_ar;
+  opt_->save(opt_ar);
+  ar.write("optimizer", opt_ar);
+  ar.write("trainer", torch::tensor({static_cast<double>(iteration_), static_cast<double>(env_steps_),
+                                     static_cast<double>(env_->next_episode()), lr_, best_success_, best_return_,
+                                     wall_total},
+                                    torch::kDouble),
+           true);
+  ar.write("generator", gen_.get_state(), true);
+  ar.write("learn_generator", learn_gen_.get_state(), true);
+  save_atomically(ar, file);
+}
+
+void Trainer::load_checkpoint(const fs::path& file) {
+  bool is_checkpoint = false;
+  auto ar = open_policy_archive(file, &is_checkpoint);
+  if (!is_checkpoint) throw Error(file.string() + ": a policy file, not a training checkpoint");
+  auto net = load_network(ar, file);
+  if (!same_shape(net->shape, learner_->shape))
+    throw Error(file.string() + ": the checkpoint's network does not match the run's settings (train.yaml network / scenario observation)");
+  copy_network(learner_, net);
+  try {
+    torch::serialize::InputArchive opt_ar;
+    ar.read("optimizer", opt_ar);
+    opt_->load(opt_ar);
+    Tensor st, g, lg;
+    ar.read("trainer", st, true);
+    ar.read("generator", g, true);
+    ar.read("learn_generator", lg, true);
+    if (st.numel() != 7) throw std::runtime_error("trainer record has " + std::to_string(st.numel()) + " values, expected 7");
+    auto a = st.accessor<double, 1>();
+    iteration_ = static_cast<int>(a[0]);
+    env_steps_ = static_cast<std::int64_t>(a[1]);
+    first_episode_ = static_cast<std::uint64_t>(a[2]);
+    lr_ = a[3];
+    best_success_ = a[4];
+    best_return_ = a[5];
+    wall_before_ = a[6];
+    gen_.set_state(g);
+    learn_gen_.set_state(lg);
+  } catch (const c10::Error& e) {
+    throw Error(file.string() + ": corrupt checkpoint (" + std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  } catch (const std::runtime_error& e) {
+    throw Error(file.string() + ": corrupt checkpoint (" + e.what() + ")");
+  }
+  for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
+}
+
+std::vector<std::string> metric_columns(const std::vector<std::string>& terms) {
+  std::vector<std::string> c{"iteration", "env_steps", "wall_s", "env_steps_per_s", "phase", "episodes",
+                             "success_rate", "crash_rate", "timeout_rate", "return"};
+  for (const auto& t : terms) c.push_back("return_" + t);
+  for (const char* k : {"policy_loss", "value_loss", "kl", "entropy", "imitation_loss", "learning_rate", "policy_lag",
+                        "collect_s", "learn_s"})
+    c.emplace_back(k);
+  return c;
+}
+
+void Trainer::write_metrics_header() {
+  std::ofstream out(req_.out / "metrics.csv");
+  const auto cols = metric_columns(term_names_);
+  for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+  out << "\n";
+}
+
+void Trainer::append_metrics(const IterationMetrics& m) {
+  std::ofstream out(req_.out / "metrics.csv", std::ios::app);
+  out << fmt::format("{},{},{:.1f},{:.1f},{},{},{:.4f},{:.4f},{:.4f},{:.4f}", m.iteration, m.env_steps, m.wall_s,
+                     m.env_steps_per_s, m.phase, m.episodes, m.success_rate, m.crash_rate, m.timeout_rate, m.episode_return);
+  for (double v : m.term_returns) out << fmt::format(",{:.4f}", v);
+  out << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.2f},{:.3f},{:.3f}\n", m.policy_loss, m.value_loss,
+                     m.kl, m.entropy, m.imitation_loss, m.learning_rate, m.policy_lag, m.collect_s, m.learn_s);
+}
+
+/// Reads metrics.csv back (for curves of a resumed run), keeping rows up to `last_iteration`, and
+/// rewrites it without the rows of iterations the checkpoint does not hold.
+std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iteration, std::size_t terms) {
+  std::vector<IterationMetrics> rows;
+  std::ifstream in(file);
+  std::string header, line, kept;
+  if (!std::getline(in, header)) return rows;
+  kept = header + "\n";
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    if (f.size() != 19 + terms) continue;  // a line cut by the kill
+    IterationMetrics m;
+    try {
+      m.iteration = std::stoi(f[0]);
+      if (m.iteration > last_iteration) continue;
+      m.env_steps = std::stoll(f[1]);
+      m.wall_s = std::stod(f[2]);
+      m.env_steps_per_s = std::stod(f[3]);
+      m.phase = f[4];
+      m.success_rate = std::stod(f[6]);
+      m.crash_rate = std::stod(f[7]);
+      m.timeout_rate = std::stod(f[8]);
+      m.episode_return = std::stod(f[9]);
+      m.kl = std::stod(f[12 + terms]);
+      m.learning_rate = std::stod(f[14 + terms]);
+    } catch (const std::exception&) {
+      continue;
+    }
+    rows.push_back(m);
+    kept += line + "\n";
+  }
+  in.close();
+  write_text_atomically(file, kept);
+  return rows;
+}
+
+void Trainer::write_curves() {
+  std::vector<double> x;
+  CurveSeries success{"success", {}, {}, {44, 160, 44}}, crash{"crash", {}, {}, {214, 39, 40}},
+      timeout{"timeout", {}, {}, {127, 127, 127}}, ret{"return", {}, {}, {31, 119, 180}},
+      sps{"env steps/s", {}, {}, {148, 103, 189}}, lr{"log10 lr", {}, {}, {255, 127, 14}}, kl{"KL", {}, {}, {23, 190, 207}};
+  for (const auto& m : history_) {
+    const double e = static_cast<double>(m.env_steps);
+    for (auto* s : {&success, &crash, &timeout, &ret, &sps, &lr, &kl}) s->x.push_back(e);
+    success.y.push_back(m.success_rate);
+    crash.y.push_back(m.crash_rate);
+    timeout.y.push_back(m.timeout_rate);
+    ret.y.push_back(m.episode_return);
+    sps.y.push_back(m.env_steps_per_s);
+    lr.y.push_back(std::log10(std::max(m.learning_rate, 1e-12)));
+    kl.y.push_back(m.kl);
+  }
+  std::vector<CurvePanel> panels{{"episode outcomes (last " + std::to_string(s_.stats_window) + " episodes)", {success, crash, timeout}, true},
+                                 {"mean episode return", {ret}, false},
+                                 {"KL(new || behaviour)", {kl}, false},
+                                 {"learning rate", {lr}, false},
+                                 {"throughput", {sps}, false}};
+  write_curves_png(panels, "env steps", req_.out / "curves.png");
+}
+
+void Trainer::window_stats(IterationMetrics& m) const {
+  m.term_returns.assign(term_names_.size(), 0.0);
+  if (window_.empty()) return;
+  double n = static_cast<double>(window_.size());
+  for (const auto& e : window_) {
+    m.success_rate += e.outcome == Outcome::kSuccess;
+    m.crash_rate += e.outcome == Outcome::kCrash;
+    m.timeout_rate += e.outcome == Outcome::kTimeout;
+    m.episode_return += e.ret;
+    for (std::size_t k = 0; k < e.terms.size() && k < m.term_returns.size(); ++k) m.term_returns[k] += e.terms[k];
+  }
+  m.success_rate /= n;
+  m.crash_rate /= n;
+  m.timeout_rate /= n;
+  m.episode_return /= n;
+  for (double& v : m.term_returns) v /= n;
+}
+
+TrainResult Trainer::run() {
+  if (!req_.scenario || !req_.robot || !req_.registry) throw Error("train_policy: scenario, robot and registry are required");
+  if (auto err = s_.validate(); !err.empty()) throw ConfigError("train: " + err);
+  if (auto err = s_.network.validate(); !err.empty()) throw ConfigError("train.network: " + err);
+  const int cores = ThreadPool::hardware_threads();
+  const int threads = std::clamp(s_.threads > 0 ? s_.threads : cores, 1, cores);
+  const bool appo = s_.mode == "appo" && threads >= 2;
+  // APPO: the collector (envs + inference) on one thread, the learner on the other; PPO: both
+  // stages use every thread in turn. Never more compute threads than cores.
+  torch::set_num_threads(appo ? 1 : threads);
+
+  const fs::path out = req_.out;
+  const fs::path latest = out / "checkpoint_latest.pt";
+  fs::create_directories(out);
+  const std::string scenario_text = config::to_yaml(req_.scenario->resolved());
+  const std::string train_text = config::to_yaml(config::Writer::write(s_));
+  if (req_.resume) {
+    if (!fs::exists(latest)) throw Error(latest.string() + ": nothing to resume (no checkpoint yet)");
+    for (const auto& [name, text] : {std::pair{"scenario.yaml", scenario_text}, std::pair{"train.yaml", train_text}}) {
+      const auto saved = read_text(out / name);
+      if (saved != text)
+        throw Error(fmt::format("{}: the run was started with other settings than now ({}); resume with the same "
+                                "scenario and --set values, or start a new --out",
+                                (out / name).string(), first_difference(saved, text)));
+    }
+  } else {
+    if (fs::exists(latest)) throw Error(latest.string() + " exists: resume the run with --resume, or choose another --out");
+    write_text_atomically(out / "scenario.yaml", scenario_text);
+    write_text_atomically(out / "train.yaml", train_text);
+  }
+
+  torch::manual_seed(s_.seed);
+  gen_ = at::detail::createCPUGenerator(s_.seed);
+  learn_gen_ = at::detail::createCPUGenerator(derive_seed(s_.seed, 78));
+  mix_rng_.seed(derive_seed(s_.seed, 77));
+  lr_ = s_.ppo.learning_rate;
+
+  // A probe env gives the observation sizes before the network is built.
+  {
+    VecEnv::Options probe;
+    probe.num_envs = 1;
+    probe.threads = 1;
+    VecEnv e(*req_.scenario, *req_.robot, probe);
+    e.reset();
+    const auto obs = e.observations();
+    state_dim_ = obs.state_dim;
+    grid_cells_ = obs.grid ? obs.grid_cells : 0;
+    grid_side_ = static_cast<int>(std::lround(std::cbrt(static_cast<double>(grid_cells_))));
+    term_names_ = e.reward_terms();
+  }
+  learner_ = ActorCriticNet(shape_for(s_.network, state_dim_, grid_side_));
+  behaviour_ = appo ? ActorCriticNet(learner_->shape) : learner_;
+  opt_ = std::make_unique<torch::optim::Adam>(
+      learner_->parameters(), torch::optim::AdamOptions(lr_).betas({0.9, 0.999}).eps(s_.ppo.adam_eps));
+  if (req_.resume) {
+    load_checkpoint(latest);
+    history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_.size());
+  } else {
+    write_metrics_header();
+  }
+  if (appo) copy_network(behaviour_, learner_);
+
+  VecEnv::Options vo;
+  vo.num_envs = s_.num_envs;
+  vo.threads = appo ? 1 : threads;
+  vo.first_episode = first_episode_;
+  env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
+  if (s_.warm_start.iterations > iteration_) {
+    select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_);
+    expert_->configure(s_.num_envs);
+    expert_actions_.assign(static_cast<std::size_t>(s_.num_envs) * kActionDim, 0.0f);
+  }
+  env_->reset();
+  for (int i = 0; i < s_.num_envs; ++i)
+    if (expert_) expert_->reset(i, env_->policy_seed(i));
+  hidden_ = torch::zeros({s_.num_envs, s_.network.gru});
+
+  const std::int64_t per_iteration = static_cast<std::int64_t>(s_.rollout) * s_.num_envs;
+  Rollout buf[2];
+  for (auto& b : buf) b.allocate(s_.rollout, s_.num_envs, state_dim_, grid_cells_, s_.network.gru);
+  const auto t_start = std::chrono::steady_clock::now();
+  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  const std::int64_t steps_at_start = env_steps_;
+  int cur = 0;
+  double collect_s = 0;
+  {
+    const double t0 = now_s();
+    collect(buf[cur], behaviour_, iteration_ + 1, iteration_);
+    collect_s = now_s() - t0;
+  }
+  int done_here = 0;
+  TrainResult result;
+  while (env_steps_ < s_.env_steps && (req_.max_iterations < 0 || done_here < req_.max_iterations)) {
+    ++iteration_;
+    ++done_here;
+    IterationMetrics m;
+    m.iteration = iteration_;
+    m.phase = buf[cur].imitation ? "dagger" : "rl";
+    episodes_this_iteration_ = 0;
+    const double t_iter = now_s();
+    const bool more = env_steps_ + per_iteration < s_.env_steps &&
+                      (req_.max_iterations < 0 || done_here < req_.max_iterations);
+    if (appo) {
+      // Learn on this rollout while the next is collected with the current behaviour policy.
+      std::exception_ptr learn_error;
+      double learn_s = 0;
+      std::thread learner([&] {
+        try {
+          const double t0 = now_s();
+          learn(buf[cur], m);
+          learn_s = now_s() - t0;
+        } catch (...) {
+          learn_error = std::current_exception();
+        }
+      });
+      double c_s = 0;
+      std::exception_ptr collect_error;
+      if (more) {
+        try {
+          const double t0 = now_s();
+          collect(buf[1 - cur], behaviour_, iteration_ + 1, iteration_ - 1);
+          c_s = now_s() - t0;
+        } catch (...) {
+          collect_error = std::current_exception();
+        }
+      }
+      learner.join();
+      if (learn_error) std::rethrow_exception(learn_error);
+      if (collect_error) std::rethrow_exception(collect_error);
+      copy_network(behaviour_, learner_);
+      m.collect_s = collect_s;
+      m.learn_s = learn_s;
+      collect_s = c_s;
+      cur = 1 - cur;
+    } else {
+      const double t0 = now_s();
+      learn(buf[cur], m);
+      m.learn_s = now_s() - t0;
+      m.collect_s = collect_s;
+      if (more) {
+        const double t1 = now_s();
+        collect(buf[cur], behaviour_, iteration_ + 1, iteration_);
+        collect_s = now_s() - t1;
+      }
+    }
+    if (expert_ && iteration_ >= s_.warm_start.iterations) expert_.reset();  // imitation over
+    env_steps_ += per_iteration;
+    m.env_steps = env_steps_;
+    m.wall_s = wall_before_ + now_s();
+    m.env_steps_per_s = static_cast<double>(per_iteration) / std::max(1e-9, now_s() - t_iter);
+    m.episodes = episodes_this_iteration_;
+    m.learning_rate = lr_;
+    window_stats(m);
+    history_.push_back(m);
+    append_metrics(m);
+    // Best: the highest success rate over a full window (ties: the higher return).
+    const bool full = static_cast<int>(window_.size()) >= s_.stats_window;
+    if (full && (m.success_rate > best_success_ || (m.success_rate == best_success_ && m.episode_return > best_return_))) {
+      best_success_ = m.success_rate;
+      best_return_ = m.episode_return;
+      save_checkpoint(out / "checkpoint_best.pt", wall_before_ + now_s());
+      save_policy(out / "policy_best.pt");
+    }
+    const bool last = !more;
+    if (iteration_ % s_.checkpoint_every == 0 || last) {
+      save_checkpoint(latest, wall_before_ + now_s());
+      save_policy(out / "policy.pt");
+      write_curves();
+    }
+    if (req_.on_iteration) req_.on_iteration(m);
+    if (req_.progress) {
+      const double rate = static_cast<double>(env_steps_ - steps_at_start) / std::max(1e-9, now_s());
+      const double eta = static_cast<double>(s_.env_steps - env_steps_) / std::max(1e-9, rate);
+      std::cerr << fmt::format("iter {} [{}] {}/{} env steps ({:.1f} %)  {:.0f} steps/s  success {:.1f} % crash {:.1f} % "
+                               "return {:.2f}  kl {:.4f} lr {:.1e}  ETA {}\n",
+                               iteration_, m.phase, env_steps_, s_.env_steps, 100.0 * env_steps_ / s_.env_steps, rate,
+                               100 * m.success_rate, 100 * m.crash_rate, m.episode_return, m.kl, m.learning_rate,
+                               format_duration(eta));
+    }
+  }
+  result.iterations = iteration_;
+  result.env_steps = env_steps_;
+  result.best_success = best_success_;
+  result.policy = out / "policy.pt";
+  return result;
+}
+
+}  // namespace
+
+TrainResult train_policy(const TrainRequest& request) {
+  Trainer t(request);
+  return t.run();
+}
+
+}  // namespace apnav::learning

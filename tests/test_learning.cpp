@@ -1,0 +1,394 @@
+// The learner: GAE, the PPO loss terms, the KL-adaptive rule, normaliser statistics, the GRU state
+// at episode boundaries, checkpoint round trips, resume after a kill, bad files, and a small seeded
+// learning run that must improve its success rate.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "../learning/src/policy_file.hpp"
+#include "../learning/src/ppo_loss.hpp"
+#include "apnav/error.hpp"
+#include "apnav/learning/actor_critic.hpp"
+#include "apnav/learning/train.hpp"
+#include "apnav/sim/vec_env.hpp"
+#include "sim_support.hpp"
+
+using ::testing::HasSubstr;
+namespace L = apnav::learning;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small, cheap task: an empty 5-6 m corridor, no maps (so no proximity and exploration terms),
+// the pooled depth encoder.
+std::string small_task_yaml() {
+  return "extends: " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml\n"
+         "name: small_task\n"
+         "env: {episode_timeout_s: 8}\n"
+         "world: {plugin: apnav.world.corridor, num_obstacles: 0, lower_min: [0, 0, 0], lower_max: [0, 0, 0],\n"
+         "        upper_min: [5, 3, 2.5], upper_max: [6, 3.5, 3], ceiling: true}\n"
+         "mapping: ~\n"
+         "rewards: {info_gain: ~, proximity: ~}\n";
+}
+
+fs::path write_small_task(const apnav::test::TempDir& d) { return d.write("small_task.yaml", small_task_yaml()); }
+
+L::TrainSettings small_settings() {
+  L::TrainSettings s;
+  s.mode = "ppo";
+  s.num_envs = 8;
+  s.rollout = 16;
+  s.ppo.minibatches = 2;
+  s.ppo.epochs = 2;
+  s.env_steps = 1'000'000;
+  s.checkpoint_every = 1;
+  s.stats_window = 8;
+  s.network.mlp = {64, 64};
+  s.network.gru = 32;
+  return s;
+}
+
+L::ActorCriticShape tiny_shape(int grid_side = 0) {
+  L::ActorCriticShape s;
+  s.state_dim = 5;
+  s.grid_side = grid_side;
+  s.grid_channels = {4};
+  s.blocks = 1;
+  s.mlp = {16};
+  s.gru = 8;
+  return s;
+}
+
+fs::path save_policy(L::ActorCriticNet& net, const fs::path& file) {
+  torch::serialize::OutputArchive ar;
+  L::write_format(ar, false);
+  L::write_network(ar, net);
+  L::save_atomically(ar, file);
+  return file;
+}
+
+std::vector<std::string> lines_of(const fs::path& f) {
+  std::ifstream in(f);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+}  // namespace
+
+TEST(Gae, MatchesHandComputation) {
+  // 3 steps, 2 envs; env 1's episode ends at step 1.
+  const float rewards[] = {1, 2, 0.5f, -1, 1, 3};
+  const float values[] = {0.5f, 1, 1, 2, 2, 0.5f, 4, 5};  // 4 rows: the last bootstraps
+  const std::uint8_t dones[] = {0, 0, 0, 1, 0, 0};
+  float adv[6], ret[6];
+  const double g = 0.9, l = 0.8;
+  L::compute_gae(3, 2, rewards, values, dones, g, l, adv, ret);
+  // env 0: deltas d2 = 1 + .9*4 - 2 = 2.6, d1 = .5 + .9*2 - 1 = 1.3, d0 = 1 + .9*1 - .5 = 1.4
+  const double a02 = 2.6, a01 = 1.3 + g * l * a02, a00 = 1.4 + g * l * a01;
+  EXPECT_NEAR(adv[4], a02, 1e-5);
+  EXPECT_NEAR(adv[2], a01, 1e-5);
+  EXPECT_NEAR(adv[0], a00, 1e-5);
+  // env 1: d2 = 3 + .9*5 - .5 = 7; step 1 ends the episode: d1 = -1 - 2 = -3 (no bootstrap, no carry);
+  // d0 = 2 + .9*2 - 1 = 2.8, a0 = 2.8 + .72 * -3
+  EXPECT_NEAR(adv[5], 7.0, 1e-5);
+  EXPECT_NEAR(adv[3], -3.0, 1e-5);
+  EXPECT_NEAR(adv[1], 2.8 + g * l * -3.0, 1e-5);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(ret[k], adv[k] + values[k], 1e-5);
+}
+
+TEST(KlAdaptive, LowersRaisesAndClampsTheLearningRate) {
+  L::PpoSettings s;
+  s.kl_target = 0.016;
+  s.lr_min = 1e-6;
+  s.lr_max = 1e-2;
+  EXPECT_DOUBLE_EQ(L::kl_adaptive_learning_rate(1e-4, 0.05, s), 1e-4 / 1.5);   // > 2 x target
+  EXPECT_DOUBLE_EQ(L::kl_adaptive_learning_rate(1e-4, 0.001, s), 1e-4 * 1.5);  // < 0.5 x target
+  EXPECT_DOUBLE_EQ(L::kl_adaptive_learning_rate(1e-4, 0.016, s), 1e-4);        // in the band
+  EXPECT_DOUBLE_EQ(L::kl_adaptive_learning_rate(1.2e-6, 1.0, s), 1e-6);        // floor
+  EXPECT_DOUBLE_EQ(L::kl_adaptive_learning_rate(9e-3, 0.0, s), 1e-2);          // cap
+  s.lr_schedule = "constant";
+  EXPECT_DOUBLE_EQ(L::kl_adaptive_learning_rate(1e-4, 1.0, s), 1e-4);
+}
+
+TEST(RunningNorm, StatisticsEqualThoseOfAllBatchesTogether) {
+  torch::manual_seed(3);
+  L::RunningNorm n(std::vector<std::int64_t>{3});
+  auto a = torch::randn({50, 3}) * 2 + 1, b = torch::randn({30, 3}) * 0.5 - 4;
+  n->update(a);
+  n->update(b);
+  auto all = torch::cat({a, b}).to(torch::kDouble);
+  // The prior count (1e-4) barely moves the result.
+  EXPECT_TRUE(torch::allclose(n->mean, all.mean(0), 1e-4, 1e-4));
+  EXPECT_TRUE(torch::allclose(n->var, all.var(0, false), 1e-3, 1e-3));
+  auto z = n->forward(torch::tensor({{1000.f, 0.f, -1000.f}}));
+  EXPECT_FLOAT_EQ(z[0][0].item<float>(), 5.0f);  // clipped to +-5
+  EXPECT_FLOAT_EQ(z[0][2].item<float>(), -5.0f);
+}
+
+TEST(PpoLoss, TermsOnAFixedBatch) {
+  // Two samples, one action dimension, the new policy N(0, 1).
+  L::LossInputs in;
+  in.mu = torch::zeros({2, 1});
+  in.log_std = torch::zeros({2, 1});
+  in.actions = torch::tensor({{1.0f}, {0.0f}});
+  const double lp1 = -0.5 - 0.9189385332046727, lp0 = -0.9189385332046727;
+  // Ratios e^0.5 (clipped to 1.2) and e^-0.5 (clipped to 1/1.2).
+  in.old_log_prob = torch::tensor({static_cast<float>(lp1 - 0.5), static_cast<float>(lp0 + 0.5)});
+  in.advantages = torch::tensor({1.0f, 1.0f});
+  in.old_mu = torch::tensor({{1.0f}, {0.0f}});
+  in.old_log_std = torch::zeros({2, 1});
+  in.value = torch::tensor({2.0f, 0.0f});
+  in.old_value = torch::tensor({0.0f, 0.0f});
+  in.returns = torch::tensor({1.0f, 0.5f});
+  L::LossCoefficients c;  // clip 0.2, value clip 1, value x2, KL x0.1
+  auto t = L::ppo_loss_terms(in, c);
+  // Surrogate: min(e^.5, 1.2) = 1.2; min(e^-.5, 1/1.2) = e^-.5 = 0.6065.
+  EXPECT_NEAR(t.policy.item<double>(), -(1.2 + std::exp(-0.5)) / 2, 1e-5);
+  // Value: sample 0 max((2-1)^2, (0+1-1)^2) = 1; sample 1 (0-.5)^2 = .25; mean .625 x 2.
+  EXPECT_NEAR(t.value.item<double>(), 1.25, 1e-5);
+  // KL(N(0,1) || N(1,1)) = 0.5 for sample 0, 0 for sample 1.
+  EXPECT_NEAR(t.kl.item<double>(), 0.25, 1e-5);
+  EXPECT_NEAR(t.entropy.item<double>(), 1.4189385332046727, 1e-5);
+  EXPECT_NEAR(t.total.item<double>(), t.policy.item<double>() + 1.25 + 0.1 * 0.25, 1e-5);
+  // Imitation: the negative log-likelihood of the expert's actions replaces the surrogate.
+  in.expert_actions = torch::tensor({{0.0f}, {3.0f}});  // 3 is clipped to 1
+  auto im = L::ppo_loss_terms(in, c);
+  EXPECT_NEAR(im.imitation.item<double>(), -(lp0 + lp1) / 2, 1e-5);
+  EXPECT_NEAR(im.total.item<double>(), im.imitation.item<double>() + 1.25, 1e-5);
+}
+
+TEST(ActorCritic, GruStateIsResetAtEpisodeStarts) {
+  apnav::test::TempDir d;
+  torch::manual_seed(0);
+  L::ActorCriticNet net(tiny_shape());
+  const auto file = save_policy(net, d.path() / "policy.pt");
+  L::ActorCriticModel m(file, 1);
+  m.configure(2);
+  m.reset(0, 1);
+  m.reset(1, 1);
+  const float state[] = {0.3f, -1.f, 2.f, 0.5f, 0.1f, 0.3f, -1.f, 2.f, 0.5f, 0.1f};
+  apnav::ObservationBatch obs;
+  obs.num_envs = 2;
+  obs.state_dim = 5;
+  obs.state = state;
+  std::vector<float> first(12), a(12);
+  m.act(obs, first, false);
+  for (int k = 0; k < 5; ++k) m.act(obs, a, false);
+  EXPECT_NE(std::vector<float>(a.begin(), a.begin() + 6), std::vector<float>(first.begin(), first.begin() + 6))
+      << "the recurrent state must carry over between steps";
+  m.reset(0, 2);  // env 0 starts a new episode, env 1 goes on
+  m.act(obs, a, false);
+  for (int k = 0; k < 6; ++k) EXPECT_FLOAT_EQ(a[static_cast<std::size_t>(k)], first[static_cast<std::size_t>(k)]);
+  EXPECT_NE(a[6], first[6]);
+}
+
+TEST(ActorCritic, MismatchedObservationsAndBadFilesGetClearErrors) {
+  apnav::test::TempDir d;
+  L::ActorCriticNet net(tiny_shape(21));
+  const auto file = save_policy(net, d.path() / "policy.pt");
+  L::ActorCriticModel m(file, 1);
+  EXPECT_EQ(m.grid_cells(), 9261);
+  m.configure(1);
+  const float state[6] = {};
+  apnav::ObservationBatch obs;
+  obs.num_envs = 1;
+  obs.state_dim = 6;
+  obs.state = state;
+  std::vector<float> a(6);
+  try {
+    m.act(obs, a, false);
+    FAIL() << "expected an error";
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("5-value state vector, the scenario gives 6"));
+  }
+  obs.state_dim = 5;
+  try {
+    m.act(obs, a, false);
+    FAIL() << "expected an error";
+  } catch (const apnav::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("observes no grid"));
+  }
+  const auto text = d.write("text.pt", "not a model\n");
+  EXPECT_THAT([&] { L::ActorCriticModel x(text, 1); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("text.pt: not a policy")));
+  EXPECT_THAT([&] { L::ActorCriticModel x(d.path() / "missing.pt", 1); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("not found")));
+  // A torch archive that is not ours (the VAE's weights format).
+  {
+    torch::serialize::OutputArchive ar;
+    ar.write("weights", torch::zeros({3}));
+    ar.save_to((d.path() / "other.pt").string());
+  }
+  EXPECT_THAT([&] { L::ActorCriticModel x(d.path() / "other.pt", 1); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("no apnav format record")));
+  // A truncated file.
+  {
+    std::ifstream in(file, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream(d.path() / "cut.pt", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  EXPECT_THROW(L::ActorCriticModel x(d.path() / "cut.pt", 1), apnav::Error);
+}
+
+TEST(Train, CheckpointRoundTripIsBitIdentical) {
+  apnav::test::TempDir d;
+  const auto scenario_file = write_small_task(d);
+  auto& reg = apnav::test::builtin_registry();
+  auto sc = apnav::Scenario::load(scenario_file, {}, reg);
+  auto robot = apnav::RobotModel::load(sc.spec().robot);
+  L::TrainRequest req;
+  req.scenario = &sc;
+  req.robot = &robot;
+  req.registry = &reg;
+  req.settings = small_settings();
+  req.out = d.path() / "run";
+  req.max_iterations = 1;
+  req.progress = false;
+  L::train_policy(req);
+  const fs::path ckpt = req.out / "checkpoint_latest.pt";
+  ASSERT_TRUE(fs::exists(ckpt));
+  auto ar = L::open_policy_archive(ckpt);
+  auto a = L::load_network(ar, ckpt);
+  save_policy(a, d.path() / "again.pt");
+  auto ar2 = L::open_policy_archive(d.path() / "again.pt");
+  auto b = L::load_network(ar2, d.path() / "again.pt");
+  auto pa = a->named_parameters(), pb = b->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
+  auto ba = a->named_buffers(), bb = b->named_buffers();
+  for (const auto& p : ba) EXPECT_TRUE(torch::equal(p.value(), bb[p.key()])) << p.key();
+  // policy.pt holds the same network as the checkpoint.
+  auto ar3 = L::open_policy_archive(req.out / "policy.pt");
+  auto c = L::load_network(ar3, req.out / "policy.pt");
+  for (const auto& p : c->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), pa[p.key()])) << p.key();
+  // The policy file is not a checkpoint: resuming from it is refused.
+  fs::copy_file(req.out / "policy.pt", req.out / "checkpoint_latest.pt", fs::copy_options::overwrite_existing);
+  req.resume = true;
+  EXPECT_THAT([&] { L::train_policy(req); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("not a training checkpoint")));
+}
+
+TEST(Train, ResumeAfterAKillContinuesTheSameRun) {
+  apnav::test::TempDir d;
+  const auto scenario_file = write_small_task(d);
+  const fs::path run = d.path() / "run";
+  const std::string common = scenario_file.string() + " --out " + run.string() +
+                             " -t mode=ppo -t num_envs=8 -t rollout=16 -t ppo.minibatches=2 -t ppo.epochs=1"
+                             " -t checkpoint_every=1 -t network.mlp=[32] -t network.gru=16 -q";
+  // Start a long run and kill it hard once it has written its second checkpoint.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + APNAV_CLI + " train " + common + " > /dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  int status = 0;
+  bool exited = false;
+  while (std::chrono::steady_clock::now() < deadline && lines_of(run / "metrics.csv").size() < 3 && !exited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    exited = waitpid(pid, &status, WNOHANG) == pid;
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended by itself";
+  ASSERT_GE(lines_of(run / "metrics.csv").size(), 3u) << "no checkpoint before the deadline";
+  // A second start without --resume is refused; with it, the run goes on from its checkpoint.
+  auto again = apnav::test::run_apnav("train " + common + " --iterations 1");
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_THAT(again.output, HasSubstr("resume the run with --resume"));
+  auto other = apnav::test::run_apnav("train " + common + " -t ppo.gamma=0.9 --resume --iterations 1");
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_THAT(other.output, HasSubstr("train.yaml: the run was started with other settings"));
+  auto resumed = apnav::test::run_apnav("train " + common + " --resume --iterations 2");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  const auto rows = lines_of(run / "metrics.csv");
+  ASSERT_GE(rows.size(), 4u);
+  // Iterations 1..n in order, each once, env steps growing by one rollout (8 x 16) per iteration.
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto comma = rows[i].find(',');
+    EXPECT_EQ(rows[i].substr(0, comma), std::to_string(i)) << rows[i];
+    const auto steps = std::stoll(rows[i].substr(comma + 1));
+    EXPECT_EQ(steps, static_cast<long long>(i) * 128) << rows[i];
+  }
+  EXPECT_TRUE(fs::exists(run / "curves.png"));
+  // A corrupt checkpoint is reported, not a crash.
+  std::ofstream(run / "checkpoint_latest.pt", std::ios::trunc) << "garbage";
+  auto corrupt = apnav::test::run_apnav("train " + common + " --resume --iterations 1");
+  EXPECT_NE(corrupt.exit_code, 0);
+  EXPECT_THAT(corrupt.output, HasSubstr("checkpoint_latest.pt: not a policy or checkpoint"));
+}
+
+TEST(Train, ASmallSeededRunImprovesItsSuccessRate) {
+  apnav::test::TempDir d;
+  const auto scenario_file = write_small_task(d);
+  auto& reg = apnav::test::builtin_registry();
+  auto sc = apnav::Scenario::load(scenario_file, {}, reg);
+  auto robot = apnav::RobotModel::load(sc.spec().robot);
+  L::TrainRequest req;
+  req.scenario = &sc;
+  req.robot = &robot;
+  req.registry = &reg;
+  req.settings = small_settings();
+  req.settings.num_envs = 16;
+  req.settings.rollout = 32;
+  req.settings.ppo.minibatches = 4;
+  req.settings.ppo.epochs = 4;
+  req.settings.warm_start.iterations = 6;
+  req.settings.ppo.learning_rate = 1e-3;
+  req.out = d.path() / "run";
+  req.progress = false;
+  req.settings.env_steps = 8 * 16 * 32;
+  L::train_policy(req);  // 6 DAgger iterations, 2 of RL (16 x 32 x 8 = 4,096 env steps)
+  // The same network untrained, against the trained one, on episodes the training never saw.
+  int state_dim = 0;
+  {
+    apnav::VecEnv probe(sc, robot, apnav::VecEnv::Options{1, 1});
+    probe.reset();
+    state_dim = probe.observations().state_dim;
+  }
+  auto shape = tiny_shape();
+  shape.state_dim = state_dim;
+  shape.mlp = req.settings.network.mlp;
+  shape.gru = req.settings.network.gru;
+  torch::manual_seed(0);
+  L::ActorCriticNet untrained(shape);
+  save_policy(untrained, d.path() / "untrained.pt");
+  auto success_of = [&](const fs::path& model) {
+    auto s2 = apnav::Scenario::load(scenario_file, {"policy.plugin=apnav.policy.actor_critic", "policy.model=" + model.string()}, reg);
+    apnav::VecEnv::Options o;
+    o.num_envs = 16;
+    o.first_episode = 100000;  // episodes the training never saw
+    o.episode_limit = 100032;
+    apnav::VecEnv env(s2, robot, o);
+    apnav::PluginPtr<apnav::Policy> own;
+    apnav::Policy& p = apnav::select_policy(s2, reg, "", own);
+    p.configure(16);
+    env.reset();
+    for (int i = 0; i < 16; ++i) p.reset(i, env.policy_seed(i));
+    int success = 0, episodes = 0;
+    std::vector<float> act(16 * 6);
+    while (!env.all_done()) {
+      p.act(env.observations(), act);
+      env.step(act);
+      for (const auto& r : env.finished()) {
+        success += r.outcome == apnav::Outcome::kSuccess;
+        ++episodes;
+        p.reset(r.env, env.policy_seed(r.env));
+      }
+    }
+    return static_cast<double>(success) / episodes;
+  };
+  const double before = success_of(d.path() / "untrained.pt");
+  const double after = success_of(req.out / "policy.pt");
+  std::cout << "success of the untrained network " << before << ", after 8 iterations " << after << "\n";
+  EXPECT_GE(after, before + 0.3);
+}
