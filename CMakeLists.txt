@@ -65,6 +65,11 @@ find_package(Torch QUIET)
 if(Torch_FOUND)
   add_subdirectory(learning)
 endif()
+# ROS 2-compatible DDS (Debian's cyclonedds-dev, with idlc from cyclonedds-tools).
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  add_subdirectory(dds)
+endif()
 add_subdirectory(plugins)
 add_subdirectory(cli)
 

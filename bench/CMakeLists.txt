@@ -16,4 +16,7 @@ target_compile_definitions(bench_eval PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE
 if(TARGET apnav_learning)
   add_executable(bench_dce bench_dce.cpp)
   target_link_libraries(bench_dce PRIVATE apnav::core apnav::learning)
+  add_executable(bench_train bench_train.cpp)
+  target_link_libraries(bench_train PRIVATE apnav::core apnav::learning)
+  target_compile_definitions(bench_train PRIVATE APNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

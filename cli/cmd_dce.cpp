@@ -72,9 +72,9 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
     const auto r = learning::train_dce(*t);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << fmt::format("trained on {} images, {} held out: held-out reconstruction MSE {:.5f} -> {:.5f} "
-                             "(best {:.5f} at epoch {}) in {:.1f} s\nweights (best epoch, {} network, {} parameters): {}\n",
+                             "(best {:.5f} at epoch {}; the mean training image scores {:.5f}) in {:.1f} s\nweights (best epoch, {} network, {} parameters): {}\n",
                              r.train_images, r.held_out_images, r.first_held_out_mse, r.final_held_out_mse,
-                             r.best_held_out_mse, r.best_epoch, sec, t->architecture, r.parameters, r.weights.string());
+                             r.best_held_out_mse, r.best_epoch, r.mean_image_mse, sec, t->architecture, r.parameters, r.weights.string());
   });
 #else
   train->allow_extras();

@@ -197,6 +197,18 @@ TEST(Cli, CheckValidatesAllNineVariants) {
   EXPECT_THAT(r.output, HasSubstr("ok: scenario 'active_grid_nt'"));
 }
 
+#ifdef APNAV_WITH_TORCH
+TEST(Cli, TheShippedPolicyScenarioLoadsItsModels) {
+  // configs/shipped/active_grid_nt.yaml names models/dce_cpu_v1.pt and models/policy_active_grid_nt.pt;
+  // check binds every plugin, so both files are loaded and the policy's inputs match the scenario.
+  auto r = run_apnav("check " + std::string(APNAV_SOURCE_DIR) + "/configs/shipped/active_grid_nt.yaml");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  auto run = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/shipped/active_grid_nt.yaml --envs 2 --steps 5 --out " +
+                       (std::filesystem::temp_directory_path() / "apnav_shipped_run").string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+}
+#endif
+
 TEST(Cli, CheckBindsThePluginsToTheRobot) {
   apnav::test::TempDir d;
   d.write("s.yaml", "extends: " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml\n"

@@ -61,6 +61,23 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   a.encode(img.data(), 1, za.data());
   b.encode(img.data(), 1, zb.data());
   EXPECT_EQ(za, zb);
+
+  // The paper's 270 x 480 network trains on the same data and its file records the architecture:
+  // the encoder loads it without being told.
+  o.out = d.path() / "paper";
+  o.architecture = "paper";
+  o.epochs = 1;
+  const auto p = apnav::learning::train_dce(o);
+  EXPECT_GT(p.parameters, 2 * r.parameters);
+  EXPECT_LT(p.final_held_out_mse, p.first_held_out_mse);
+  apnav::learning::DceEncoder paper(o.out / "dce_vae.pt", false, 0, 1);
+  EXPECT_EQ(paper.latent_dim(), 64);
+  paper.encode(img.data(), 1, za.data());
+  for (float v : za) EXPECT_TRUE(std::isfinite(v));
+  o.architecture = "nonsense";
+  o.out = d.path() / "nonsense";
+  EXPECT_THAT([&] { apnav::learning::train_dce(o); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("--architecture: DCE architecture must be cpu or paper")));
 }
 
 TEST(DceTrain, BadDatasetsAreNamed) {

@@ -119,6 +119,10 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   r.train_images = static_cast<int>(n_train);
   r.held_out_images = static_cast<int>(n_eval);
   r.first_held_out_mse = held_out_mse();
+  {  // What a latent that says nothing can do: every held-out image predicted as the mean training image.
+    torch::NoGradGuard ng;
+    r.mean_image_mse = torch::mse_loss(train_y.mean(0, true).expand_as(eval_y), eval_y).item<double>();
+  }
   metrics << fmt::format("0,,{:.6f}\n", r.first_held_out_mse);
   for (int epoch = 1; epoch <= o.epochs; ++epoch) {
     vae->train();

@@ -171,6 +171,8 @@ class Trainer {
   Rng mix_rng_{0};
   std::deque<EpisodeStats> window_;
   int episodes_this_iteration_ = 0;
+  int own_episodes_ = 0;          ///< finished episodes with no imitation step in them
+  std::vector<char> imitated_;    ///< per env: its current episode had an imitation step
   int iteration_ = 0;
   std::int64_t env_steps_ = 0;
   std::uint64_t first_episode_ = 0;
@@ -197,6 +199,8 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   const double b = ro.imitation ? beta(iteration) : 0.0;
   const double gamma = s_.ppo.gamma;
   ro.h0.copy_(hidden_);
+  imitated_.resize(static_cast<std::size_t>(N), 0);
+  if (ro.imitation) std::fill(imitated_.begin(), imitated_.end(), 1);
   std::vector<float> actions(static_cast<std::size_t>(N) * kActionDim);
   auto value_of = [&](const Tensor& v) {  // normalised value head -> return units
     if (!s_.ppo.normalize_returns) return v;
@@ -244,6 +248,8 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
       hidden_[e.env].zero_();
       if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
       window_.push_back({e.outcome, e.episode_return, e.term_sums});
+      if (!imitated_[static_cast<std::size_t>(e.env)]) ++own_episodes_;
+      imitated_[static_cast<std::size_t>(e.env)] = ro.imitation;  // the next episode's first step
       if (static_cast<int>(window_.size()) > s_.stats_window) window_.pop_front();
       ++episodes_this_iteration_;
     }
@@ -517,9 +523,10 @@ TrainResult Trainer::run() {
   const int cores = ThreadPool::hardware_threads();
   const int threads = std::clamp(s_.threads > 0 ? s_.threads : cores, 1, cores);
   const bool appo = s_.mode == "appo" && threads >= 2;
-  // APPO: the collector (envs + inference) on one thread, the learner on the other; PPO: both
-  // stages use every thread in turn. Never more compute threads than cores.
-  torch::set_num_threads(appo ? 1 : threads);
+  // APPO: the learner gets half the threads, the collector (envs + inference) the rest, running at
+  // the same time; PPO: both stages use every thread in turn. Never more compute threads than cores.
+  const int learner_threads = std::max(1, threads / 2);
+  torch::set_num_threads(appo ? threads - learner_threads : threads);
 
   const fs::path out = req_.out;
   const fs::path latest = out / "checkpoint_latest.pt";
@@ -574,7 +581,7 @@ TrainResult Trainer::run() {
 
   VecEnv::Options vo;
   vo.num_envs = s_.num_envs;
-  vo.threads = appo ? 1 : threads;
+  vo.threads = appo ? threads - learner_threads : threads;
   vo.first_episode = first_episode_;
   env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
   if (s_.warm_start.iterations > iteration_) {
@@ -618,6 +625,7 @@ TrainResult Trainer::run() {
       double learn_s = 0;
       std::thread learner([&] {
         try {
+          torch::set_num_threads(learner_threads);  // this thread's LibTorch team
           const double t0 = now_s();
           learn(buf[cur], m);
           learn_s = now_s() - t0;
@@ -659,14 +667,19 @@ TrainResult Trainer::run() {
     env_steps_ += per_iteration;
     m.env_steps = env_steps_;
     m.wall_s = wall_before_ + now_s();
-    m.env_steps_per_s = static_cast<double>(per_iteration) / std::max(1e-9, now_s() - t_iter);
+    // Steady state: one iteration's wall time covers learning one rollout and collecting the next.
+    // The last iteration collects nothing, so its rollout's collection time is added back.
+    double iteration_wall = now_s() - t_iter;
+    if (!more) iteration_wall = appo ? std::max(iteration_wall, m.collect_s) : iteration_wall + m.collect_s;
+    m.env_steps_per_s = static_cast<double>(per_iteration) / std::max(1e-9, iteration_wall);
     m.episodes = episodes_this_iteration_;
     m.learning_rate = lr_;
     window_stats(m);
     history_.push_back(m);
     append_metrics(m);
-    // Best: the highest success rate over a full window (ties: the higher return).
-    const bool full = static_cast<int>(window_.size()) >= s_.stats_window;
+    // Best: the highest success rate over a full window (ties: the higher return), counted only
+    // once the window holds no episode that the expert took part in.
+    const bool full = static_cast<int>(window_.size()) >= s_.stats_window && own_episodes_ >= s_.stats_window;
     if (full && (m.success_rate > best_success_ || (m.success_rate == best_success_ && m.episode_return > best_return_))) {
       best_success_ = m.success_rate;
       best_return_ = m.episode_return;

@@ -26,6 +26,7 @@ struct DceTrainOptions {
 struct DceTrainResult {
   int train_images = 0, held_out_images = 0;
   double first_held_out_mse = 0.0;   ///< reconstruction error before training
+  double mean_image_mse = 0.0;       ///< baseline: every held-out image predicted by the mean training image
   double final_held_out_mse = 0.0;   ///< after the last epoch
   double best_held_out_mse = 1e30;   ///< of the best epoch (whose weights dce_vae.pt holds)
   int best_epoch = 0;

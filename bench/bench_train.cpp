@@ -1,0 +1,240 @@
+// Training throughput on this machine: where an env step's time goes (physics, render, local map,
+// ground truth, depth encoder, policy inference, learner) and end-to-end env steps/s of `apnav
+// train` for the CPU default and for the paper's architecture, PPO and APPO, in the same run.
+// Run: build/bin/bench_train [SCENARIO] (default: configs/variants/active_grid_nt.yaml)
+#include <malloc.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "apnav/learning/actor_critic.hpp"
+#include "apnav/learning/dce_dataset.hpp"
+#include "apnav/learning/dce_train.hpp"
+#include "apnav/learning/train.hpp"
+#include "apnav/plugin/registry.hpp"
+#include "apnav/robot_model.hpp"
+#include "apnav/scenario.hpp"
+#include "apnav/sim/vec_env.hpp"
+#include "apnav/thread_pool.hpp"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// Counting heap allocations of 64 KiB and more: this executable's malloc family interposes glibc's
+// for every library (LibTorch included) and forwards to it.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+}
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_large{0};
+inline void note(std::size_t n) {
+  if (n >= 64 * 1024 && g_counting.load(std::memory_order_relaxed)) g_large.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+extern "C" {
+void* malloc(std::size_t n) {
+  note(n);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t a, std::size_t b) {
+  note(a * b);
+  return __libc_calloc(a, b);
+}
+void* realloc(void* p, std::size_t n) {
+  note(n);
+  return __libc_realloc(p, n);
+}
+int posix_memalign(void** out, std::size_t align, std::size_t n) {
+  note(n);
+  void* p = __libc_memalign(align, n);
+  if (p == nullptr) return 12;  // ENOMEM
+  *out = p;
+  return 0;
+}
+void* aligned_alloc(std::size_t align, std::size_t n) {
+  note(n);
+  return __libc_memalign(align, n);
+}
+void* memalign(std::size_t align, std::size_t n) {
+  note(n);
+  return __libc_memalign(align, n);
+}
+}
+
+namespace {
+
+constexpr int kEnvs = 32;
+
+/// ms of one core per env step for the scenario with `sets`, stepping random actions on one thread.
+double env_step_ms(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
+                   const apnav::RobotModel& robot, int steps = 40, double* large_allocations_per_step = nullptr) {
+  auto sc = apnav::Scenario::load(file, sets, reg);
+  apnav::VecEnv::Options o;
+  o.num_envs = kEnvs;
+  o.threads = 1;
+  apnav::VecEnv env(sc, robot, o);
+  env.reset();
+  std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6, 0.0f);
+  for (std::size_t i = 0; i < a.size(); i += 6) a[i] = 0.5f;
+  for (int s = 0; s < 5; ++s) {
+    env.step(a);
+    (void)env.observations();
+  }
+  const long large_before = g_large.load();
+  g_counting = true;
+  const auto t0 = Clock::now();
+  for (int s = 0; s < steps; ++s) {
+    env.step(a);
+    (void)env.observations();  // the observation (encoder, grid) is part of a step
+  }
+  const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count() / (steps * kEnvs);
+  g_counting = false;
+  if (large_allocations_per_step) *large_allocations_per_step = static_cast<double>(g_large.load() - large_before) / steps;
+  return ms;
+}
+
+struct EndToEnd {
+  double steps_per_s = 0, collect_s = 0, learn_s = 0;
+};
+
+EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
+                    const apnav::RobotModel& robot, apnav::learning::TrainSettings s, const fs::path& out) {
+  auto sc = apnav::Scenario::load(file, sets, reg);
+  fs::remove_all(out);
+  apnav::learning::TrainRequest req;
+  req.scenario = &sc;
+  req.robot = &robot;
+  req.registry = &reg;
+  req.settings = s;
+  req.out = out;
+  req.max_iterations = 4;
+  req.progress = false;
+  EndToEnd e;
+  int n = 0;
+  req.on_iteration = [&](const apnav::learning::IterationMetrics& m) {
+    if (m.iteration == 1 || m.iteration == 4) return;  // start-up; the last collects nothing
+    e.steps_per_s += m.env_steps_per_s;
+    e.collect_s += m.collect_s;
+    e.learn_s += m.learn_s;
+    ++n;
+  };
+  apnav::learning::train_policy(req);
+  e.steps_per_s /= n;
+  e.collect_s /= n;
+  e.learn_s /= n;
+  return e;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  const fs::path src = APNAV_SOURCE_DIR;
+  const fs::path file = argc > 1 ? fs::path(argv[1]) : src / "configs/variants/active_grid_nt.yaml";
+  apnav::PluginRegistry reg(apnav::PluginRegistry::default_search_path());
+  auto base = apnav::Scenario::load(file, {}, reg);
+  const auto robot = apnav::RobotModel::load(base.spec().robot);
+  const fs::path tmp = fs::temp_directory_path() / "apnav_bench_train";
+  fs::create_directories(tmp);
+
+  // DCE weights of both architectures (untrained: the cost does not depend on the values).
+  {
+    apnav::DceDatasetOptions d;
+    d.images = 8;
+    d.images_per_world = 8;
+    d.voxel = 0.2;
+    d.out = tmp / "dce_data";
+    fs::remove_all(d.out);
+    apnav::write_dce_dataset(base, robot, reg, d);
+    for (const char* arch : {"cpu", "paper"}) {
+      apnav::learning::DceTrainOptions t;
+      t.data = d.out;
+      t.out = tmp / (std::string("dce_") + arch);
+      fs::remove_all(t.out);
+      t.epochs = 0;
+      t.architecture = arch;
+      t.held_out = 0.25;
+      apnav::learning::train_dce(t);
+    }
+  }
+  const std::string dce_cpu = "encoder={plugin: apnav.encoder.dce, weights: " + (tmp / "dce_cpu/dce_vae.pt").string() + "}";
+  const std::string dce_paper = "encoder={plugin: apnav.encoder.dce, weights: " + (tmp / "dce_paper/dce_vae.pt").string() + "}";
+  const std::vector<std::string> stride2 = {"mapping.local_map.pixel_stride=2", "mapping.ground_truth.pixel_stride=2"};
+
+  // Stage costs by difference, one core, 32 envs.
+  const double physics = env_step_ms(file, {"sensors=~", "encoder=~", "mapping=~", "rewards.proximity=~", "rewards.info_gain=~",
+                                            "observation.grid=false"}, reg, robot, 200);
+  const double render = env_step_ms(file, {"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"}, reg, robot);
+  const double local = env_step_ms(file, {"mapping.ground_truth=~", "rewards.info_gain=~"}, reg, robot);
+  const double full = env_step_ms(file, {}, reg, robot);
+  const double full_s2 = env_step_ms(file, stride2, reg, robot);
+  std::vector<std::string> dce_sets = stride2;
+  dce_sets.push_back(dce_cpu);
+  double large_env = 0;
+  const double with_dce = env_step_ms(file, dce_sets, reg, robot, 40, &large_env);
+  const double with_dce_paper = env_step_ms(file, {dce_paper}, reg, robot, 20);
+  std::printf("env step cost, ms of one core per env step (32 envs, 1 thread, pooled placeholder encoder unless said):\n");
+  std::printf("  physics + control + rewards (no sensors)        %.3f\n", physics);
+  std::printf("  + depth render                                  %.3f  (render %.3f)\n", render, render - physics);
+  std::printf("  + local map + grid                              %.3f  (map %.3f)\n", local, local - render);
+  std::printf("  + ground truth (the whole variant)              %.3f  (ground truth %.3f)\n", full, full - local);
+  std::printf("  the same with pixel_stride 2 in both maps       %.3f\n", full_s2);
+  std::printf("  + DCE CPU default (stride 2: training setup)    %.3f  (encoder %.3f)\n", with_dce, with_dce - full_s2);
+  std::printf("  paper DCE 270x480, stride 1                     %.3f  (encoder %.3f)\n", with_dce_paper, with_dce_paper - full);
+
+  // End to end: collect + learn, every core.
+  apnav::learning::TrainSettings s;
+  s.num_envs = 64;
+  s.rollout = 32;
+  s.checkpoint_every = 1000;
+  std::vector<std::string> cpu_sets = dce_sets;
+  for (const char* mode : {"appo", "ppo"}) {
+    s.mode = mode;
+    const auto e = train_rate(file, cpu_sets, reg, robot, s, tmp / "run_cpu");
+    std::printf("end to end, CPU default (%s, 64 envs x 32 steps, DCE cpu, resnet2d grid, pixel stride 2): %.0f env steps/s "
+                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+                mode, e.steps_per_s, e.collect_s, e.learn_s);
+  }
+  {  // policy inference alone, batch 32, one thread
+    auto sc = apnav::Scenario::load(file, cpu_sets, reg);
+    apnav::VecEnv::Options o;
+    o.num_envs = kEnvs;
+    o.threads = 1;
+    apnav::VecEnv env(sc, robot, o);
+    env.reset();
+    apnav::learning::ActorCriticModel model(tmp / "run_cpu/policy.pt", 1);
+    model.configure(kEnvs);
+    std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6);
+    const auto obs = env.observations();
+    model.act(obs, a, true);
+    const long before = g_large.load();
+    g_counting = true;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < 50; ++i) model.act(obs, a, true);
+    const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count() / (50 * kEnvs);
+    g_counting = false;
+    std::printf("  policy inference (resnet2d grid, batch 32)      %.3f\n", ms);
+    std::printf("heap allocations >= 64 KiB per vectorised step of 32 envs in steady state: env %.1f, policy inference %.1f\n",
+                large_env, static_cast<double>(g_large.load() - before) / 50);
+  }
+  s.mode = "ppo";
+  s.network.grid_encoder = "resnet3d";
+  s.network.grid_channels = {8, 16, 16};
+  s.network.grid_downsample = "maxpool";
+  const auto p = train_rate(file, {dce_paper}, reg, robot, s, tmp / "run_paper");
+  std::printf("end to end, paper architecture (ppo, DCE 270x480, 3-D ResNet with max-pool, pixel stride 1): %.0f env steps/s "
+              "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+              p.steps_per_s, p.collect_s, p.learn_s);
+  std::printf("threads: %d (envs and LibTorch together never exceed the cores)\n", apnav::ThreadPool::hardware_threads());
+  fs::remove_all(tmp);
+  return 0;
+}

@@ -1,0 +1,18 @@
+# apnav_dds: ROS 2 message types in IDL compiled by Cyclone DDS's idlc, and a small typed C++ layer
+# over Cyclone's C API (docs/DDS.md).
+include(${CycloneDDS_DIR}/idlc/Generate.cmake OPTIONAL RESULT_VARIABLE _idlc_generate)
+set(_idl ${CMAKE_CURRENT_SOURCE_DIR}/idl)
+idlc_generate(TARGET apnav_ros_msgs
+              FILES ${_idl}/builtin_interfaces.idl ${_idl}/std_msgs.idl ${_idl}/geometry_msgs.idl
+                    ${_idl}/sensor_msgs.idl ${_idl}/nav_msgs.idl
+              INCLUDES ${_idl}
+              DEFAULT_EXTENSIBILITY final
+              WARNINGS no-implicit-extensibility)
+add_library(apnav_dds SHARED src/dds.cpp)
+add_library(apnav::dds ALIAS apnav_dds)
+target_include_directories(apnav_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc apnav_ros_msgs)
+set_target_properties(apnav_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(apnav_dds PUBLIC APNAV_DDS_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml")
+install(TARGETS apnav_dds LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES cyclonedds-loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/apnav)

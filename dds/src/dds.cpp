@@ -1,0 +1,81 @@
+#include "apnav/dds/dds.hpp"
+
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "apnav/error.hpp"
+
+namespace apnav::dds {
+
+dds_entity_t check(dds_entity_t rc, const std::string& what) {
+  if (rc < 0) throw Error("DDS: " + what + ": " + dds_strretcode(rc));
+  return rc;
+}
+
+std::string dds_topic_name(std::string_view t) {
+  const std::string shown(t);
+  if (t.empty()) throw Error("DDS topic '': a ROS 2 topic name must not be empty");
+  if (t.front() == '/') t.remove_prefix(1);
+  if (t.empty() || t.back() == '/') throw Error("DDS topic '" + shown + "': must not end with '/'");
+  bool token_start = true;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '/') {
+      if (token_start) throw Error("DDS topic '" + shown + "': empty name between '/'");
+      token_start = true;
+      continue;
+    }
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
+      throw Error("DDS topic '" + shown + "': '" + std::string(1, c) + "' is not allowed in ROS 2 names ([A-Za-z0-9_/])");
+    if (token_start && std::isdigit(static_cast<unsigned char>(c)))
+      throw Error("DDS topic '" + shown + "': a name must not start with a digit");
+    token_start = false;
+  }
+  return "rt/" + std::string(t);
+}
+
+std::string Domain::default_config_file() {
+  const std::filesystem::path built = APNAV_DDS_DEFAULT_CONFIG;
+  return built.string();
+}
+
+Domain::Domain(int domain_id, const std::string& config) : domain_id_(domain_id) {
+  if (domain_id < 0 || domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + ": expected 0..232 (ROS_DOMAIN_ID range)");
+  std::string xml = config;
+  if (config.empty() || config.front() != '<') {
+    const std::string file = config.empty() ? default_config_file() : config;
+    std::ifstream in(file);
+    if (!in) throw Error(file + ": DDS configuration file not found");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    xml = ss.str();
+  }
+  domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
+  // An existing domain of this process (another Domain object) is shared; any other failure is an error.
+  if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET)
+    throw Error("DDS: cannot create domain " + std::to_string(domain_id) + " with the given configuration: " + dds_strretcode(domain_));
+  if (domain_ < 0) domain_ = 0;
+  participant_ = check(dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr), "participant");
+}
+
+Domain::~Domain() {
+  dds_delete(participant_);
+  if (domain_ > 0) dds_delete(domain_);
+}
+
+dds_entity_t make_topic(const Domain& d, const dds_topic_descriptor_t* desc, const std::string& ros_topic) {
+  return check(dds_create_topic(d.participant(), desc, dds_topic_name(ros_topic).c_str(), nullptr, nullptr), "topic " + ros_topic);
+}
+
+dds_qos_t* make_qos(const QosSettings& q) {
+  if (q.depth < 1) throw Error("DDS QoS: history depth must be >= 1, got " + std::to_string(q.depth));
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
+  dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  return qos;
+}
+
+}  // namespace apnav::dds

@@ -1,0 +1,236 @@
+// The ROS 2 message types over Cyclone DDS: each round-trips through a writer and a reader (the
+// sample is serialised to CDR and back), type and topic names follow rmw_cyclonedds, and bad topic
+// names, configurations and domain ids are refused with a clear message.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "apnav/dds/dds.hpp"
+#include "apnav/error.hpp"
+
+using ::testing::HasSubstr;
+namespace D = apnav::dds;
+
+namespace {
+
+D::Domain& domain() {
+  static D::Domain d(0);
+  return d;
+}
+
+/// Writes `sample` on `topic` and returns what a reader of the same topic takes.
+template <class T, class Check>
+void round_trip(const std::string& topic, const T& sample, Check check) {
+  D::Reader<T> reader(domain(), topic, {true, 4, false});
+  D::Writer<T> writer(domain(), topic, {true, 4, false});
+  writer.write(sample);
+  int got = 0;
+  for (int tries = 0; tries < 50 && got == 0; ++tries) {
+    reader.wait(0.1);
+    got += reader.take_all([&](const T& s) { check(s); });
+  }
+  EXPECT_EQ(got, 1) << topic;
+}
+
+char* cstr(const std::string& s) { return const_cast<char*>(s.c_str()); }
+
+std_msgs_msg_dds__Header_ header(const std::string& frame) {
+  std_msgs_msg_dds__Header_ h{};
+  h.stamp.sec = 1700000000;
+  h.stamp.nanosec = 123456789;
+  h.frame_id = cstr(frame);
+  return h;
+}
+
+void expect_header(const std_msgs_msg_dds__Header_& h, const std::string& frame) {
+  EXPECT_EQ(h.stamp.sec, 1700000000);
+  EXPECT_EQ(h.stamp.nanosec, 123456789u);
+  EXPECT_STREQ(h.frame_id, frame.c_str());
+}
+
+}  // namespace
+
+TEST(DdsMessages, TypeNamesAreThoseOfRos2) {
+  EXPECT_STREQ(D::MessageType<sensor_msgs_msg_dds__Image_>::descriptor()->m_typename, "sensor_msgs::msg::dds_::Image_");
+  EXPECT_STREQ(D::MessageType<nav_msgs_msg_dds__Odometry_>::descriptor()->m_typename, "nav_msgs::msg::dds_::Odometry_");
+  EXPECT_STREQ(D::MessageType<std_msgs_msg_dds__UInt8MultiArray_>::descriptor()->m_typename,
+               "std_msgs::msg::dds_::UInt8MultiArray_");
+  EXPECT_EQ(D::dds_topic_name("/camera/depth/image_rect_raw"), "rt/camera/depth/image_rect_raw");
+  EXPECT_EQ(D::dds_topic_name("odom"), "rt/odom");
+}
+
+TEST(DdsMessages, BadTopicNamesDomainsAndConfigsAreRefused) {
+  EXPECT_THAT([] { D::dds_topic_name("/a//b"); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("empty name between")));
+  EXPECT_THAT([] { D::dds_topic_name("/a b"); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("' ' is not allowed")));
+  EXPECT_THAT([] { D::dds_topic_name("/9lives"); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("must not start with a digit")));
+  EXPECT_THAT([] { D::dds_topic_name(""); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("must not be empty")));
+  EXPECT_THAT([] { D::Domain d(500); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("expected 0..232")));
+  EXPECT_THAT([] { D::Domain d(7, "/nonexistent/cyclone.xml"); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("/nonexistent/cyclone.xml: DDS configuration file not found")));
+  EXPECT_THAT([] { D::Domain d(8, "<CycloneDDS><Domain><General><NoSuchSetting>1</NoSuchSetting></General></Domain></CycloneDDS>"); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("cannot create domain 8")));
+  EXPECT_THAT([] { D::make_qos({true, 0, false}); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("depth must be >= 1")));
+}
+
+TEST(DdsMessages, ImageRoundTrips) {
+  const std::string frame = "camera_depth_optical_frame", enc = "32FC1";
+  std::vector<float> depth = {0.5f, 1.0f, 2.5f, -1.0f, 9.75f, 3.0f};
+  sensor_msgs_msg_dds__Image_ m{};
+  m.header = header(frame);
+  m.height = 2;
+  m.width = 3;
+  m.encoding = cstr(enc);
+  m.is_bigendian = 0;
+  m.step = 3 * 4;
+  m.data._length = m.data._maximum = static_cast<std::uint32_t>(depth.size() * 4);
+  m.data._buffer = reinterpret_cast<std::uint8_t*>(depth.data());
+  round_trip("/camera/depth", m, [&](const sensor_msgs_msg_dds__Image_& s) {
+    expect_header(s.header, frame);
+    EXPECT_EQ(s.height, 2u);
+    EXPECT_EQ(s.width, 3u);
+    EXPECT_STREQ(s.encoding, "32FC1");
+    EXPECT_EQ(s.step, 12u);
+    ASSERT_EQ(s.data._length, 24u);
+    EXPECT_EQ(std::memcmp(s.data._buffer, depth.data(), 24), 0);
+  });
+}
+
+TEST(DdsMessages, JointStateRoundTrips) {
+  const std::string frame = "base_link", pitch = "camera_pitch_joint", yaw = "camera_yaw_joint";
+  char* names[] = {cstr(pitch), cstr(yaw)};
+  double pos[] = {0.25, -0.5}, vel[] = {0.1, 0.2};
+  sensor_msgs_msg_dds__JointState_ m{};
+  m.header = header(frame);
+  m.name._length = m.name._maximum = 2;
+  m.name._buffer = names;
+  m.position._length = m.position._maximum = 2;
+  m.position._buffer = pos;
+  m.velocity._length = m.velocity._maximum = 2;
+  m.velocity._buffer = vel;
+  round_trip("/camera_joint_states", m, [&](const sensor_msgs_msg_dds__JointState_& s) {
+    expect_header(s.header, frame);
+    ASSERT_EQ(s.name._length, 2u);
+    EXPECT_STREQ(s.name._buffer[0], "camera_pitch_joint");
+    EXPECT_STREQ(s.name._buffer[1], "camera_yaw_joint");
+    ASSERT_EQ(s.position._length, 2u);
+    EXPECT_DOUBLE_EQ(s.position._buffer[1], -0.5);
+    ASSERT_EQ(s.velocity._length, 2u);
+    EXPECT_DOUBLE_EQ(s.velocity._buffer[0], 0.1);
+    EXPECT_EQ(s.effort._length, 0u);
+  });
+}
+
+TEST(DdsMessages, OdometryRoundTrips) {
+  const std::string frame = "odom", child = "base_link";
+  nav_msgs_msg_dds__Odometry_ m{};
+  m.header = header(frame);
+  m.child_frame_id = cstr(child);
+  m.pose.pose.position = {1.0, 2.0, 3.0};
+  m.pose.pose.orientation = {0.0, 0.0, 0.70710678, 0.70710678};
+  for (int i = 0; i < 36; ++i) m.pose.covariance[i] = i;
+  m.twist.twist.linear = {0.5, -0.25, 0.125};
+  m.twist.twist.angular = {0.0, 0.0, 0.3};
+  m.twist.covariance[35] = 9.0;
+  round_trip("/odom", m, [&](const nav_msgs_msg_dds__Odometry_& s) {
+    expect_header(s.header, frame);
+    EXPECT_STREQ(s.child_frame_id, "base_link");
+    EXPECT_DOUBLE_EQ(s.pose.pose.position.z, 3.0);
+    EXPECT_DOUBLE_EQ(s.pose.pose.orientation.w, 0.70710678);
+    for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(s.pose.covariance[i], i);
+    EXPECT_DOUBLE_EQ(s.twist.twist.linear.y, -0.25);
+    EXPECT_DOUBLE_EQ(s.twist.twist.angular.z, 0.3);
+    EXPECT_DOUBLE_EQ(s.twist.covariance[35], 9.0);
+  });
+}
+
+TEST(DdsMessages, PoseAndTwistStampedRoundTrip) {
+  const std::string frame = "world";
+  geometry_msgs_msg_dds__PoseStamped_ p{};
+  p.header = header(frame);
+  p.pose.position = {10.0, -2.0, 1.5};
+  p.pose.orientation = {0, 0, 0, 1};
+  round_trip("/target", p, [&](const geometry_msgs_msg_dds__PoseStamped_& s) {
+    expect_header(s.header, frame);
+    EXPECT_DOUBLE_EQ(s.pose.position.x, 10.0);
+    EXPECT_DOUBLE_EQ(s.pose.orientation.w, 1.0);
+  });
+  geometry_msgs_msg_dds__TwistStamped_ t{};
+  t.header = header(frame);
+  t.twist.linear = {1, 0, -0.5};
+  t.twist.angular = {0, 0, -0.2};
+  round_trip("/cmd_vel", t, [&](const geometry_msgs_msg_dds__TwistStamped_& s) {
+    expect_header(s.header, frame);
+    EXPECT_DOUBLE_EQ(s.twist.linear.z, -0.5);
+    EXPECT_DOUBLE_EQ(s.twist.angular.z, -0.2);
+  });
+}
+
+TEST(DdsMessages, MultiArrayAndFloat64RoundTrip) {
+  const std::string label = "x";
+  std::vector<std::uint8_t> cells(21 * 21 * 21);
+  for (std::size_t i = 0; i < cells.size(); ++i) cells[i] = static_cast<std::uint8_t>(i % 3);
+  std_msgs_msg_dds__MultiArrayDimension_ dims[3] = {{cstr(label), 21, 9261}, {cstr(label), 21, 441}, {cstr(label), 21, 21}};
+  std_msgs_msg_dds__UInt8MultiArray_ m{};
+  m.layout.dim._length = m.layout.dim._maximum = 3;
+  m.layout.dim._buffer = dims;
+  m.layout.data_offset = 0;
+  m.data._length = m.data._maximum = static_cast<std::uint32_t>(cells.size());
+  m.data._buffer = cells.data();
+  round_trip("/local_map", m, [&](const std_msgs_msg_dds__UInt8MultiArray_& s) {
+    ASSERT_EQ(s.layout.dim._length, 3u);
+    EXPECT_EQ(s.layout.dim._buffer[1].stride, 441u);
+    EXPECT_STREQ(s.layout.dim._buffer[2].label, "x");
+    ASSERT_EQ(s.data._length, cells.size());
+    EXPECT_EQ(std::memcmp(s.data._buffer, cells.data(), cells.size()), 0);
+  });
+  std_msgs_msg_dds__Float64_ f{};
+  f.data = -12.5;
+  round_trip("/servo_pitch_target", f, [&](const std_msgs_msg_dds__Float64_& s) { EXPECT_DOUBLE_EQ(s.data, -12.5); });
+}
+
+// Across processes on the loopback interface with the shipped configuration: a child process (this
+// test binary again, running only DdsLoopback.WriterChild) publishes odometry, this one receives it.
+TEST(DdsLoopback, WriterChild) {
+  if (std::getenv("APNAV_DDS_CHILD") == nullptr) GTEST_SKIP() << "runs as the child of DdsLoopback.ReachesAnotherProcess";
+  D::Domain d(37);
+  D::Writer<nav_msgs_msg_dds__Odometry_> w(d, "/apnav_test/odom", {true, 1, false});
+  const std::string frame = "odom", child = "base_link";
+  nav_msgs_msg_dds__Odometry_ m{};
+  m.header = header(frame);
+  m.child_frame_id = cstr(child);
+  for (int i = 0; i < 200; ++i) {  // 10 s at 20 Hz at most; the parent kills it once it has a sample
+    m.pose.pose.position.x = i;
+    w.write(m);
+    usleep(50000);
+  }
+}
+
+TEST(DdsLoopback, ReachesAnotherProcess) {
+  D::Domain d(37);
+  D::Reader<nav_msgs_msg_dds__Odometry_> r(d, "/apnav_test/odom", {true, 1, false});
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    setenv("APNAV_DDS_CHILD", "1", 1);
+    execl("/proc/self/exe", "test_dds", "--gtest_filter=DdsLoopback.WriterChild", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int got = 0;
+  std::string child_frame;
+  for (int i = 0; i < 100 && got == 0; ++i) {
+    r.wait(0.1);
+    got += r.take_all([&](const nav_msgs_msg_dds__Odometry_& s) { child_frame = s.child_frame_id; });
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  EXPECT_GE(got, 1) << "no sample from the other process within 10 s";
+  EXPECT_EQ(child_frame, "base_link");
+}
