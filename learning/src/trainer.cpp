@@ -148,7 +148,13 @@ class Trainer {
  private:
   /// Collects the rollout learned in `iteration` with `net`, which has seen `version` updates.
   void collect(Rollout& ro, ActorCriticNet& net, int iteration, int version);
+  struct Targets {
+    Tensor adv, ret_n, old_v;  // normalised advantages; returns and behaviour values in value-head units
+  };
+  Targets targets(const Rollout& ro);
   void learn(Rollout& ro, IterationMetrics& m);
+  void set_learning_rate(double lr);
+  std::deque<Rollout> replay_;  // the last imitation rollouts (DAgger's aggregated data, bounded)
   void save_checkpoint(const fs::path& file, double wall_total);
   void save_policy(const fs::path& file);
   void load_checkpoint(const fs::path& file);
@@ -263,92 +269,133 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   ro.values[T].copy_(value_of(v));
 }
 
-void Trainer::learn(Rollout& ro, IterationMetrics& m) {
+Trainer::Targets Trainer::targets(const Rollout& ro) {
   const int T = s_.rollout, N = s_.num_envs;
   const auto& p = s_.ppo;
   // Advantages and returns in reward units, from the behaviour's values.
-  auto adv = torch::zeros({T, N}), ret = torch::zeros({T, N});
+  Targets t;
+  t.adv = torch::zeros({T, N});
+  t.ret_n = torch::zeros({T, N});
   compute_gae(T, N, ro.rewards.data_ptr<float>(), ro.values.data_ptr<float>(), ro.dones.data_ptr<std::uint8_t>(), p.gamma,
-              p.gae_lambda, adv.data_ptr<float>(), ret.data_ptr<float>());
+              p.gae_lambda, t.adv.data_ptr<float>(), t.ret_n.data_ptr<float>());
+  t.old_v = ro.values.narrow(0, 0, T);
+  if (p.normalize_returns) {
+    const auto& rn = *learner_->return_norm;
+    const double mean = rn.mean.item<double>(), sd = std::sqrt(rn.var.item<double>() + rn.eps_);
+    t.ret_n = (t.ret_n - mean) / sd;
+    t.old_v = (t.old_v - mean) / sd;
+  }
+  t.adv = (t.adv - t.adv.mean()) / (t.adv.std() + 1e-8);
+  return t;
+}
+
+void Trainer::learn(Rollout& ro, IterationMetrics& m) {
+  const int T = s_.rollout, N = s_.num_envs;
+  const auto& p = s_.ppo;
   // Normaliser statistics: inputs and returns, from this rollout, before the epochs.
   learner_->state_norm->update(ro.state.view({T * N, state_dim_}));
   if (grid_cells_ > 0) learner_->grid_norm->update(ro.grid.view({T * N, 1, grid_side_, grid_side_, grid_side_}));
-  Tensor ret_n = ret, old_v = ro.values.narrow(0, 0, T);
   if (p.normalize_returns) {
+    auto adv = torch::zeros({T, N}), ret = torch::zeros({T, N});
+    compute_gae(T, N, ro.rewards.data_ptr<float>(), ro.values.data_ptr<float>(), ro.dones.data_ptr<std::uint8_t>(),
+                p.gamma, p.gae_lambda, adv.data_ptr<float>(), ret.data_ptr<float>());
     learner_->return_norm->update(ret.view({T * N, 1}));
-    const auto& rn = *learner_->return_norm;
-    const double mean = rn.mean.item<double>(), sd = std::sqrt(rn.var.item<double>() + rn.eps_);
-    ret_n = (ret - mean) / sd;
-    old_v = (old_v - mean) / sd;
   }
-  adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+  // Imitation trains on this rollout and the last few (DAgger's aggregated data set, bounded).
+  std::vector<Rollout*> set{&ro};
+  if (ro.imitation)
+    for (auto& r : replay_) set.push_back(&r);
+  std::vector<Targets> tg;
+  for (auto* r : set) tg.push_back(targets(*r));
   const LossCoefficients coeff{p.clip_ratio, p.value_clip, p.value_loss_coeff, p.kl_loss_coeff, p.entropy_coeff};
   const int per_mb = N / p.minibatches;
   double sum_policy = 0, sum_value = 0, sum_kl = 0, sum_entropy = 0, sum_imit = 0;
   int n_mb = 0;
-  const int sgd_per_iteration = p.epochs * p.minibatches;
+  const int epochs = ro.imitation ? s_.warm_start.epochs : p.epochs;
+  const int sgd_per_iteration = epochs * p.minibatches;
   const int lag_iterations = (iteration_ - 1) - ro.behaviour_iteration;  // learner updates the behaviour missed
   double lag_sum = 0;
-  for (int epoch = 0; epoch < p.epochs; ++epoch) {
-    auto perm = torch::randperm(N, learn_gen_, torch::kLong);
+  for (int epoch = 0; epoch < epochs; ++epoch) {
     double epoch_kl = 0;
-    for (int b = 0; b < p.minibatches; ++b) {
-      auto idx = perm.narrow(0, b * per_mb, per_mb);
-      const int B = per_mb;
-      auto sel = [&](const Tensor& x) { return x.index_select(1, idx); };
-      auto state = sel(ro.state).reshape({T * B, state_dim_});
-      Tensor grid;
-      if (grid_cells_ > 0) grid = sel(ro.grid).reshape({T * B, grid_cells_});
-      auto feat = learner_->features(state, grid).view({T, B, -1});
-      auto h = ro.h0.index_select(0, idx);
-      auto dones = sel(ro.dones).to(torch::kFloat);
-      std::vector<Tensor> hs;
-      hs.reserve(static_cast<std::size_t>(T));
-      for (int t = 0; t < T; ++t) {
-        if (t > 0) h = h * (1.0 - dones[t - 1]).unsqueeze(1);  // episode boundary: fresh state
-        h = learner_->gru(feat[t], h);
-        hs.push_back(h);
+    int epoch_mb = 0;
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      Rollout& r = *set[k];
+      const Targets& t = tg[k];
+      auto perm = torch::randperm(N, learn_gen_, torch::kLong);
+      for (int b = 0; b < p.minibatches; ++b) {
+        auto idx = perm.narrow(0, b * per_mb, per_mb);
+        const int B = per_mb;
+        auto sel = [&](const Tensor& x) { return x.index_select(1, idx); };
+        auto state = sel(r.state).reshape({T * B, state_dim_});
+        Tensor grid;
+        if (grid_cells_ > 0) grid = sel(r.grid).reshape({T * B, grid_cells_});
+        auto feat = learner_->features(state, grid).view({T, B, -1});
+        auto h = r.h0.index_select(0, idx);
+        auto dones = sel(r.dones).to(torch::kFloat);
+        std::vector<Tensor> hs;
+        hs.reserve(static_cast<std::size_t>(T));
+        for (int s = 0; s < T; ++s) {
+          if (s > 0) h = h * (1.0 - dones[s - 1]).unsqueeze(1);  // episode boundary: fresh state
+          h = learner_->gru(feat[s], h);
+          hs.push_back(h);
+        }
+        auto H = torch::stack(hs).view({T * B, -1});
+        auto [mu, log_std] = learner_->head(H);
+        LossInputs in;
+        in.mu = mu;
+        in.log_std = log_std;
+        in.value = learner_->critic(H).squeeze(1);
+        in.actions = sel(r.actions).reshape({T * B, kActionDim});
+        in.old_log_prob = sel(r.log_prob).reshape({T * B});
+        in.old_mu = sel(r.mu).reshape({T * B, kActionDim});
+        in.old_log_std = sel(r.log_std).reshape({T * B, kActionDim});
+        in.advantages = t.adv.index_select(1, idx).reshape({T * B});
+        in.old_value = t.old_v.index_select(1, idx).reshape({T * B});
+        in.returns = t.ret_n.index_select(1, idx).reshape({T * B});
+        if (r.imitation) in.expert_actions = sel(r.expert).reshape({T * B, kActionDim});
+        auto terms = ppo_loss_terms(in, coeff);
+        opt_->zero_grad();
+        terms.total.backward();
+        torch::nn::utils::clip_grad_norm_(learner_->parameters(), p.max_grad_norm);
+        opt_->step();
+        const double kl = terms.kl.item<double>();
+        if (k == 0) {
+          epoch_kl += kl;
+          ++epoch_mb;
+          sum_policy += terms.policy.item<double>();
+          sum_value += terms.value.item<double>();
+          sum_kl += kl;
+          sum_entropy += terms.entropy.item<double>();
+          sum_imit += terms.imitation.item<double>();
+          lag_sum += lag_iterations * sgd_per_iteration + (epoch * p.minibatches + b);
+          ++n_mb;
+        }
       }
-      auto H = torch::stack(hs).view({T * B, -1});
-      auto [mu, log_std] = learner_->head(H);
-      LossInputs in;
-      in.mu = mu;
-      in.log_std = log_std;
-      in.value = learner_->critic(H).squeeze(1);
-      in.actions = sel(ro.actions).reshape({T * B, kActionDim});
-      in.old_log_prob = sel(ro.log_prob).reshape({T * B});
-      in.old_mu = sel(ro.mu).reshape({T * B, kActionDim});
-      in.old_log_std = sel(ro.log_std).reshape({T * B, kActionDim});
-      in.advantages = adv.index_select(1, idx).reshape({T * B});
-      in.old_value = old_v.index_select(1, idx).reshape({T * B});
-      in.returns = ret_n.index_select(1, idx).reshape({T * B});
-      if (ro.imitation) in.expert_actions = sel(ro.expert).reshape({T * B, kActionDim});
-      auto terms = ppo_loss_terms(in, coeff);
-      opt_->zero_grad();
-      terms.total.backward();
-      torch::nn::utils::clip_grad_norm_(learner_->parameters(), p.max_grad_norm);
-      opt_->step();
-      const double kl = terms.kl.item<double>();
-      epoch_kl += kl;
-      sum_policy += terms.policy.item<double>();
-      sum_value += terms.value.item<double>();
-      sum_kl += kl;
-      sum_entropy += terms.entropy.item<double>();
-      sum_imit += terms.imitation.item<double>();
-      lag_sum += lag_iterations * sgd_per_iteration + (epoch * p.minibatches + b);
-      ++n_mb;
     }
     if (!ro.imitation) {
-      lr_ = kl_adaptive_learning_rate(lr_, epoch_kl / p.minibatches, p);
-      for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
+      lr_ = kl_adaptive_learning_rate(lr_, epoch_kl / std::max(1, epoch_mb), p);
+      set_learning_rate(lr_);
     }
   }
+  if (ro.imitation && s_.warm_start.replay > 0) {  // keep a copy for the next iterations
+    Rollout copy = ro;
+    for (Tensor* x : {&copy.state, &copy.grid, &copy.actions, &copy.expert, &copy.log_prob, &copy.mu, &copy.log_std,
+                      &copy.values, &copy.rewards, &copy.dones, &copy.h0})
+      if (x->defined()) *x = x->clone();
+    replay_.push_front(std::move(copy));
+    while (static_cast<int>(replay_.size()) > s_.warm_start.replay) replay_.pop_back();
+  }
+  if (!ro.imitation) replay_.clear();
   m.policy_loss = sum_policy / n_mb;
   m.value_loss = sum_value / n_mb;
   m.kl = sum_kl / n_mb;
   m.entropy = sum_entropy / n_mb;
   m.imitation_loss = ro.imitation ? sum_imit / n_mb : 0.0;
   m.policy_lag = lag_sum / n_mb;
+}
+
+void Trainer::set_learning_rate(double lr) {
+  for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
 }
 
 void Trainer::save_policy(const fs::path& file) {
@@ -615,6 +662,7 @@ TrainResult Trainer::run() {
     IterationMetrics m;
     m.iteration = iteration_;
     m.phase = buf[cur].imitation ? "dagger" : "rl";
+    set_learning_rate(buf[cur].imitation ? s_.warm_start.learning_rate : lr_);
     episodes_this_iteration_ = 0;
     const double t_iter = now_s();
     const bool more = env_steps_ + per_iteration < s_.env_steps &&
@@ -673,7 +721,7 @@ TrainResult Trainer::run() {
     if (!more) iteration_wall = appo ? std::max(iteration_wall, m.collect_s) : iteration_wall + m.collect_s;
     m.env_steps_per_s = static_cast<double>(per_iteration) / std::max(1e-9, iteration_wall);
     m.episodes = episodes_this_iteration_;
-    m.learning_rate = lr_;
+    m.learning_rate = m.phase == "dagger" ? s_.warm_start.learning_rate : lr_;
     window_stats(m);
     history_.push_back(m);
     append_metrics(m);

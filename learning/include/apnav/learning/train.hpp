@@ -107,9 +107,16 @@ struct WarmStartSettings {
   double beta_start = 1.0;          ///< share of steps that execute the expert's action, first iteration
   double beta_end = 0.0;            ///< ... last warm-start iteration (linear in between)
   std::string expert = "apnav.policy.expert";
+  double learning_rate = 1e-3;      ///< Adam learning rate while imitating (constant)
+  int epochs = 2;                   ///< passes over the imitation data per iteration
+  int replay = 6;                   ///< earlier imitation rollouts trained on again (DAgger's aggregate)
   template <class A>
   void describe(A& a) {
     using namespace config;
+    a("learning_rate", learning_rate, "Adam learning rate of the imitation iterations", greater_than(0.0));
+    a("epochs", epochs, "passes over the imitation data per iteration", between(1, 1000));
+    a("replay", replay, "earlier imitation rollouts kept and trained on again (DAgger's aggregated data set)",
+      between(0, 1000));
     a("iterations", iterations, "imitation (DAgger) iterations before RL; 0: start with RL", between(0, 1000000));
     a("beta_start", beta_start, "share of steps that execute the expert's action in the first iteration", between(0.0, 1.0));
     a("beta_end", beta_end, "the same in the last warm-start iteration", between(0.0, 1.0));
