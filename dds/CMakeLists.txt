@@ -8,7 +8,7 @@ idlc_generate(TARGET apnav_ros_msgs
               INCLUDES ${_idl}
               DEFAULT_EXTENSIBILITY final
               WARNINGS no-implicit-extensibility)
-add_library(apnav_dds SHARED src/dds.cpp)
+add_library(apnav_dds SHARED src/dds.cpp src/ros_convert.cpp)
 add_library(apnav::dds ALIAS apnav_dds)
 target_include_directories(apnav_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc apnav_ros_msgs)

@@ -102,9 +102,26 @@ TEST(Cli, ErrorsAreOneMessageNotACrash) {
 }
 
 TEST(Cli, PendingVerbsSaySoAndFail) {
-  auto r = run_apnav("train configs/base.yaml");
+  auto r = run_apnav("node policy configs/base.yaml");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("not available in this build yet"));
+}
+
+TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
+  apnav::test::TempDir d;
+  const std::string base = std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --out " + (d.path() / "run").string();
+  auto r = run_apnav("train " + base + " -t ppo.gama=0.9");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("train.ppo.gama"), HasSubstr("did you mean 'gamma'")));
+  r = run_apnav("train " + base + " -t num_envs=10 -t ppo.minibatches=4");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("ppo.minibatches (4) must divide num_envs (10)"));
+  r = run_apnav("train " + base + " -t mode=impala");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("train.mode"));
+  r = run_apnav("train " + base + " --resume");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("nothing to resume"));
 }
 
 // ------------------------------------------------------------------ robots, meshes, worlds

@@ -8,12 +8,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "apnav/dds/dds.hpp"
+#include "apnav/dds/ros_convert.hpp"
 #include "apnav/error.hpp"
 
 using ::testing::HasSubstr;
@@ -233,4 +236,92 @@ TEST(DdsLoopback, ReachesAnotherProcess) {
   waitpid(pid, nullptr, 0);
   EXPECT_GE(got, 1) << "no sample from the other process within 10 s";
   EXPECT_EQ(child_frame, "base_link");
+}
+
+// ---------------------------------------------------------------- conversions (REP-103/105/118)
+TEST(RosConvert, DepthImagesKeepTheirValuesInBothEncodings) {
+  apnav::DepthFrame f;
+  f.width = 3;
+  f.height = 2;
+  f.max_range = 10.0f;
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  f.metres = {0.5f, 1.2345f, nan, inf, 9.999f, 3.0f};
+  D::ImageMessage m;
+  D::to_image(f, 12.25, "camera_optical_frame", D::DepthEncoding::k32FC1, m);
+  EXPECT_STREQ(m.msg.encoding, "32FC1");
+  EXPECT_EQ(m.msg.step, 12u);
+  EXPECT_EQ(m.msg.header.stamp.sec, 12);
+  EXPECT_EQ(m.msg.header.stamp.nanosec, 250000000u);
+  apnav::DepthFrame back;
+  ASSERT_EQ(D::from_image(m.msg, 3, 2, back), "");
+  EXPECT_FLOAT_EQ(back.metres[1], 1.2345f);
+  EXPECT_TRUE(std::isnan(back.metres[2]));
+  EXPECT_TRUE(std::isinf(back.metres[3]));  // beyond range stays "no return"
+  D::to_image(f, 0.0, "camera_optical_frame", D::DepthEncoding::k16UC1, m);
+  EXPECT_STREQ(m.msg.encoding, "16UC1");
+  ASSERT_EQ(D::from_image(m.msg, 3, 2, back), "");
+  EXPECT_FLOAT_EQ(back.metres[1], 1.235f);   // millimetres
+  EXPECT_TRUE(std::isnan(back.metres[2]));   // 0 = no measurement
+  EXPECT_TRUE(std::isnan(back.metres[3]));
+  EXPECT_FLOAT_EQ(back.metres[4], 9.999f);
+}
+
+TEST(RosConvert, MalformedImagesAreRefusedWithTheirReason) {
+  apnav::DepthFrame f;
+  f.width = 4;
+  f.height = 2;
+  f.metres.assign(8, 1.0f);
+  D::ImageMessage m;
+  D::to_image(f, 0.0, "c", D::DepthEncoding::k32FC1, m);
+  apnav::DepthFrame out;
+  EXPECT_THAT(D::from_image(m.msg, 240, 135, out), HasSubstr("size 4 x 2, expected 240 x 135"));
+  auto bad = m.msg;
+  bad.data._length = 31;
+  EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("data has 31 bytes, step x height is 32"));
+  bad = m.msg;
+  std::string rgb = "rgb8";
+  bad.encoding = rgb.data();
+  EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("encoding 'rgb8'"));
+  bad = m.msg;
+  bad.step = 8;
+  EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("shorter than a row"));
+  bad = m.msg;
+  bad.is_bigendian = 1;
+  EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("big-endian"));
+  EXPECT_TRUE(out.metres.empty());  // nothing written by a refused message
+}
+
+TEST(RosConvert, OdometryFollowsRep105) {
+  apnav::VehicleState s;
+  s.position = apnav::Vec3(1, 2, 3);
+  s.attitude = apnav::Quat(Eigen::AngleAxisd(M_PI / 2, apnav::Vec3::UnitZ()));
+  s.velocity = apnav::Vec3(0, 1, 0);  // world: moving north = the body's forward with yaw 90 deg
+  s.body_rates = apnav::Vec3(0, 0, 0.3);
+  D::OdometryMessage m;
+  D::to_odometry(s, 1.5, "odom", "base_link", m);
+  EXPECT_NEAR(m.msg.twist.twist.linear.x, 1.0, 1e-12);  // twist in base_link
+  EXPECT_NEAR(m.msg.twist.twist.linear.y, 0.0, 1e-12);
+  EXPECT_STREQ(m.msg.child_frame_id, "base_link");
+  apnav::VehicleState back;
+  ASSERT_EQ(D::from_odometry(m.msg, back), "");
+  EXPECT_TRUE(back.velocity.isApprox(s.velocity, 1e-12));
+  EXPECT_TRUE(back.position.isApprox(s.position));
+  auto bad = m.msg;
+  bad.pose.pose.position.x = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(D::from_odometry(bad, back), HasSubstr("non-finite"));
+  bad = m.msg;
+  bad.pose.pose.orientation.w = 3.0;
+  EXPECT_THAT(D::from_odometry(bad, back), HasSubstr("norm"));
+}
+
+TEST(RosConvert, JointStatesAreReadByName) {
+  D::JointStateMessage m;
+  D::to_joint_state({"camera_yaw_joint", "camera_pitch_joint"}, {0.2, -0.4}, 0.0, m);
+  std::vector<double> pos;
+  ASSERT_EQ(D::from_joint_state(m.msg, {"camera_pitch_joint", "camera_yaw_joint"}, pos), "");
+  EXPECT_EQ(pos, (std::vector<double>{-0.4, 0.2}));
+  EXPECT_THAT(D::from_joint_state(m.msg, {"gimbal"}, pos), HasSubstr("no joint named 'gimbal'"));
+  auto bad = m.msg;
+  bad.position._length = 1;
+  EXPECT_THAT(D::from_joint_state(bad, {"camera_yaw_joint"}, pos), HasSubstr("2 names but 1 positions"));
 }

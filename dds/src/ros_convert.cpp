@@ -1,0 +1,194 @@
+#include "apnav/dds/ros_convert.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace apnav::dds {
+namespace {
+
+char* c_str(std::string& s) { return s.data(); }
+
+bool finite(double v) { return std::isfinite(v); }
+
+}  // namespace
+
+builtin_interfaces_msg_dds__Time_ to_time(double seconds) {
+  builtin_interfaces_msg_dds__Time_ t{};
+  const double whole = std::floor(seconds);
+  t.sec = static_cast<std::int32_t>(whole);
+  auto ns = static_cast<std::int64_t>(std::llround((seconds - whole) * 1e9));
+  if (ns >= 1000000000) {  // rounding up to the next second
+    ns -= 1000000000;
+    ++t.sec;
+  }
+  t.nanosec = static_cast<std::uint32_t>(ns);
+  return t;
+}
+
+double from_time(const builtin_interfaces_msg_dds__Time_& t) { return t.sec + 1e-9 * t.nanosec; }
+
+void to_image(const DepthFrame& f, double stamp, const std::string& frame_id, DepthEncoding enc, ImageMessage& out) {
+  out.frame_id = frame_id;
+  const std::size_t n = static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height);
+  if (enc == DepthEncoding::k32FC1) {
+    out.encoding = "32FC1";
+    out.data.resize(n * 4);
+    auto* p = reinterpret_cast<float*>(out.data.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const float d = f.metres[i];
+      // REP-118: NaN = no measurement, +Inf = beyond the camera's range.
+      p[i] = std::isnan(d) ? std::numeric_limits<float>::quiet_NaN()
+                           : (d > f.max_range ? std::numeric_limits<float>::infinity() : d);
+    }
+  } else {
+    out.encoding = "16UC1";
+    out.data.resize(n * 2);
+    auto* p = reinterpret_cast<std::uint16_t*>(out.data.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const float d = f.metres[i];
+      // REP-118: 0 = no measurement (invalid or out of range).
+      p[i] = (std::isnan(d) || !(d <= f.max_range) || d * 1000.0f > 65535.0f) ? 0
+                                                                             : static_cast<std::uint16_t>(std::lround(d * 1000.0f));
+    }
+  }
+  auto& m = out.msg;
+  m.header.stamp = to_time(stamp);
+  m.header.frame_id = c_str(out.frame_id);
+  m.height = static_cast<std::uint32_t>(f.height);
+  m.width = static_cast<std::uint32_t>(f.width);
+  m.encoding = c_str(out.encoding);
+  m.is_bigendian = 0;
+  m.step = static_cast<std::uint32_t>(f.width) * (enc == DepthEncoding::k32FC1 ? 4u : 2u);
+  m.data._length = m.data._maximum = static_cast<std::uint32_t>(out.data.size());
+  m.data._buffer = out.data.data();
+  m.data._release = false;
+}
+
+std::string from_image(const sensor_msgs_msg_dds__Image_& m, int width, int height, DepthFrame& out) {
+  const std::string enc = m.encoding ? m.encoding : "";
+  int bytes = 0;
+  if (enc == "32FC1") bytes = 4;
+  else if (enc == "16UC1" || enc == "mono16") bytes = 2;
+  else return "encoding '" + enc + "': expected 32FC1 (metres) or 16UC1 (millimetres), REP-118";
+  if (m.is_bigendian) return "big-endian depth images are not supported";
+  if (m.width == 0 || m.height == 0 || m.width > 16384 || m.height > 16384)
+    return "size " + std::to_string(m.width) + " x " + std::to_string(m.height) + " is out of range";
+  if ((width > 0 && m.width != static_cast<std::uint32_t>(width)) || (height > 0 && m.height != static_cast<std::uint32_t>(height)))
+    return "size " + std::to_string(m.width) + " x " + std::to_string(m.height) + ", expected " + std::to_string(width) + " x " +
+           std::to_string(height);
+  if (m.step < m.width * static_cast<std::uint32_t>(bytes))
+    return "step " + std::to_string(m.step) + " is shorter than a row (" + std::to_string(m.width * bytes) + " bytes)";
+  const std::uint64_t need = static_cast<std::uint64_t>(m.step) * m.height;
+  if (m.data._length != need)
+    return "data has " + std::to_string(m.data._length) + " bytes, step x height is " + std::to_string(need);
+  out.width = static_cast<int>(m.width);
+  out.height = static_cast<int>(m.height);
+  out.metres.resize(static_cast<std::size_t>(m.width) * m.height);
+  for (std::uint32_t r = 0; r < m.height; ++r) {
+    const std::uint8_t* row = m.data._buffer + static_cast<std::size_t>(r) * m.step;
+    for (std::uint32_t c = 0; c < m.width; ++c) {
+      float d;
+      if (bytes == 4) {
+        std::memcpy(&d, row + 4 * c, 4);
+        if (d == -std::numeric_limits<float>::infinity()) d = std::numeric_limits<float>::quiet_NaN();  // too close
+      } else {
+        std::uint16_t mm;
+        std::memcpy(&mm, row + 2 * c, 2);
+        d = mm == 0 ? std::numeric_limits<float>::quiet_NaN() : 0.001f * mm;
+      }
+      out.metres[static_cast<std::size_t>(r) * m.width + c] = d;
+    }
+  }
+  return {};
+}
+
+void to_odometry(const VehicleState& s, double stamp, const std::string& frame_id, const std::string& child, OdometryMessage& out) {
+  out.frame_id = frame_id;
+  out.child_frame_id = child;
+  auto& m = out.msg;
+  m = nav_msgs_msg_dds__Odometry_{};
+  m.header.stamp = to_time(stamp);
+  m.header.frame_id = c_str(out.frame_id);
+  m.child_frame_id = c_str(out.child_frame_id);
+  m.pose.pose.position = {s.position.x(), s.position.y(), s.position.z()};
+  m.pose.pose.orientation = {s.attitude.x(), s.attitude.y(), s.attitude.z(), s.attitude.w()};
+  const Vec3 v_body = s.attitude.conjugate() * s.velocity;  // REP-105: twist in the child frame
+  m.twist.twist.linear = {v_body.x(), v_body.y(), v_body.z()};
+  m.twist.twist.angular = {s.body_rates.x(), s.body_rates.y(), s.body_rates.z()};
+}
+
+std::string from_odometry(const nav_msgs_msg_dds__Odometry_& m, VehicleState& out) {
+  const auto& p = m.pose.pose.position;
+  const auto& q = m.pose.pose.orientation;
+  const auto& v = m.twist.twist.linear;
+  const auto& w = m.twist.twist.angular;
+  for (double x : {p.x, p.y, p.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z})
+    if (!finite(x)) return "non-finite value in pose or twist";
+  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (std::abs(norm - 1.0) > 1e-3) return "orientation quaternion has norm " + std::to_string(norm) + ", expected 1";
+  VehicleState s;
+  s.position = Vec3(p.x, p.y, p.z);
+  s.attitude = Quat(q.w, q.x, q.y, q.z).normalized();
+  s.velocity = s.attitude * Vec3(v.x, v.y, v.z);
+  s.body_rates = Vec3(w.x, w.y, w.z);
+  out = s;
+  return {};
+}
+
+void to_joint_state(const std::vector<std::string>& names, const std::vector<double>& position, double stamp,
+                    JointStateMessage& out) {
+  out.names = names;
+  out.position = position;
+  out.name_ptrs.clear();
+  for (auto& n : out.names) out.name_ptrs.push_back(n.data());
+  auto& m = out.msg;
+  m = sensor_msgs_msg_dds__JointState_{};
+  m.header.stamp = to_time(stamp);
+  m.header.frame_id = c_str(out.frame_id);
+  m.name._length = m.name._maximum = static_cast<std::uint32_t>(out.name_ptrs.size());
+  m.name._buffer = out.name_ptrs.data();
+  m.position._length = m.position._maximum = static_cast<std::uint32_t>(out.position.size());
+  m.position._buffer = out.position.data();
+}
+
+std::string from_joint_state(const sensor_msgs_msg_dds__JointState_& m, const std::vector<std::string>& names,
+                             std::vector<double>& position) {
+  if (m.position._length != m.name._length)
+    return std::to_string(m.name._length) + " names but " + std::to_string(m.position._length) + " positions";
+  std::vector<double> out;
+  for (const auto& want : names) {
+    bool found = false;
+    for (std::uint32_t i = 0; i < m.name._length && !found; ++i)
+      if (m.name._buffer[i] && want == m.name._buffer[i]) {
+        if (!finite(m.position._buffer[i])) return "joint '" + want + "': non-finite position";
+        out.push_back(m.position._buffer[i]);
+        found = true;
+      }
+    if (!found) return "no joint named '" + want + "'";
+  }
+  position = out;
+  return {};
+}
+
+void to_twist(const Vec3& linear, double yaw_rate, double stamp, const std::string& frame_id, TwistStampedMessage& out) {
+  out.frame_id = frame_id;
+  auto& m = out.msg;
+  m = geometry_msgs_msg_dds__TwistStamped_{};
+  m.header.stamp = to_time(stamp);
+  m.header.frame_id = c_str(out.frame_id);
+  m.twist.linear = {linear.x(), linear.y(), linear.z()};
+  m.twist.angular = {0.0, 0.0, yaw_rate};
+}
+
+std::string from_twist(const geometry_msgs_msg_dds__TwistStamped_& m, Vec3& linear, double& yaw_rate) {
+  const auto& l = m.twist.linear;
+  const auto& a = m.twist.angular;
+  for (double x : {l.x, l.y, l.z, a.x, a.y, a.z})
+    if (!finite(x)) return "non-finite velocity";
+  linear = Vec3(l.x, l.y, l.z);
+  yaw_rate = a.z;
+  return {};
+}
+
+}  // namespace apnav::dds
