@@ -73,15 +73,28 @@ namespace {
 
 constexpr int kEnvs = 32;
 
+/// kEnvs envs of the scenario with `sets`, on one thread, reset.
+struct OneCoreEnv {
+  apnav::Scenario scenario;
+  apnav::VecEnv env;
+  OneCoreEnv(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
+             const apnav::RobotModel& robot)
+      : scenario(apnav::Scenario::load(file, sets, reg)), env(scenario, robot, options()) {
+    env.reset();
+  }
+  static apnav::VecEnv::Options options() {
+    apnav::VecEnv::Options o;
+    o.num_envs = kEnvs;
+    o.threads = 1;
+    return o;
+  }
+};
+
 /// ms of one core per env step for the scenario with `sets`, stepping random actions on one thread.
 double env_step_ms(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
                    const apnav::RobotModel& robot, int steps = 40, double* large_allocations_per_step = nullptr) {
-  auto sc = apnav::Scenario::load(file, sets, reg);
-  apnav::VecEnv::Options o;
-  o.num_envs = kEnvs;
-  o.threads = 1;
-  apnav::VecEnv env(sc, robot, o);
-  env.reset();
+  OneCoreEnv fixture(file, sets, reg, robot);
+  apnav::VecEnv& env = fixture.env;
   std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6, 0.0f);
   for (std::size_t i = 0; i < a.size(); i += 6) a[i] = 0.5f;
   for (int s = 0; s < 5; ++s) {
@@ -176,18 +189,18 @@ int main(int argc, char** argv) {
   const double render = env_step_ms(file, {"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"}, reg, robot);
   const double local = env_step_ms(file, {"mapping.ground_truth=~", "rewards.info_gain=~"}, reg, robot);
   const double full = env_step_ms(file, {}, reg, robot);
-  const double full_s2 = env_step_ms(file, stride2, reg, robot);
+  double large_env = 0;
+  const double full_s2 = env_step_ms(file, stride2, reg, robot, 40, &large_env);
   std::vector<std::string> dce_sets = stride2;
   dce_sets.push_back(dce_cpu);
-  double large_env = 0;
-  const double with_dce = env_step_ms(file, dce_sets, reg, robot, 40, &large_env);
+  const double with_dce = env_step_ms(file, dce_sets, reg, robot);
   const double with_dce_paper = env_step_ms(file, {dce_paper}, reg, robot, 20);
   std::printf("env step cost, ms of one core per env step (32 envs, 1 thread, pooled placeholder encoder unless said):\n");
   std::printf("  physics + control + rewards (no sensors)        %.3f\n", physics);
   std::printf("  + depth render                                  %.3f  (render %.3f)\n", render, render - physics);
   std::printf("  + local map + grid                              %.3f  (map %.3f)\n", local, local - render);
   std::printf("  + ground truth (the whole variant)              %.3f  (ground truth %.3f)\n", full, full - local);
-  std::printf("  the same with pixel_stride 2 in both maps       %.3f\n", full_s2);
+  std::printf("  the same with pixel_stride 2 in both maps       %.3f  (the shipped policy's setup)\n", full_s2);
   std::printf("  + DCE CPU default (stride 2: training setup)    %.3f  (encoder %.3f)\n", with_dce, with_dce - full_s2);
   std::printf("  paper DCE 270x480, stride 1                     %.3f  (encoder %.3f)\n", with_dce_paper, with_dce_paper - full);
 
@@ -196,21 +209,24 @@ int main(int argc, char** argv) {
   s.num_envs = 64;
   s.rollout = 32;
   s.checkpoint_every = 1000;
-  std::vector<std::string> cpu_sets = dce_sets;
+  const std::vector<std::string> cpu_sets = stride2;  // the shipped policy's setup: pooled encoder
   for (const char* mode : {"appo", "ppo"}) {
     s.mode = mode;
     const auto e = train_rate(file, cpu_sets, reg, robot, s, tmp / "run_cpu");
-    std::printf("end to end, CPU default (%s, 64 envs x 32 steps, DCE cpu, resnet2d grid, pixel stride 2): %.0f env steps/s "
-                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+    std::printf("end to end, shipped setup (%s, 64 envs x 32 steps, pooled depth code, resnet2d grid, pixel stride 2): "
+                "%.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
                 mode, e.steps_per_s, e.collect_s, e.learn_s);
   }
+  {
+    s.mode = "ppo";
+    const auto e = train_rate(file, dce_sets, reg, robot, s, tmp / "run_dce");
+    std::printf("end to end, CPU default with the DCE (ppo, DCE cpu, resnet2d grid, pixel stride 2): %.0f env steps/s "
+                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+                e.steps_per_s, e.collect_s, e.learn_s);
+  }
   {  // policy inference alone, batch 32, one thread
-    auto sc = apnav::Scenario::load(file, cpu_sets, reg);
-    apnav::VecEnv::Options o;
-    o.num_envs = kEnvs;
-    o.threads = 1;
-    apnav::VecEnv env(sc, robot, o);
-    env.reset();
+    OneCoreEnv fixture(file, cpu_sets, reg, robot);
+    apnav::VecEnv& env = fixture.env;
     apnav::learning::ActorCriticModel model(tmp / "run_cpu/policy.pt", 1);
     model.configure(kEnvs);
     std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6);

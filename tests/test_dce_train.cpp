@@ -26,8 +26,8 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   apnav::learning::DceTrainOptions o;
   o.data = data.out;
   o.out = d.path() / "run";
-  o.epochs = 3;
-  o.batch = 8;
+  o.epochs = 6;
+  o.batch = 4;
   o.held_out = 0.25;
   o.seed = 1;
   const auto r = apnav::learning::train_dce(o);
@@ -66,7 +66,7 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   // the encoder loads it without being told.
   o.out = d.path() / "paper";
   o.architecture = "paper";
-  o.epochs = 1;
+  o.epochs = 2;
   const auto p = apnav::learning::train_dce(o);
   EXPECT_GT(p.parameters, 2 * r.parameters);
   EXPECT_LT(p.final_held_out_mse, p.first_held_out_mse);

@@ -154,7 +154,7 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   }
   r.parameters = 0;
   for (const auto& p : vae->parameters()) r.parameters += p.numel();
-  if (o.epochs == 0) r.final_held_out_mse = r.first_held_out_mse;
+  if (o.epochs == 0) r.final_held_out_mse = r.best_held_out_mse = r.first_held_out_mse;
   {
     torch::NoGradGuard ng;
     vae->eval();
