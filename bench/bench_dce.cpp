@@ -1,6 +1,8 @@
 // Depth-encoder cost per image, batch 32: the Deep Collision Encoder's CPU default and paper networks
 // (LibTorch, untrained weights: the cost does not depend on their values) against the placeholder
 // pooled encoder in the same run. Run: build/bin/bench_dce
+#include <malloc.h>
+
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -28,9 +30,18 @@ double per_call_s(const std::function<void()>& f) {
 }  // namespace
 
 int main() {
+  // As apnav's main does: keep freed memory in the heap, so LibTorch's large activations do not
+  // fault in fresh pages on every call.
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   constexpr int kBatch = 32, kPixels = 135 * 240;
   const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<float> images(static_cast<std::size_t>(kBatch) * kPixels, 0.4f), latents(kBatch * 64);
+  // A depth-like pattern (a ramp with nearer blocks) rather than a constant image.
+  std::vector<float> images(static_cast<std::size_t>(kBatch) * kPixels), latents(kBatch * 64);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::size_t px = i % kPixels, r = px / 240, c = px % 240;
+    images[i] = ((c / 30 + r / 27) % 3 == 0) ? 0.15f + 0.001f * static_cast<float>(r) : 0.3f + 0.7f * static_cast<float>(c) / 240.0f;
+  }
   auto dce = apnav::learning::DceEncoder::untrained("cpu", 0, threads);
   const double t_dce = per_call_s([&] { dce->encode(images.data(), kBatch, latents.data()); });
   auto paper = apnav::learning::DceEncoder::untrained("paper", 0, threads);

@@ -454,7 +454,7 @@ void Trainer::load_checkpoint(const fs::path& file) {
   } catch (const std::runtime_error& e) {
     throw Error(file.string() + ": corrupt checkpoint (" + e.what() + ")");
   }
-  for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
+  set_learning_rate(lr_);
 }
 
 std::vector<std::string> metric_columns(const std::vector<std::string>& terms) {
