@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "apnav/config/compose.hpp"
+#include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
 #include "apnav/robot_model.hpp"
 #include "apnav/scenario.hpp"
@@ -25,6 +26,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     bool resume = false;
     int iterations = -1;
     bool quiet = false;
+    bool print_settings = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("scenario", o->scenario, "scenario YAML file")->required();
@@ -36,15 +38,21 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--iterations", o->iterations, "stop after this many iterations in this call (the run can be resumed)")
       ->check(CLI::Range(1, 100000000));
   cmd->add_flag("-q,--quiet", o->quiet, "no progress line");
+  cmd->add_flag("--print-settings", o->print_settings,
+                "print the resolved training settings (defaults, --config and -t applied) as YAML and exit");
   cmd->callback([o, &g] {
-    auto registry = make_registry(g);
-    Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
-    if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
-    RobotModel robot = RobotModel::load(scenario.spec().robot);
     learning::TrainRequest req;
     config::Node tree = o->config.empty() ? config::Node::map() : config::load_composed(o->config);
     for (const auto& s : o->train_sets) config::apply_override(tree, s);
     config::Reader::parse(tree, req.settings, "train");
+    if (o->print_settings) {
+      std::cout << config::to_yaml(config::Writer::write(req.settings));
+      return;
+    }
+    auto registry = make_registry(g);
+    Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
+    if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
+    RobotModel robot = RobotModel::load(scenario.spec().robot);
     req.scenario = &scenario;
     req.robot = &robot;
     req.registry = registry.get();

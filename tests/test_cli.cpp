@@ -122,6 +122,11 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
   r = run_apnav("train " + base + " --resume");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("nothing to resume"));
+  // The resolved settings: defaults, the --config file, then -t.
+  r = run_apnav("train " + base + " --config " + std::string(APNAV_SOURCE_DIR) +
+                "/configs/train/active_grid_nt.yaml -t ppo.gamma=0.9 --print-settings");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("gamma: 0.9\n"), HasSubstr("mode: ppo"), HasSubstr("iterations: 60")));
 }
 
 // ------------------------------------------------------------------ robots, meshes, worlds
