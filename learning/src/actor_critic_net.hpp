@@ -47,8 +47,7 @@ struct RunningNormImpl : torch::nn::Module {
 TORCH_MODULE(RunningNorm);
 
 /// One IMPALA stage in 3-D: conv 3^3 -> max-pool 3 s2 p1 (the reference) or one stride-2 conv 3^3
-/// (the CPU default: the same output size at a fifth of the cost, docs/LEARNING.md) -> residual
-/// blocks (pre-activation).
+/// (the same output size without the full-resolution convolution) -> residual blocks (pre-activation).
 struct ResStage3dImpl : torch::nn::Module {
   ResStage3dImpl(int in, int out, int blocks, bool strided) : strided_(strided) {
     using namespace torch::nn;
@@ -70,7 +69,7 @@ struct ResStage3dImpl : torch::nn::Module {
 TORCH_MODULE(ResStage3d);
 
 /// The same IMPALA stage in 2-D over the grid's x-y plane, its z-slices as channels (the CPU
-/// default: LibTorch's CPU 3-D convolutions are ~7x slower backwards than forwards, docs/LEARNING.md).
+/// default: LibTorch trains 3-D convolutions ~10x slower on this CPU, docs/LEARNING.md).
 struct ResStage2dImpl : torch::nn::Module {
   ResStage2dImpl(int in, int out, int blocks) {
     using namespace torch::nn;

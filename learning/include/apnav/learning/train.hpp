@@ -33,12 +33,12 @@ struct NetworkSettings {
     using namespace config;
     a("grid_encoder", grid_encoder,
       "resnet2d: IMPALA ResNet over the grid's x-y plane with its 21 z-slices as channels (CPU default: "
-      "LibTorch's CPU 3-D convolutions make learning ~7x slower); resnet3d: the reference's 3-D IMPALA ResNet",
+      "the learner is ~10x faster than with 3-D convolutions, bench_train); resnet3d: the reference's 3-D IMPALA ResNet",
       one_of({"resnet2d", "resnet3d"}));
     a("grid_channels", grid_channels, "channels of the grid encoder's stages (the reference, 3-D: 8, 16, 16)");
     a("grid_blocks", grid_blocks, "residual blocks per stage (the reference: 2)", between(0, 16));
     a("grid_downsample", grid_downsample,
-      "resnet3d only. strided: one stride-2 convolution per stage (same sizes, ~5x cheaper); maxpool: convolution "
+      "resnet3d only. strided: one stride-2 convolution per stage (same sizes, no full-resolution convolution); maxpool: convolution "
       "+ max-pool 3 s2 (the reference)",
       one_of({"strided", "maxpool"}));
     a("mlp", mlp, "widths of the ELU layers before the GRU (the reference: 256, 128, 64)");
