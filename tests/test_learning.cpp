@@ -73,6 +73,25 @@ fs::path save_policy(L::ActorCriticNet& net, const fs::path& file) {
   return file;
 }
 
+/// The small task loaded, and a training request for it (small settings, no progress line).
+struct SmallTaskRun {
+  apnav::test::TempDir dir;
+  fs::path scenario_file = write_small_task(dir);
+  apnav::PluginRegistry& registry = apnav::test::builtin_registry();
+  apnav::Scenario scenario = apnav::Scenario::load(scenario_file, {}, registry);
+  apnav::RobotModel robot = apnav::RobotModel::load(scenario.spec().robot);
+  L::TrainRequest request() {
+    L::TrainRequest r;
+    r.scenario = &scenario;
+    r.robot = &robot;
+    r.registry = &registry;
+    r.settings = small_settings();
+    r.out = dir.path() / "run";
+    r.progress = false;
+    return r;
+  }
+};
+
 std::vector<std::string> lines_of(const fs::path& f) {
   std::ifstream in(f);
   std::vector<std::string> out;
@@ -237,19 +256,10 @@ TEST(ActorCritic, MismatchedObservationsAndBadFilesGetClearErrors) {
 }
 
 TEST(Train, CheckpointRoundTripIsBitIdentical) {
-  apnav::test::TempDir d;
-  const auto scenario_file = write_small_task(d);
-  auto& reg = apnav::test::builtin_registry();
-  auto sc = apnav::Scenario::load(scenario_file, {}, reg);
-  auto robot = apnav::RobotModel::load(sc.spec().robot);
-  L::TrainRequest req;
-  req.scenario = &sc;
-  req.robot = &robot;
-  req.registry = &reg;
-  req.settings = small_settings();
-  req.out = d.path() / "run";
+  SmallTaskRun t;
+  auto& d = t.dir;
+  L::TrainRequest req = t.request();
   req.max_iterations = 1;
-  req.progress = false;
   L::train_policy(req);
   const fs::path ckpt = req.out / "checkpoint_latest.pt";
   ASSERT_TRUE(fs::exists(ckpt));
@@ -328,24 +338,19 @@ TEST(Train, ResumeAfterAKillContinuesTheSameRun) {
 }
 
 TEST(Train, ASmallSeededRunImprovesItsSuccessRate) {
-  apnav::test::TempDir d;
-  const auto scenario_file = write_small_task(d);
-  auto& reg = apnav::test::builtin_registry();
-  auto sc = apnav::Scenario::load(scenario_file, {}, reg);
-  auto robot = apnav::RobotModel::load(sc.spec().robot);
-  L::TrainRequest req;
-  req.scenario = &sc;
-  req.robot = &robot;
-  req.registry = &reg;
-  req.settings = small_settings();
+  SmallTaskRun t;
+  auto& d = t.dir;
+  const auto& scenario_file = t.scenario_file;
+  auto& reg = t.registry;
+  auto& sc = t.scenario;
+  auto& robot = t.robot;
+  L::TrainRequest req = t.request();
   req.settings.num_envs = 16;
   req.settings.rollout = 32;
   req.settings.ppo.minibatches = 4;
   req.settings.ppo.epochs = 4;
   req.settings.warm_start.iterations = 6;
   req.settings.ppo.learning_rate = 1e-3;
-  req.out = d.path() / "run";
-  req.progress = false;
   req.settings.env_steps = 8 * 16 * 32;
   L::train_policy(req);  // 6 DAgger iterations, 2 of RL (16 x 32 x 8 = 4,096 env steps)
   // The same network untrained, against the trained one, on episodes the training never saw.

@@ -2,7 +2,7 @@
 # It is the scenario the policy was trained in: maps integrate every 2nd pixel (docs/MAPPING.md,
 # ~2.5x cheaper, ~96 % voxel agreement), and the depth latent is the pooled nearest-depth code:
 # with the shipped DCE (models/dce_cpu_v1.pt), whose reconstructions lose single obstacles, the
-# imitating student crashed in 70 % of its episodes (docs/LEARNING.md).
+# imitating student flying alone crashed in 70 % of its episodes (docs/LEARNING.md).
 #   apnav eval configs/shipped/active_grid_nt.yaml --obstacles 0,10,20,30 --episodes 1000
 extends: ../variants/active_grid_nt.yaml
 name: active_grid_nt_shipped

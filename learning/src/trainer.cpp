@@ -485,7 +485,11 @@ void Trainer::append_metrics(const IterationMetrics& m) {
 
 /// Reads metrics.csv back (for curves of a resumed run), keeping rows up to `last_iteration`, and
 /// rewrites it without the rows of iterations the checkpoint does not hold.
-std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iteration, std::size_t terms) {
+std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iteration, const std::vector<std::string>& terms) {
+  const auto columns = metric_columns(terms);
+  auto col = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
   std::vector<IterationMetrics> rows;
   std::ifstream in(file);
   std::string header, line, kept;
@@ -495,21 +499,21 @@ std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iter
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    if (f.size() != 19 + terms) continue;  // a line cut by the kill
+    if (f.size() != columns.size()) continue;  // a line cut by the kill
     IterationMetrics m;
     try {
-      m.iteration = std::stoi(f[0]);
+      m.iteration = std::stoi(f[col("iteration")]);
       if (m.iteration > last_iteration) continue;
-      m.env_steps = std::stoll(f[1]);
-      m.wall_s = std::stod(f[2]);
-      m.env_steps_per_s = std::stod(f[3]);
-      m.phase = f[4];
-      m.success_rate = std::stod(f[6]);
-      m.crash_rate = std::stod(f[7]);
-      m.timeout_rate = std::stod(f[8]);
-      m.episode_return = std::stod(f[9]);
-      m.kl = std::stod(f[12 + terms]);
-      m.learning_rate = std::stod(f[14 + terms]);
+      m.env_steps = std::stoll(f[col("env_steps")]);
+      m.wall_s = std::stod(f[col("wall_s")]);
+      m.env_steps_per_s = std::stod(f[col("env_steps_per_s")]);
+      m.phase = f[col("phase")];
+      m.success_rate = std::stod(f[col("success_rate")]);
+      m.crash_rate = std::stod(f[col("crash_rate")]);
+      m.timeout_rate = std::stod(f[col("timeout_rate")]);
+      m.episode_return = std::stod(f[col("return")]);
+      m.kl = std::stod(f[col("kl")]);
+      m.learning_rate = std::stod(f[col("learning_rate")]);
     } catch (const std::exception&) {
       continue;
     }
@@ -522,7 +526,6 @@ std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iter
 }
 
 void Trainer::write_curves() {
-  std::vector<double> x;
   CurveSeries success{"success", {}, {}, {44, 160, 44}}, crash{"crash", {}, {}, {214, 39, 40}},
       timeout{"timeout", {}, {}, {127, 127, 127}}, ret{"return", {}, {}, {31, 119, 180}},
       sps{"env steps/s", {}, {}, {148, 103, 189}}, lr{"log10 lr", {}, {}, {255, 127, 14}}, kl{"KL", {}, {}, {23, 190, 207}};
@@ -620,7 +623,7 @@ TrainResult Trainer::run() {
       learner_->parameters(), torch::optim::AdamOptions(lr_).betas({0.9, 0.999}).eps(s_.ppo.adam_eps));
   if (req_.resume) {
     load_checkpoint(latest);
-    history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_.size());
+    history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_);
   } else {
     write_metrics_header();
   }
