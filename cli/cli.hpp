@@ -30,6 +30,6 @@ void add_world_command(CLI::App& app, const GlobalOptions& g);
 void add_eval_command(CLI::App& app, const GlobalOptions& g);
 void add_dce_command(CLI::App& app, const GlobalOptions& g);
 void add_train_command(CLI::App& app, const GlobalOptions& g);
-void add_pending_commands(CLI::App& app);
+void add_node_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace apnav::cli

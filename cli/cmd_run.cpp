@@ -75,7 +75,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     if (!o->trajectory.empty()) {
       traj.open(o->trajectory);
       if (!traj) throw Error(o->trajectory + ": cannot write the trajectory file");
-      traj << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,outcome\n";
+      write_trajectory_header(traj);
     }
     std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
     int counts[4] = {0, 0, 0, 0};
@@ -125,14 +125,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         policy->reset(r.env, env.policy_seed(r.env));
       }
       if (traj.is_open()) {
-        for (int i = 0; i < n; ++i) {
-          const Env& e = env.env(i);
-          const auto& v = e.vehicle;
-          traj << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{}\n", s, i,
-                              e.episode, v.position.x(), v.position.y(), v.position.z(), v.attitude.x(), v.attitude.y(),
-                              v.attitude.z(), v.attitude.w(), v.velocity.x(), v.velocity.y(), v.velocity.z(),
-                              outcome_name(e.outcome));
-        }
+        for (int i = 0; i < n; ++i) write_trajectory_row(traj, s, i, env.env(i));
       }
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

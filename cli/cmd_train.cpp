@@ -43,7 +43,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
   cmd->callback([o, &g] {
     learning::TrainRequest req;
     config::Node tree = o->config.empty() ? config::Node::map() : config::load_composed(o->config);
-    for (const auto& s : o->train_sets) config::apply_override(tree, s);
+    for (const auto& s : o->train_sets) config::apply_override(tree, s, "-t");
     config::Reader::parse(tree, req.settings, "train");
     if (o->print_settings) {
       std::cout << config::to_yaml(config::Writer::write(req.settings));

@@ -14,6 +14,8 @@ add_library(apnav_core SHARED
   src/mesh_world.cpp
   src/thread_pool.cpp
   src/vec_env.cpp
+  src/observation.cpp
+  src/onboard.cpp
   src/ray_scene.cpp
   src/mapping/voxel_map.cpp
   src/mapping/voxelized_world.cpp

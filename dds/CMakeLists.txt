@@ -8,10 +8,10 @@ idlc_generate(TARGET apnav_ros_msgs
               INCLUDES ${_idl}
               DEFAULT_EXTENSIBILITY final
               WARNINGS no-implicit-extensibility)
-add_library(apnav_dds SHARED src/dds.cpp src/ros_convert.cpp)
+add_library(apnav_dds SHARED src/dds.cpp src/ros_convert.cpp src/policy_node.cpp src/sim_node.cpp)
 add_library(apnav::dds ALIAS apnav_dds)
 target_include_directories(apnav_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc apnav_ros_msgs)
+target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc apnav_ros_msgs PRIVATE fmt::fmt)
 set_target_properties(apnav_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(apnav_dds PUBLIC APNAV_DDS_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml")
 install(TARGETS apnav_dds LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -101,10 +101,23 @@ TEST(Cli, ErrorsAreOneMessageNotACrash) {
   EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
 }
 
-TEST(Cli, PendingVerbsSaySoAndFail) {
-  auto r = run_apnav("node policy configs/base.yaml");
+TEST(Cli, NodeSettingsAreStrictAndPrintable) {
+  const std::string base = std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml";
+  auto r = run_apnav("node policy " + base + " -n policy.rate_hx=5");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_THAT(r.output, HasSubstr("not available in this build yet"));
+  EXPECT_THAT(r.output, AllOf(HasSubstr("-n policy.rate_hx=5"), HasSubstr("node.policy.rate_hx"), HasSubstr("did you mean 'rate_hz'")));
+  r = run_apnav("node policy " + base + " -n policy.trigger=sometimes");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("node.policy.trigger"), HasSubstr("synchronized")));
+  r = run_apnav("node sim " + base + " --domain 300");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("--domain"));
+  r = run_apnav("node policy " + base + " --model /nonexistent/policy.pt");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("/nonexistent/policy.pt: no such file"));
+  r = run_apnav("node sim " + base + " --print-settings --domain 5 -n topics.odometry=/drone1/odom");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("domain_id: 5"), HasSubstr("odometry: /drone1/odom"), HasSubstr("max_input_age_s: 0.3")));
 }
 
 TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {

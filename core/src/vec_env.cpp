@@ -1,6 +1,9 @@
 #include "apnav/sim/vec_env.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <ostream>
 
 #include "apnav/error.hpp"
 
@@ -16,19 +19,13 @@ const char* outcome_name(Outcome o) {
   return "?";
 }
 
-std::vector<ObservationField> observation_layout(int latent_dim) {
-  return {
-      {"goal_direction", 3, "unit vector to the goal, vehicle frame (from the noisy position)"},
-      {"goal_distance", 1, "distance to the goal (m)"},
-      {"roll", 1, "roll (rad)"},
-      {"pitch", 1, "pitch (rad)"},
-      {"linear_velocity", 3, "body-frame linear velocity (m/s, noisy)"},
-      {"angular_velocity", 3, "body-frame angular velocity (rad/s)"},
-      {"camera_pitch", 1, "measured camera pitch (rad, positive looks down)"},
-      {"camera_yaw", 1, "measured camera yaw (rad, positive looks left)"},
-      {"previous_action", 6, "previous action in physical units: vx, vy, vz (m/s), yaw rate (rad/s), camera pitch and yaw setpoints (rad)"},
-      {"depth_latent", latent_dim, "the encoder plugin's latent of the current depth frame"},
-  };
+void write_trajectory_header(std::ostream& out) { out << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,outcome\n"; }
+
+void write_trajectory_row(std::ostream& out, int step, int env_index, const Env& e) {
+  const auto& v = e.vehicle;
+  out << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{}\n", step, env_index,
+                     e.episode, v.position.x(), v.position.y(), v.position.z(), v.attitude.x(), v.attitude.y(),
+                     v.attitude.z(), v.attitude.w(), v.velocity.x(), v.velocity.y(), v.velocity.z(), outcome_name(e.outcome));
 }
 
 std::uint64_t stream_seed(std::uint64_t scenario_seed, std::uint64_t episode, Stream stream) {
@@ -177,17 +174,15 @@ void VecEnv::perceive(Env& e) {
     mappers_[k]->update(*e.mapper_states[k], mctx, e.perception, e.sensor_rng);
 }
 
-void VecEnv::step_env(Env& e, std::span<const float> raw) {
+void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) {
   e.outcome = Outcome::kRunning;
   if (!e.active) return;
-  ActionContext ctx{&e.vehicle, &robot_, e.perception.gimbal.pitch, e.perception.gimbal.yaw};
-  if (filters_.empty()) {
-    e.command.velocity = Vec3(raw[0], raw[1], raw[2]);
-    e.command.yaw_rate = raw[3];
-    e.command.camera_pitch = raw[4];
-    e.command.camera_yaw = raw[5];
+  if (given != nullptr) {
+    e.command = *given;
+  } else {
+    const ActionContext ctx{&e.vehicle, &robot_, e.perception.gimbal.pitch, e.perception.gimbal.yaw};
+    apply_action_filters(filters_, ctx, raw, e.command);
   }
-  for (const ActionFilter* f : filters_) f->apply(ctx, raw, e.command);
 
   const Vec3 start = e.vehicle.position;
   for (int s = 0; s < substeps_; ++s) {
@@ -260,8 +255,22 @@ void VecEnv::step(std::span<const float> raw_actions) {
     throw Error("VecEnv::step: expected " + std::to_string(envs_.size() * 6) + " action values, got " +
                 std::to_string(raw_actions.size()));
   pool_.parallel_for(num_envs(), [&](int i) {
-    step_env(envs_[static_cast<std::size_t>(i)], raw_actions.subspan(static_cast<std::size_t>(i) * 6, 6));
+    step_env(envs_[static_cast<std::size_t>(i)], raw_actions.subspan(static_cast<std::size_t>(i) * 6, 6), nullptr);
   });
+  finish_step();
+}
+
+void VecEnv::step_commands(std::span<const Command> commands) {
+  if (commands.size() != envs_.size())
+    throw Error("VecEnv::step_commands: expected " + std::to_string(envs_.size()) + " commands, got " +
+                std::to_string(commands.size()));
+  pool_.parallel_for(num_envs(), [&](int i) {
+    step_env(envs_[static_cast<std::size_t>(i)], {}, &commands[static_cast<std::size_t>(i)]);
+  });
+  finish_step();
+}
+
+void VecEnv::finish_step() {
   // Bookkeeping in env order keeps episode numbering independent of the thread count.
   finished_.clear();
   std::vector<std::pair<int, std::pair<std::uint64_t, bool>>> to_reset;
@@ -305,35 +314,15 @@ void VecEnv::observe() const {
     const Env& e = envs_[static_cast<std::size_t>(i)];
     privileged_[static_cast<std::size_t>(i)] = {&e.world, &e.layout, &e.vehicle, &e.perception.gimbal, e.episode};
     float* o = obs_state_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(state_dim_);
-    const auto& v = e.vehicle;
-    const ObservationSettings& ns = obs_settings_;
     // Its own stream, seeded from the episode and the step: the noise does not depend on whether
     // or how often observations were asked for.
     Rng& rng = obs_rng_[static_cast<std::size_t>(i)];
     rng.seed(derive_seed(seed_, e.episode, static_cast<std::uint64_t>(Stream::kPolicy) + 16, static_cast<std::uint64_t>(e.step)));
-    // Goal in the vehicle frame, from a noisy position.
-    Vec3 p = v.position;
-    for (int k = 0; k < 3; ++k) p[k] += ns.position_noise > 0 ? rng.uniform(-ns.position_noise, ns.position_noise) : 0.0;
-    const Vec3 to_goal = vehicle_quat(v.attitude).inverse() * (e.layout.goal - p);
-    const double dist = to_goal.norm();
-    const Vec3 unit = dist > 1e-9 ? Vec3(to_goal / dist) : Vec3::Zero();
-    const Vec3 euler = euler_from_quat(v.attitude);
-    const Mat3 Rt = v.attitude.toRotationMatrix().transpose();
-    Vec3 vb = Rt * v.velocity;
-    for (int k = 0; k < 3; ++k) vb[k] += ns.velocity_noise > 0 ? rng.uniform(-ns.velocity_noise, ns.velocity_noise) : 0.0;
-    const double an = ns.attitude_noise;
-    const float state[kStateBaseDim] = {
-        float(unit.x()), float(unit.y()), float(unit.z()), float(dist),
-        float(euler.x() + (an > 0 ? rng.uniform(-an, an) : 0.0)), float(euler.y() + (an > 0 ? rng.uniform(-an, an) : 0.0)),
-        float(vb.x()), float(vb.y()), float(vb.z()),
-        float(v.body_rates.x()), float(v.body_rates.y()), float(v.body_rates.z()),
-        float(e.perception.gimbal.pitch), float(e.perception.gimbal.yaw),
-        float(e.prev_action[0]), float(e.prev_action[1]), float(e.prev_action[2]),
-        float(e.prev_action[3]), float(e.prev_action[4]), float(e.prev_action[5])};
-    std::copy(state, state + kStateBaseDim, o);
-    std::copy_n(latents_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(latent_dim_), latent_dim_,
-                o + kStateBaseDim);
-    if (ns.grid)
+    assemble_state(e.vehicle, e.layout.goal, e.perception.gimbal, e.prev_action,
+                   std::span<const float>(latents_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(latent_dim_),
+                                          static_cast<std::size_t>(latent_dim_)),
+                   ObservationNoise{&obs_settings_, &rng}, o);
+    if (obs_settings_.grid)
       std::copy(e.perception.local_grid.cells.begin(), e.perception.local_grid.cells.end(),
                 obs_grid_.begin() + static_cast<std::ptrdiff_t>(i) * LocalGrid::kCells);
   });

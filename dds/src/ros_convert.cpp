@@ -1,6 +1,7 @@
 #include "apnav/dds/ros_convert.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -189,6 +190,55 @@ std::string from_twist(const geometry_msgs_msg_dds__TwistStamped_& m, Vec3& line
   linear = Vec3(l.x, l.y, l.z);
   yaw_rate = a.z;
   return {};
+}
+
+void to_pose_stamped(const Vec3& position, const Quat& q, double stamp, const std::string& frame_id, PoseStampedMessage& out) {
+  out.frame_id = frame_id;
+  auto& m = out.msg;
+  m = geometry_msgs_msg_dds__PoseStamped_{};
+  m.header.stamp = to_time(stamp);
+  m.header.frame_id = c_str(out.frame_id);
+  m.pose.position = {position.x(), position.y(), position.z()};
+  m.pose.orientation = {q.x(), q.y(), q.z(), q.w()};
+}
+
+std::string from_pose_stamped(const geometry_msgs_msg_dds__PoseStamped_& m, Vec3& position) {
+  const auto& p = m.pose.position;
+  for (double x : {p.x, p.y, p.z})
+    if (!finite(x)) return "non-finite position";
+  position = Vec3(p.x, p.y, p.z);
+  return {};
+}
+
+std::string from_local_map(const std_msgs_msg_dds__UInt8MultiArray_& m, GridEncoding encoding, LocalGrid& out) {
+  if (m.data._length != static_cast<std::uint32_t>(LocalGrid::kCells))
+    return "local map has " + std::to_string(m.data._length) + " cells, expected 21^3 = " + std::to_string(LocalGrid::kCells);
+  LocalGrid g;
+  for (int i = 0; i < LocalGrid::kCells; ++i) {
+    const std::uint8_t c = m.data._buffer[i];
+    if (c > 2) return "cell " + std::to_string(i) + " has code " + std::to_string(c) + ", expected 0, 1 or 2";
+    g.cells[static_cast<std::size_t>(i)] =
+        encoding == GridEncoding::kApnav || c == 0 ? c : static_cast<std::uint8_t>(c == 1 ? LocalGrid::kOccupied : LocalGrid::kFree);
+  }
+  out = g;
+  return {};
+}
+
+void to_string_message(const std::string& text, StringMessage& out) {
+  out.text = text;
+  out.msg.data = c_str(out.text);
+}
+
+void resize_nearest(const std::vector<float>& in, int iw, int ih, int w, int h, std::vector<float>& out) {
+  out.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int r = 0; r < h; ++r) {
+    // Pixel centres: the source pixel whose centre is nearest ("nearest-exact").
+    const int sr = std::min(ih - 1, static_cast<int>((r + 0.5) * ih / h));
+    for (int c = 0; c < w; ++c) {
+      const int sc = std::min(iw - 1, static_cast<int>((c + 0.5) * iw / w));
+      out[static_cast<std::size_t>(r) * w + c] = in[static_cast<std::size_t>(sr) * iw + sc];
+    }
+  }
 }
 
 }  // namespace apnav::dds

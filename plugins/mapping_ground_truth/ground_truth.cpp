@@ -29,6 +29,7 @@ class GroundTruth final : public Mapper {
 
   void bind(const RobotModel& /*robot*/) override {}
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
+  bool needs_world() const override { return true; }
 
   void reset(PluginState& ps, const MappingContext& ctx, Rng& /*rng*/) const override {
     static_cast<State&>(ps).grid.reset(ctx.layout->bounds, c_.rays.resolution);

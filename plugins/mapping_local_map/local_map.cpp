@@ -70,9 +70,12 @@ class LocalMap final : public Mapper {
   void update(PluginState& ps, const MappingContext& ctx, Perception& io, Rng& rng) const override {
     auto& s = static_cast<State&>(ps);
     const auto& d = c_.odometry_drift;
-    if (d.position_walk > 0)
-      for (int k = 0; k < 3; ++k) s.drift_p[k] += rng.normal(0.0, d.position_walk);
-    if (d.yaw_walk > 0) s.drift_yaw += rng.normal(0.0, d.yaw_walk);
+    // On a robot the odometry has its own error; the simulated drift is for simulation only.
+    if (!ctx.measured_odometry) {
+      if (d.position_walk > 0)
+        for (int k = 0; k < 3; ++k) s.drift_p[k] += rng.normal(0.0, d.position_walk);
+      if (d.yaw_walk > 0) s.drift_yaw += rng.normal(0.0, d.yaw_walk);
+    }
     // Odometry = drift * truth (a world-frame offset).
     Pose drift = Pose::Identity();
     drift.linear() = Eigen::AngleAxisd(s.drift_yaw, Vec3::UnitZ()).toRotationMatrix();

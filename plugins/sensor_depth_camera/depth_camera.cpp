@@ -131,9 +131,8 @@ class DepthCamera final : public Sensor {
     return T;
   }
 
-  void render(PluginState& ps, const SensorContext& ctx, Perception& out, Rng& rng) const override {
-    const auto& s = static_cast<const State&>(ps);
-    DepthFrame& f = out.depth;
+  /// Size, intrinsics and ranges of the frame, and its pose for `vehicle`, `gimbal` and `mount`.
+  void fill_frame(const VehicleState& vehicle, const GimbalState& gimbal, const Pose& mount, DepthFrame& f) const {
     f.width = c_.width;
     f.height = c_.height;
     f.fx = f.fy = f_;
@@ -141,7 +140,18 @@ class DepthCamera final : public Sensor {
     f.cy = cy_;
     f.min_range = static_cast<float>(c_.min_range);
     f.max_range = static_cast<float>(c_.max_range);
-    f.T_W_C = ctx.vehicle->pose() * body_to_optical(*ctx.gimbal, s.mount_delta);
+    f.T_W_C = vehicle.pose() * body_to_optical(gimbal, mount);
+  }
+
+  bool describe_frame(const VehicleState& vehicle, const GimbalState& gimbal, DepthFrame& out) const override {
+    fill_frame(vehicle, gimbal, Pose::Identity(), out);
+    return true;
+  }
+
+  void render(PluginState& ps, const SensorContext& ctx, Perception& out, Rng& rng) const override {
+    const auto& s = static_cast<const State&>(ps);
+    DepthFrame& f = out.depth;
+    fill_frame(*ctx.vehicle, *ctx.gimbal, s.mount_delta, f);
     f.metres.resize(static_cast<std::size_t>(c_.width) * static_cast<std::size_t>(c_.height));
 
     const Eigen::Matrix3f R = f.T_W_C.linear().cast<float>();

@@ -58,11 +58,11 @@ Node load_composed(const fs::path& file, std::vector<std::string>* files) {
   return load_rec(file, stack, files);
 }
 
-void apply_override(Node& root, std::string_view assignment) {
-  const std::string source = "--set " + std::string(assignment);
+void apply_override(Node& root, std::string_view assignment, std::string_view option) {
+  const std::string source = std::string(option) + " " + std::string(assignment);
   auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    throw ConfigError(source + ": expected KEY.PATH=VALUE, e.g. --set rewards.progress.lambda_d=2.0");
+    throw ConfigError(source + ": expected KEY.PATH=VALUE, e.g. " + std::string(option) + " a.b=2.0");
   std::string_view key = assignment.substr(0, eq);
   std::string_view text = assignment.substr(eq + 1);
 

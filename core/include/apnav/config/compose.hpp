@@ -19,7 +19,8 @@ Node load_composed(const std::filesystem::path& file, std::vector<std::string>* 
 /// Applies one override "a.b.c=value"; the value is parsed as YAML ("[1, 2]", "true", "0.5").
 /// Missing intermediate maps are created. Throws ConfigError naming the override on bad syntax or
 /// when a path component is not a map.
-void apply_override(Node& root, std::string_view assignment);
+/// `option` names the command-line option the assignment came from, for error messages.
+void apply_override(Node& root, std::string_view assignment, std::string_view option = "--set");
 
 /// load_composed() then each override in order.
 Node load_scenario_tree(const std::filesystem::path& file, const std::vector<std::string>& overrides,

@@ -74,6 +74,10 @@ class ActionFilter : public Plugin {
   virtual void apply(const ActionContext& context, std::span<const float> raw, Command& command) const = 0;
 };
 
+/// Runs `filters` in order on the raw action (none: the raw action is taken as physical units).
+void apply_action_filters(std::span<ActionFilter* const> filters, const ActionContext& context,
+                          std::span<const float> raw, Command& command);
+
 /// The camera gimbal's servos (runs once per control step).
 /// Inputs: the commanded camera setpoints. Outputs: GimbalState.
 class CameraActuator : public Plugin {
@@ -106,13 +110,22 @@ class Sensor : public Plugin {
   /// Starts an episode: draws the mount perturbation.
   virtual void reset(PluginState& state, Rng& rng) const = 0;
   virtual void render(PluginState& state, const SensorContext& context, Perception& out, Rng& rng) const = 0;
+  /// For hosts fed by a real camera (apnav node policy): fills `out`'s size, intrinsics, ranges and
+  /// optical pose (nominal mount) for `vehicle` and `gimbal`, leaving the pixels to the host.
+  /// False when the sensor is not a depth camera.
+  virtual bool describe_frame(const VehicleState& /*vehicle*/, const GimbalState& /*gimbal*/, DepthFrame& /*out*/) const {
+    return false;
+  }
 };
 
 /// What a mapping plugin may use.
 struct MappingContext {
   const World* world = nullptr;
   const EpisodeLayout* layout = nullptr;
-  const VehicleState* vehicle = nullptr;  ///< ground truth
+  const VehicleState* vehicle = nullptr;  ///< ground truth, or the robot's odometry (measured_odometry)
+  /// True on a robot (apnav node policy): `vehicle` is measured odometry, world and layout are
+  /// null, and plugins add no simulated odometry error.
+  bool measured_odometry = false;
 };
 
 /// Builds maps from the depth frames (runs after the sensors, in scenario order).
@@ -126,6 +139,8 @@ class Mapper : public Plugin {
   /// Starts an episode in `context`'s world.
   virtual void reset(PluginState& state, const MappingContext& context, Rng& rng) const = 0;
   virtual void update(PluginState& state, const MappingContext& context, Perception& io, Rng& rng) const = 0;
+  /// True for privileged mappers that read the simulated world (left out on a robot).
+  [[nodiscard]] virtual bool needs_world() const { return false; }
 };
 
 }  // namespace apnav

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <span>
 #include <string>
@@ -18,6 +19,7 @@
 #include "apnav/rng.hpp"
 #include "apnav/robot_model.hpp"
 #include "apnav/scenario.hpp"
+#include "apnav/sim/observation.hpp"
 #include "apnav/sim/types.hpp"
 #include "apnav/thread_pool.hpp"
 #include "apnav/world.hpp"
@@ -78,17 +80,10 @@ struct Env {
   double path_length = 0.0;
 };
 
-/// The fixed part of the observation vector, before the depth latent (docs/OBSERVATIONS.md).
-inline constexpr int kStateBaseDim = 20;
-
-/// One named block of the observation vector.
-struct ObservationField {
-  std::string name;
-  int size;
-  std::string meaning;
-};
-/// The observation vector's blocks in order (the depth latent last, `latent_dim` wide).
-std::vector<ObservationField> observation_layout(int latent_dim);
+/// The trajectory CSV (`apnav run --trajectory`, `apnav node sim --trajectory`): the header, and
+/// one row per env per control step (the state after the step).
+void write_trajectory_header(std::ostream& out);
+void write_trajectory_row(std::ostream& out, int step, int env_index, const Env& env);
 
 class VecEnv {
  public:
@@ -121,6 +116,9 @@ class VecEnv {
   /// Advances every active env by one control step with `raw_actions` (num_envs x 6). Envs whose
   /// episode ends are reset to their next episode at the end of the step (results in finished()).
   void step(std::span<const float> raw_actions);
+  /// Like step(), with physical commands (one per env) instead of raw actions: the action filters
+  /// are skipped. For hosts whose commands come from elsewhere (apnav node sim).
+  void step_commands(std::span<const Command> commands);
 
   [[nodiscard]] const Env& env(int i) const { return envs_.at(static_cast<std::size_t>(i)); }
   /// Episodes that ended during the last step(), in env order.
@@ -147,7 +145,10 @@ class VecEnv {
   void reset_env(Env& e, std::uint64_t episode, bool active);
   /// The next episode to start, and whether there is one.
   std::pair<std::uint64_t, bool> take_episode();
-  void step_env(Env& e, std::span<const float> raw);
+  /// One env's control step: `given` if set, else the filters applied to `raw`.
+  void step_env(Env& e, std::span<const float> raw, const Command* given);
+  /// Episode bookkeeping and resets after the envs have stepped.
+  void finish_step();
   /// Renders the sensors and updates the maps from the env's current state.
   void perceive(Env& e);
   void compute_reward(Env& e, bool first_step);

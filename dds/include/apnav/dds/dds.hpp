@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "apnav/config/archive.hpp"
 #include "builtin_interfaces.h"
 #include "geometry_msgs.h"
 #include "nav_msgs.h"
@@ -31,6 +32,7 @@ struct MessageType;
   };
 APNAV_DDS_MESSAGE(builtin_interfaces_msg_dds__Time_, "builtin_interfaces/msg/Time")
 APNAV_DDS_MESSAGE(std_msgs_msg_dds__Header_, "std_msgs/msg/Header")
+APNAV_DDS_MESSAGE(std_msgs_msg_dds__String_, "std_msgs/msg/String")
 APNAV_DDS_MESSAGE(std_msgs_msg_dds__Float64_, "std_msgs/msg/Float64")
 APNAV_DDS_MESSAGE(std_msgs_msg_dds__UInt8MultiArray_, "std_msgs/msg/UInt8MultiArray")
 APNAV_DDS_MESSAGE(geometry_msgs_msg_dds__PoseStamped_, "geometry_msgs/msg/PoseStamped")
@@ -45,6 +47,12 @@ struct QosSettings {
   bool reliable = true;
   int depth = 1;                 ///< keep-last history depth
   bool transient_local = false;  ///< late joiners get the last sample (ROS 2 "transient local")
+  template <class A>
+  void describe(A& a) {
+    a("reliable", reliable, "reliable (true) or best effort (false); a reliable reader does not match a best-effort writer");
+    a("depth", depth, "keep-last history depth", config::between(1, 1000));
+    a("transient_local", transient_local, "late joiners get the last sample; such a reader needs a transient-local writer");
+  }
 };
 
 /// The DDS topic name of a ROS 2 topic: "/a/b" -> "rt/a/b". Throws apnav::Error on names ROS 2
@@ -146,6 +154,8 @@ class Reader {
   bool wait(double timeout_s) {
     return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9)) > 0;
   }
+  /// The read condition (for a WaitSet over several readers).
+  [[nodiscard]] dds_entity_t condition() const { return condition_; }
   [[nodiscard]] int matched() const {
     dds_subscription_matched_status_t st{};
     dds_get_subscription_matched_status(reader_, &st);
@@ -155,6 +165,27 @@ class Reader {
  private:
   std::string topic_name_;
   dds_entity_t reader_ = 0, waitset_ = 0, condition_ = 0;
+};
+
+/// Waits on several readers at once (a node's inputs).
+class WaitSet {
+ public:
+  explicit WaitSet(const Domain& d) : waitset_(check(dds_create_waitset(d.participant()), "waitset")) {}
+  ~WaitSet() { dds_delete(waitset_); }
+  WaitSet(const WaitSet&) = delete;
+  WaitSet& operator=(const WaitSet&) = delete;
+  template <class T>
+  void attach(const Reader<T>& r) {
+    check(dds_waitset_attach(waitset_, r.condition(), 0), "waitset attach");
+  }
+  /// Blocks until a reader has data or `timeout_s` passes; true when data is there.
+  bool wait(double timeout_s) {
+    const double t = timeout_s > 0 ? timeout_s : 0.0;
+    return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(t * 1e9)) > 0;
+  }
+
+ private:
+  dds_entity_t waitset_;
 };
 
 }  // namespace apnav::dds

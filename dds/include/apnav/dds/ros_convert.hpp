@@ -64,4 +64,32 @@ struct TwistStampedMessage {
 void to_twist(const Vec3& linear, double yaw_rate, double stamp, const std::string& frame_id, TwistStampedMessage& out);
 std::string from_twist(const geometry_msgs_msg_dds__TwistStamped_& msg, Vec3& linear, double& yaw_rate);
 
+struct PoseStampedMessage {
+  std::string frame_id;
+  geometry_msgs_msg_dds__PoseStamped_ msg{};
+};
+void to_pose_stamped(const Vec3& position, const Quat& orientation, double stamp, const std::string& frame_id,
+                     PoseStampedMessage& out);
+/// The position of a pose (a goal); refuses non-finite values.
+std::string from_pose_stamped(const geometry_msgs_msg_dds__PoseStamped_& msg, Vec3& position);
+
+/// Cell codes of an external local map on the wire.
+enum class GridEncoding {
+  kApnav,      ///< 0 unknown, 1 free, 2 occupied (apnav's LocalGrid)
+  kReference,  ///< 0 unknown, 1 occupied, 2 free (the authors' occupancy node)
+};
+/// A 21^3 ego-centric grid, C order (x, y, z), from a UInt8MultiArray; refuses other sizes and codes.
+std::string from_local_map(const std_msgs_msg_dds__UInt8MultiArray_& msg, GridEncoding encoding, LocalGrid& out);
+
+struct StringMessage {
+  std::string text;
+  std_msgs_msg_dds__String_ msg{};
+};
+void to_string_message(const std::string& text, StringMessage& out);
+
+/// Nearest-neighbour resampling of a depth image to `width` x `height` (the reference's
+/// "nearest-exact" resize for a camera whose resolution differs from the trained one).
+void resize_nearest(const std::vector<float>& in, int in_width, int in_height, int width, int height,
+                    std::vector<float>& out);
+
 }  // namespace apnav::dds

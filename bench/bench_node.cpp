@@ -1,0 +1,217 @@
+// bench_node: apnav's DDS nodes on loopback, two processes (docs/PERFORMANCE.md, "DDS nodes").
+//
+// 1. Latency. This process runs `node sim` in real time at 10 Hz (SimNode); a child process runs
+//    `apnav node policy` with trigger synchronized. Per control step: the sensors published (goal,
+//    odometry, joint states, depth image) -> the velocity setpoint for that stamp received back.
+//    Measured: the shipped policy. Baseline, same run: the same scenario with the hover policy
+//    (DDS transport both ways + depth conversion + mapping + encoder, no network).
+// 2. Rate under a flood. The child runs the shipped policy with trigger timer at 10 Hz; this process
+//    feeds it inputs at 20 Hz and receives its commands; measured: with a thread writing the
+//    odometry topic as fast as it can; baseline: without. Intervals between received commands.
+//
+//   build/bin/bench_node [--episodes N] [--seconds S]
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "apnav/dds/nodes.hpp"
+#include "apnav/dds/ros_convert.hpp"
+#include "apnav/plugin/registry.hpp"
+#include "process_support.hpp"
+
+using namespace apnav;
+namespace D = apnav::dds;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+const std::string kSource = APNAV_SOURCE_DIR;
+const std::string kShipped = kSource + "/configs/shipped/active_grid_nt.yaml";
+// The shipped scenario's perception with the base scenario's hover policy.
+const std::string kHoverScenario = kSource + "/configs/variants/active_grid_nt.yaml";
+const std::vector<std::string> kHoverSets = {"mapping.local_map.pixel_stride=2", "mapping.ground_truth.pixel_stride=2"};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The lines of the child's summary (everything after its first "apnav node policy: N commands").
+std::string summary(const std::string& log) {
+  const auto at = log.find(" commands from the policy");
+  if (at == std::string::npos) return log;
+  return log.substr(log.rfind('\n', at) + 1);
+}
+
+struct Child {
+  Child(const std::string& scenario, const std::vector<std::string>& sets, const std::string& ns, const std::string& trigger,
+        const std::string& log)
+      : log(log) {
+    std::vector<std::string> a = {APNAV_CLI, "node", "policy", scenario, "-n", "namespace=" + ns, "-n", "policy.trigger=" + trigger};
+    for (const auto& s : sets) a.insert(a.end(), {"--set", s});
+    pid = test::spawn(a, log);
+  }
+  std::string stop() {
+    kill(pid, SIGTERM);
+    test::wait_for(pid, 30);
+    return summary(read_text(log));
+  }
+  std::string log;
+  pid_t pid;
+};
+
+struct Latency {
+  std::vector<double> s;
+  std::uint64_t steps = 0, stale = 0;
+  int successes = 0, episodes = 0;
+};
+
+Latency measure_latency(const std::string& policy_scenario, const std::vector<std::string>& policy_sets, int episodes,
+                        const std::string& tag, std::string& child_summary) {
+  PluginRegistry registry(PluginRegistry::default_search_path());
+  Scenario scenario = Scenario::load(kShipped, {}, registry);
+  RobotModel robot = RobotModel::load(scenario.spec().robot);
+  D::NodeSettings s;
+  s.ros_namespace = "/bench_" + tag + std::to_string(getpid());
+  s.sim.mode = "realtime";
+  Child child(policy_scenario, policy_sets, s.ros_namespace, "synchronized", "/tmp/bench_node_" + tag + ".log");
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the child loads its policy and finds the topics
+  D::SimNode::Options o;
+  o.episodes = episodes;
+  D::SimNode sim(s, scenario, robot, o);
+  std::atomic<bool> stop{false};
+  const auto r = sim.run(stop);
+  child_summary = child.stop();
+  Latency l;
+  l.s = r.latencies_s;
+  l.steps = r.steps;
+  l.stale = r.stale_commands;
+  l.episodes = static_cast<int>(r.episodes.size());
+  for (const auto& e : r.episodes) l.successes += e.outcome == Outcome::kSuccess;
+  return l;
+}
+
+struct Rate {
+  std::vector<double> intervals_s;
+  std::uint64_t flood_messages = 0;
+  double seconds = 0;
+};
+
+Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
+  D::NodeSettings s;
+  s.ros_namespace = std::string("/bench_rate") + (flood ? "_flood" : "") + std::to_string(getpid());
+  Child child(kShipped, {}, s.ros_namespace, "timer", std::string("/tmp/bench_node_rate") + (flood ? "_flood" : "") + ".log");
+  D::Domain domain(s.domain_id, s.dds_config);
+  D::Writer<nav_msgs_msg_dds__Odometry_> odom(domain, s.topic(s.topics.odometry), {true, 1, false});
+  D::Writer<sensor_msgs_msg_dds__Image_> depth(domain, s.topic(s.topics.depth), {true, 1, false});
+  D::Writer<sensor_msgs_msg_dds__JointState_> joints(domain, s.topic(s.topics.camera_joint_states), {true, 1, false});
+  D::Writer<geometry_msgs_msg_dds__PoseStamped_> goal(domain, s.topic(s.topics.goal), {true, 1, true});
+  D::Reader<geometry_msgs_msg_dds__TwistStamped_> velocity(domain, s.topic(s.topics.velocity_setpoint), {true, 100, false});
+  DepthFrame frame;
+  frame.width = 240;
+  frame.height = 135;
+  frame.metres.assign(240 * 135, 6.0f);
+  VehicleState v;
+  v.position = Vec3(0, 0, 1.5);
+  std::atomic<bool> feeding{true}, flooding{false};
+  std::atomic<std::uint64_t> flooded{0};
+  std::thread feeder([&] {
+    D::OdometryMessage om;
+    D::JointStateMessage jm;
+    D::ImageMessage im;
+    D::PoseStampedMessage gm;
+    D::to_pose_stamped(Vec3(50, 0, 1.5), Quat::Identity(), 1.0, "odom", gm);
+    for (int k = 0; feeding; ++k) {
+      const double t = 1.0 + 0.05 * k;
+      goal.write(gm.msg);
+      D::to_odometry(v, t, "odom", "base_link", om);
+      odom.write(om.msg);
+      D::to_joint_state(s.camera_joints, {0.0, 0.0}, t, jm);
+      joints.write(jm.msg);
+      D::to_image(frame, t, "camera", D::DepthEncoding::k32FC1, im);
+      depth.write(im.msg);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  std::thread flooder([&] {
+    D::Writer<nav_msgs_msg_dds__Odometry_> w(domain, s.topic(s.topics.odometry), {true, 1, false});
+    D::OdometryMessage om;
+    while (!flooding && feeding) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (std::uint64_t i = 0; flooding; ++i) {
+      D::to_odometry(v, 1e6 + 1e-6 * static_cast<double>(i), "odom", "base_link", om);
+      w.write(om.msg);
+      ++flooded;
+    }
+  });
+  // Wait until the node flies (its first commands), then measure.
+  for (auto t0 = Clock::now(); std::chrono::duration<double>(Clock::now() - t0).count() < 30;) {
+    if (velocity.take_all([](const auto&) {}) > 3) break;
+    velocity.wait(0.1);
+  }
+  flooding = flood;
+  Rate r;
+  const auto t0 = Clock::now();
+  Clock::time_point last{};
+  while ((r.seconds = std::chrono::duration<double>(Clock::now() - t0).count()) < seconds) {
+    velocity.wait(0.05);
+    const auto now = Clock::now();
+    velocity.take_all([&](const auto&) {
+      if (last != Clock::time_point{}) r.intervals_s.push_back(std::chrono::duration<double>(now - last).count());
+      last = now;
+    });
+  }
+  flooding = false;
+  feeding = false;
+  feeder.join();
+  flooder.join();
+  r.flood_messages = flooded;
+  child_summary = child.stop();
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int episodes = 3;
+  double seconds = 10;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--episodes") episodes = std::atoi(argv[i + 1]);
+    else if (k == "--seconds") seconds = std::atof(argv[i + 1]);
+  }
+  std::string base_log, shipped_log, calm_log, flood_log;
+  const auto base = measure_latency(kHoverScenario, kHoverSets, episodes, "hover", base_log);
+  const auto shipped = measure_latency(kShipped, {}, episodes, "shipped", shipped_log);
+  auto line = [](const char* name, const Latency& l) {
+    return fmt::format("{}: {} steps, {} samples, latency p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms; {} steps without a "
+                       "fresh command; {}/{} episodes reached the goal\n",
+                       name, l.steps, l.s.size(), 1e3 * D::percentile(l.s, 50), 1e3 * D::percentile(l.s, 99),
+                       1e3 * D::percentile(l.s, 100), l.stale, l.successes, l.episodes);
+  };
+  std::cout << "sensor publish -> command received, 10 Hz real time, loopback, two processes\n"
+            << line("  baseline (hover policy: transport, depth conversion, map, encoder)", base)
+            << line("  shipped policy (the same + the actor-critic network)", shipped)
+            << "  policy node (shipped): " << shipped_log;
+
+  const auto calm = measure_rate(false, seconds, calm_log);
+  const auto flood = measure_rate(true, seconds, flood_log);
+  auto rate = [](const char* name, const Rate& r) {
+    return fmt::format("{}: {:.2f} commands/s, interval p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms; flood {:.0f} odometry msgs/s\n",
+                       name, static_cast<double>(r.intervals_s.size()) / r.seconds, 1e3 * D::percentile(r.intervals_s, 50),
+                       1e3 * D::percentile(r.intervals_s, 99), 1e3 * D::percentile(r.intervals_s, 100),
+                       static_cast<double>(r.flood_messages) / r.seconds);
+  };
+  std::cout << "policy node command rate, trigger timer at 10 Hz, inputs at 20 Hz\n"
+            << rate("  baseline (no flood)", calm) << rate("  flood on the odometry topic", flood)
+            << "  policy node (flooded): " << flood_log;
+  return 0;
+}
