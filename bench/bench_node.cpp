@@ -9,6 +9,8 @@
 //    feeds it inputs at 20 Hz and receives its commands; measured: with a thread writing the
 //    odometry topic as fast as it can; baseline: without. Intervals between received commands.
 //
+// A one-episode warm-up run comes first and is not reported.
+//
 //   build/bin/bench_node [--episodes N] [--seconds S]
 #include <fmt/format.h>
 
@@ -189,6 +191,8 @@ int main(int argc, char** argv) {
     else if (k == "--seconds") seconds = std::atof(argv[i + 1]);
   }
   std::string base_log, shipped_log, calm_log, flood_log;
+  // Warm-up (not reported): the first run in a process pays for first-touch pages and caches.
+  (void)measure_latency(kHoverScenario, kHoverSets, 1, "warmup", base_log);
   const auto base = measure_latency(kHoverScenario, kHoverSets, episodes, "hover", base_log);
   const auto shipped = measure_latency(kShipped, {}, episodes, "shipped", shipped_log);
   auto line = [](const char* name, const Latency& l) {
