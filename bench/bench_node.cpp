@@ -3,8 +3,9 @@
 // 1. Latency. This process runs `node sim` in real time at 10 Hz (SimNode); a child process runs
 //    `apnav node policy` with trigger synchronized. Per control step: the sensors published (goal,
 //    odometry, joint states, depth image) -> the velocity setpoint for that stamp received back.
-//    Measured: the shipped policy. Baseline, same run: the same scenario with the hover policy
-//    (DDS transport both ways + depth conversion + mapping + encoder, no network).
+//    Measured: the shipped policy; the same scenario with the hover policy (the node's work without
+//    the network). Baseline, same run: an echo process (this binary with --echo) that answers each
+//    depth image with a command of its stamp: DDS transport of the same messages, no processing.
 // 2. Rate under a flood. The child runs the shipped policy with trigger timer at 10 Hz; this process
 //    feeds it inputs at 20 Hz and receives its commands; measured: with a thread writing the
 //    odometry topic as fast as it can; baseline: without. Intervals between received commands.
@@ -16,6 +17,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -54,12 +56,49 @@ std::string summary(const std::string& log) {
   return log.substr(log.rfind('\n', at) + 1);
 }
 
+/// --echo NAMESPACE: answer every depth image with a zero command of its stamp, until SIGTERM.
+std::atomic<bool> g_stop{false};
+extern "C" void on_term(int) { g_stop = true; }
+
+int run_echo(const std::string& ns) {
+  std::signal(SIGTERM, on_term);
+  D::NodeSettings s;
+  s.ros_namespace = ns;
+  D::Domain domain(s.domain_id, s.dds_config);
+  D::Reader<nav_msgs_msg_dds__Odometry_> odom(domain, s.topic(s.topics.odometry), s.qos.sensors);
+  D::Reader<sensor_msgs_msg_dds__JointState_> joints(domain, s.topic(s.topics.camera_joint_states), s.qos.sensors);
+  D::Reader<sensor_msgs_msg_dds__Image_> depth(domain, s.topic(s.topics.depth), s.qos.sensors);
+  D::Writer<geometry_msgs_msg_dds__TwistStamped_> velocity(domain, s.topic(s.topics.velocity_setpoint), s.qos.commands);
+  D::Writer<sensor_msgs_msg_dds__JointState_> camera(domain, s.topic(s.topics.camera_setpoint), s.qos.commands);
+  D::WaitSet ws(domain);
+  ws.attach(depth);
+  D::TwistStampedMessage tm;
+  D::JointStateMessage jm;
+  while (!g_stop) {
+    ws.wait(0.05);
+    odom.take_all([](const auto&) {});
+    joints.take_all([](const auto&) {});
+    depth.take_all([&](const sensor_msgs_msg_dds__Image_& m) {
+      D::to_twist(Vec3::Zero(), 0.0, 0.0, "base_link", tm);
+      tm.msg.header.stamp = m.header.stamp;
+      D::to_joint_state(s.camera_joints, {0.0, 0.0}, 0.0, jm);
+      jm.msg.header.stamp = m.header.stamp;
+      velocity.write(tm.msg);
+      camera.write(jm.msg);
+    });
+  }
+  return 0;
+}
+
+std::string g_self;  // this binary, for the echo child
+
 struct Child {
   Child(const std::string& scenario, const std::vector<std::string>& sets, const std::string& ns, const std::string& trigger,
         const std::string& log)
       : log(log) {
     std::vector<std::string> a = {APNAV_CLI, "node", "policy", scenario, "-n", "namespace=" + ns, "-n", "policy.trigger=" + trigger};
     for (const auto& s : sets) a.insert(a.end(), {"--set", s});
+    if (scenario.empty()) a = {g_self, "--echo", ns};
     pid = test::spawn(a, log);
   }
   std::string stop() {
@@ -183,6 +222,8 @@ Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  g_self = std::filesystem::canonical("/proc/self/exe").string();
+  if (argc == 3 && std::string(argv[1]) == "--echo") return run_echo(argv[2]);
   int episodes = 3;
   double seconds = 10;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -193,6 +234,8 @@ int main(int argc, char** argv) {
   std::string base_log, shipped_log, calm_log, flood_log;
   // Warm-up (not reported): the first run in a process pays for first-touch pages and caches.
   (void)measure_latency(kHoverScenario, kHoverSets, 1, "warmup", base_log);
+  std::string echo_log;
+  const auto echo = measure_latency("", {}, episodes, "echo", echo_log);
   const auto base = measure_latency(kHoverScenario, kHoverSets, episodes, "hover", base_log);
   const auto shipped = measure_latency(kShipped, {}, episodes, "shipped", shipped_log);
   auto line = [](const char* name, const Latency& l) {
@@ -202,7 +245,8 @@ int main(int argc, char** argv) {
                        1e3 * D::percentile(l.s, 100), l.stale, l.successes, l.episodes);
   };
   std::cout << "sensor publish -> command received, 10 Hz real time, loopback, two processes\n"
-            << line("  baseline (hover policy: transport, depth conversion, map, encoder)", base)
+            << line("  baseline (echo: DDS transport of the same messages, no processing)", echo)
+            << line("  policy node, hover policy (depth conversion, map, encoder, no network)", base)
             << line("  shipped policy (the same + the actor-critic network)", shipped)
             << "  policy node (shipped): " << shipped_log;
 
