@@ -7,6 +7,7 @@
 
 #include "apnav/error.hpp"
 #include "apnav/rng.hpp"
+#include "compute_threads.hpp"
 #include "policy_file.hpp"
 
 namespace apnav::learning {
@@ -23,7 +24,7 @@ ActorCriticModel::ActorCriticModel(const std::filesystem::path& file, int thread
   auto ar = open_policy_archive(file);
   impl_->net = load_network(ar, file);
   impl_->net->eval();
-  if (threads > 0) torch::set_num_threads(threads);
+  set_compute_threads(threads);
 }
 
 ActorCriticModel::~ActorCriticModel() = default;

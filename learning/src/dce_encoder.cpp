@@ -1,6 +1,7 @@
 #include "apnav/learning/dce_encoder.hpp"
 
 #include "apnav/error.hpp"
+#include "compute_threads.hpp"
 #include "dce_vae.hpp"
 
 namespace apnav::learning {
@@ -26,7 +27,7 @@ DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::u
   impl_->vae->eval();
   impl_->sample = sample;
   impl_->gen = at::detail::createCPUGenerator(seed);
-  if (threads > 0) torch::set_num_threads(threads);
+  set_compute_threads(threads);
 }
 
 std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architecture, std::uint64_t seed, int threads) {
@@ -36,7 +37,7 @@ std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architectur
   e->impl_->vae = make_vae(parse_dce_architecture(architecture), 64);
   e->impl_->vae->eval();
   e->impl_->gen = at::detail::createCPUGenerator(seed);
-  if (threads > 0) torch::set_num_threads(threads);
+  set_compute_threads(threads);
   return e;
 }
 

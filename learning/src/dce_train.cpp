@@ -9,6 +9,7 @@
 
 #include "apnav/error.hpp"
 #include "apnav/pictures.hpp"
+#include "compute_threads.hpp"
 #include "dce_vae.hpp"
 
 namespace apnav::learning {
@@ -90,7 +91,7 @@ void write_example(const torch::Tensor& img, const Data& d, const fs::path& file
 DceTrainResult train_dce(const DceTrainOptions& o) {
   torch::manual_seed(o.seed);
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  torch::set_num_threads(threads);
+  set_compute_threads(threads);
   Data d = load(o.data);
   const std::int64_t n = d.depth.size(0);
   const std::int64_t n_eval = std::max<std::int64_t>(1, static_cast<std::int64_t>(o.held_out * static_cast<double>(n)));

@@ -20,6 +20,7 @@
 #include "apnav/scenario.hpp"
 #include "apnav/sim/vec_env.hpp"
 #include "apnav/thread_pool.hpp"
+#include "compute_threads.hpp"
 #include "policy_file.hpp"
 #include "ppo_loss.hpp"
 
@@ -576,7 +577,7 @@ TrainResult Trainer::run() {
   // APPO: the learner gets half the threads, the collector (envs + inference) the rest, running at
   // the same time; PPO: both stages use every thread in turn. Never more compute threads than cores.
   const int learner_threads = std::max(1, threads / 2);
-  torch::set_num_threads(appo ? threads - learner_threads : threads);
+  set_compute_threads(appo ? threads - learner_threads : threads);
 
   const fs::path out = req_.out;
   const fs::path latest = out / "checkpoint_latest.pt";
@@ -676,7 +677,7 @@ TrainResult Trainer::run() {
       double learn_s = 0;
       std::thread learner([&] {
         try {
-          torch::set_num_threads(learner_threads);  // this thread's LibTorch team
+          set_compute_threads(learner_threads);  // this thread's LibTorch team
           const double t0 = now_s();
           learn(buf[cur], m);
           learn_s = now_s() - t0;

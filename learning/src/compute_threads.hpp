@@ -1,0 +1,28 @@
+// LibTorch's thread count, and the one BLAS setting that goes with it.
+#pragma once
+
+#include <dlfcn.h>
+#include <torch/torch.h>
+
+namespace apnav::learning {
+
+/// Sets LibTorch's intra-op team to `threads` and keeps OpenBLAS (Debian's BLAS for LibTorch) on the
+/// calling thread: LibTorch parallelises around its BLAS calls itself, and OpenBLAS's own pthread
+/// pool on top made 4 compute threads on 2 cores, spinning in sched_yield (bench_train: 372 -> 490
+/// env steps/s end to end with it at 1). Other BLAS libraries lack the symbol and are left alone.
+inline void set_compute_threads(int threads) {
+  if (threads > 0) torch::set_num_threads(threads);
+  using SetThreads = void (*)(int);
+  void* sym = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+  // Loaded by a plugin (RTLD_LOCAL), OpenBLAS is not in the global scope: look in the library itself.
+  for (const char* lib : {"libopenblas.so.0", "libblas.so.3"}) {
+    if (sym != nullptr) break;
+    if (void* h = dlopen(lib, RTLD_LAZY | RTLD_NOLOAD)) {
+      sym = dlsym(h, "openblas_set_num_threads");
+      dlclose(h);
+    }
+  }
+  if (sym != nullptr) reinterpret_cast<SetThreads>(sym)(1);
+}
+
+}  // namespace apnav::learning
