@@ -203,6 +203,11 @@ int main(int argc, char** argv) {
   std::printf("  the same with pixel_stride 2 in both maps       %.3f  (the shipped policy's setup)\n", full_s2);
   std::printf("  + DCE CPU default (stride 2: training setup)    %.3f  (encoder %.3f)\n", with_dce, with_dce - full_s2);
   std::printf("  paper DCE 270x480, stride 1                     %.3f  (encoder %.3f)\n", with_dce_paper, with_dce_paper - full);
+  // The fast training setup (configs/shipped/active_grid_nt_fast.yaml): half-resolution camera.
+  const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
+                                              "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
+  const double fast = env_step_ms(file, fast_sets, reg, robot, 40);
+  std::printf("  fast setup: camera 120x68, maps stride 1 / 2   %.3f\n", fast);
 
   // End to end: collect + learn, every core.
   apnav::learning::TrainSettings s;
@@ -216,6 +221,15 @@ int main(int argc, char** argv) {
     std::printf("end to end, shipped setup (%s, 64 envs x 32 steps, pooled depth code, resnet2d grid, pixel stride 2): "
                 "%.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
                 mode, e.steps_per_s, e.collect_s, e.learn_s);
+  }
+  {
+    auto f = s;
+    f.mode = "ppo";
+    f.ppo.epochs = 2;
+    const auto e = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast");
+    std::printf("end to end, fast setup (ppo, 2 epochs, camera 120x68, pooled depth code, resnet2d grid, maps at stride 1 / 2): "
+                "%.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
+                e.steps_per_s, e.collect_s, e.learn_s);
   }
   {
     s.mode = "ppo";

@@ -197,6 +197,46 @@ TEST(DdsMessages, MultiArrayAndFloat64RoundTrip) {
   std_msgs_msg_dds__Float64_ f{};
   f.data = -12.5;
   round_trip("/servo_pitch_target", f, [&](const std_msgs_msg_dds__Float64_& s) { EXPECT_DOUBLE_EQ(s.data, -12.5); });
+  D::StringMessage text;
+  D::to_string_message("hold: odometry stale (0.42 s old)", text);
+  round_trip("/apnav/status", text.msg, [&](const std_msgs_msg_dds__String_& s) {
+    EXPECT_STREQ(s.data, "hold: odometry stale (0.42 s old)");
+  });
+  EXPECT_STREQ(D::MessageType<std_msgs_msg_dds__String_>::descriptor()->m_typename, "std_msgs::msg::dds_::String_");
+}
+
+// The external local map: the authors' occupancy node's codes (0 unknown, 1 occupied, 2 free) or
+// apnav's; other sizes and codes are refused.
+TEST(RosConvert, ExternalLocalMapsAreRemappedAndChecked) {
+  std::vector<std::uint8_t> cells(apnav::LocalGrid::kCells, 0);
+  cells[5] = 1;
+  cells[6] = 2;
+  std_msgs_msg_dds__UInt8MultiArray_ m{};
+  m.data._length = m.data._maximum = static_cast<std::uint32_t>(cells.size());
+  m.data._buffer = cells.data();
+  apnav::LocalGrid g;
+  ASSERT_EQ(D::from_local_map(m, D::GridEncoding::kReference, g), "");
+  EXPECT_EQ(g.cells[5], apnav::LocalGrid::kOccupied);
+  EXPECT_EQ(g.cells[6], apnav::LocalGrid::kFree);
+  EXPECT_EQ(g.cells[7], apnav::LocalGrid::kUnknown);
+  ASSERT_EQ(D::from_local_map(m, D::GridEncoding::kApnav, g), "");
+  EXPECT_EQ(g.cells[5], apnav::LocalGrid::kFree);
+  cells[9] = 7;
+  EXPECT_THAT(D::from_local_map(m, D::GridEncoding::kApnav, g), HasSubstr("code 7"));
+  m.data._length = 100;
+  EXPECT_THAT(D::from_local_map(m, D::GridEncoding::kApnav, g), HasSubstr("expected 21^3"));
+}
+
+TEST(RosConvert, NearestResizeKeepsSourcePixels) {
+  // 4 x 2 -> 2 x 1: each output pixel is the source pixel nearest its centre.
+  const std::vector<float> in = {1, 2, 3, 4, 5, 6, 7, 8};
+  std::vector<float> out;
+  D::resize_nearest(in, 4, 2, 2, 1, out);
+  EXPECT_EQ(out, (std::vector<float>{6, 8}));
+  D::resize_nearest(in, 4, 2, 8, 4, out);
+  ASSERT_EQ(out.size(), 32u);
+  EXPECT_EQ(out[0], 1);
+  EXPECT_EQ(out[31], 8);
 }
 
 // Across processes on the loopback interface with the shipped configuration: a child process (this
