@@ -37,10 +37,11 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 const std::string kSource = APNAV_SOURCE_DIR;
-const std::string kShipped = kSource + "/configs/shipped/active_grid_nt.yaml";
+const std::string kShipped = kSource + "/configs/shipped/active_grid_nt_fast.yaml";
 // The shipped scenario's perception with the base scenario's hover policy.
 const std::string kHoverScenario = kSource + "/configs/variants/active_grid_nt.yaml";
-const std::vector<std::string> kHoverSets = {"mapping.local_map.pixel_stride=2", "mapping.ground_truth.pixel_stride=2"};
+const std::vector<std::string> kHoverSets = {"sensors.depth.width=120", "sensors.depth.height=68",
+                                             "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -158,9 +159,9 @@ Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
   D::Writer<geometry_msgs_msg_dds__PoseStamped_> goal(domain, s.topic(s.topics.goal), {true, 1, true});
   D::Reader<geometry_msgs_msg_dds__TwistStamped_> velocity(domain, s.topic(s.topics.velocity_setpoint), {true, 100, false});
   DepthFrame frame;
-  frame.width = 240;
-  frame.height = 135;
-  frame.metres.assign(240 * 135, 6.0f);
+  frame.width = 120;  // the shipped scenario's camera
+  frame.height = 68;
+  frame.metres.assign(120 * 68, 6.0f);
   VehicleState v;
   v.position = Vec3(0, 0, 1.5);
   std::atomic<bool> feeding{true}, flooding{false};

@@ -336,7 +336,7 @@ std::vector<std::vector<std::string>> read_csv(const std::string& path) {
 #ifdef APNAV_WITH_TORCH
 TEST(NodeIntegration, SimAndPolicyProcessesReachTheGoalAndMatchTheInProcessRun) {
   test::TempDir dir;
-  const std::string scenario = std::string(APNAV_SOURCE_DIR) + "/configs/shipped/active_grid_nt.yaml";
+  const std::string scenario = std::string(APNAV_SOURCE_DIR) + "/configs/shipped/active_grid_nt_fast.yaml";
   std::vector<std::string> sets = {"--set", "world.num_obstacles=10"};
   for (const auto& o : test::exact_observation_overrides()) sets.insert(sets.end(), {"--set", o});
   const std::string ns = unique_namespace("integration");
