@@ -43,13 +43,6 @@ const std::string kHoverScenario = kSource + "/configs/variants/active_grid_nt.y
 const std::vector<std::string> kHoverSets = {"sensors.depth.width=120", "sensors.depth.height=68",
                                              "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// The lines of the child's summary (everything after its first "apnav node policy: N commands").
 std::string summary(const std::string& log) {
   const auto at = log.find(" commands from the policy");
@@ -105,7 +98,7 @@ struct Child {
   std::string stop() {
     kill(pid, SIGTERM);
     test::wait_for(pid, 30);
-    return summary(read_text(log));
+    return summary(test::read_text(log));
   }
   std::string log;
   pid_t pid;

@@ -312,13 +312,6 @@ TEST(PolicyNode, RefusesAnExternalMapForAScenarioWithoutTheGrid) {
 // ---------------------------------------------------------------- two processes on loopback
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::vector<std::vector<std::string>> read_csv(const std::string& path) {
   std::vector<std::vector<std::string>> rows;
   std::ifstream in(path);
@@ -354,8 +347,8 @@ TEST(NodeIntegration, SimAndPolicyProcessesReachTheGoalAndMatchTheInProcessRun) 
   const int sim_rc = test::wait_for(sim, 300);
   kill(policy, SIGTERM);
   const int policy_rc = test::wait_for(policy, 30);
-  const std::string sim_log = read_text((dir.path() / "sim.log").string());
-  const std::string policy_log = read_text((dir.path() / "policy.log").string());
+  const std::string sim_log = test::read_text((dir.path() / "sim.log").string());
+  const std::string policy_log = test::read_text((dir.path() / "policy.log").string());
   ASSERT_EQ(sim_rc, 0) << sim_log;
   EXPECT_EQ(policy_rc, 0) << policy_log;  // SIGTERM is a clean stop
   EXPECT_THAT(sim_log, HasSubstr("episode 0: success"));
