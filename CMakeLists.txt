@@ -22,6 +22,11 @@ endif()
 if(APNAV_NATIVE)
   add_compile_options(-march=native)
 endif()
+# Calls inside a shared library (libapnav_core) go through its PLT and are never inlined unless the
+# compiler may assume no other library interposes them: the voxel map's per-cell helpers were such calls.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 include(GNUInstallDirs)
 # Build tree mirrors the install tree, so the plugin directory is found the same way in both.
@@ -34,6 +39,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
 
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)  # the env loops share LibTorch's OpenMP runtime (core/include/apnav/thread_pool.hpp)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)

@@ -71,7 +71,10 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
     if (!coherent) {
       walk(o, e, [&](int x, int y, int z, int) {
         const std::size_t s = FrameStamps::slot(x, y, z);
-        if (stamps.get(s) == 0) on_free(x, y, z, s);
+        if (stamps.get(s) == 0) {
+          stamps.set(s, 1);
+          on_free(x, y, z);
+        }
         return true;
       });
       continue;
@@ -96,14 +99,20 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
         return true;
       }
       run = 0;
-      if (m == 0) on_free(x, y, z, s);
+      if (m == 0) {
+        stamps.set(s, 1);
+        on_free(x, y, z);
+      }
       return true;
     });
     if (!stopped) {
       const Eigen::Vector3i oc = floor_cell(o);
       if (oc != floor_cell(e)) {
         const std::size_t s = FrameStamps::slot(oc.x(), oc.y(), oc.z());
-        if (stamps.get(s) == 0) on_free(oc.x(), oc.y(), oc.z(), s);
+        if (stamps.get(s) == 0) {
+          stamps.set(s, 1);
+          on_free(oc.x(), oc.y(), oc.z());
+        }
       }
     }
   }
@@ -226,10 +235,21 @@ void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run) {
     stamps_.set(c, 2);
     update(slot(c), true);
   }
-  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, stamps_, [&](int x, int y, int z, std::size_t s) {
-    stamps_.set(s, 1);
-    const Eigen::Vector3i c(x, y, z);
-    if (in_region(c)) update(slot(c), false);
+  // Locals, not members, in the loop (see FrameStamps::View).
+  float* const log_odds = log_odds_.data();
+  std::uint8_t* const state = state_.data();
+  const Eigen::Vector3i lo = lo_;
+  const int side = side_, mask = mask_, log2 = log2_;
+  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, stamps_, [&](int x, int y, int z) {
+    if (static_cast<unsigned>(x - lo.x()) >= static_cast<unsigned>(side) ||
+        static_cast<unsigned>(y - lo.y()) >= static_cast<unsigned>(side) ||
+        static_cast<unsigned>(z - lo.z()) >= static_cast<unsigned>(side))
+      return;
+    const std::size_t s = (static_cast<std::size_t>(x & mask) << (2 * log2)) |
+                          (static_cast<std::size_t>(y & mask) << log2) | static_cast<std::size_t>(z & mask);
+    const float l = std::max(log_odds[s] + kMiss, kMin);  // a miss only lowers: no upper clamp needed
+    log_odds[s] = l;
+    state[s] = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
   });
 }
 
@@ -311,10 +331,7 @@ std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run) {
     stamps_.set(c, 2);
     mark(c);
   }
-  free_space(rays, off, inv, merge_run, stamps_, [&](int x, int y, int z, std::size_t s) {
-    stamps_.set(s, 1);
-    mark(Eigen::Vector3i(x, y, z));
-  });
+  free_space(rays, off, inv, merge_run, stamps_, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
   observed_ += fresh;
   return fresh;
 }

@@ -79,6 +79,20 @@ class FrameStamps {
   [[nodiscard]] std::uint32_t get(const Eigen::Vector3i& c) const { return get(slot(c.x(), c.y(), c.z())); }
   void set(const Eigen::Vector3i& c, std::uint32_t mark) { set(slot(c.x(), c.y(), c.z()), mark); }
 
+  /// The marks of the current frame as plain values, for the traversal loop: held in locals, the
+  /// pointer and frame number are not reloaded after every byte stored (a uint8_t store may alias
+  /// any member, so through `this` the compiler must reload them).
+  struct View {
+    std::uint8_t* stamp;
+    std::uint32_t frame;
+    [[nodiscard]] std::uint32_t get(std::size_t slot) const {
+      const std::uint8_t v = stamp[slot];
+      return (v >> 2) == frame ? (v & 3u) : 0u;
+    }
+    void set(std::size_t slot, std::uint32_t mark) const { stamp[slot] = static_cast<std::uint8_t>((frame << 2) | mark); }
+  };
+  [[nodiscard]] View view() { return {stamp_.data(), frame_}; }
+
  private:
   std::vector<std::uint8_t> stamp_;
   std::uint32_t frame_ = 0;
