@@ -1,7 +1,8 @@
 // Training throughput on this machine: where an env step's time goes (physics, render, local map,
 // ground truth, depth encoder, policy inference, learner) and end-to-end env steps/s of `apnav
 // train` for the CPU default and for the paper's architecture, PPO and APPO, in the same run.
-// Run: build/bin/bench_train [SCENARIO] (default: configs/variants/active_grid_nt.yaml)
+// Run: build/bin/bench_train [SCENARIO] [--fast-only] (default: configs/variants/active_grid_nt.yaml;
+// --fast-only: the fast setup's lines alone, a minute instead of five)
 #include <malloc.h>
 
 #include <atomic>
@@ -140,9 +141,11 @@ EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, 
     ++n;
   };
   apnav::learning::train_policy(req);
+  // Stage times per 2,048 env steps, whatever the iteration's size.
+  const double per_2048 = 2048.0 / (static_cast<double>(s.num_envs) * s.rollout);
   e.steps_per_s /= n;
-  e.collect_s /= n;
-  e.learn_s /= n;
+  e.collect_s *= per_2048 / n;
+  e.learn_s *= per_2048 / n;
   return e;
 }
 
@@ -152,12 +155,49 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   const fs::path src = APNAV_SOURCE_DIR;
-  const fs::path file = argc > 1 ? fs::path(argv[1]) : src / "configs/variants/active_grid_nt.yaml";
+  fs::path file = src / "configs/variants/active_grid_nt.yaml";
+  bool fast_only = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--fast-only") fast_only = true;
+    else file = argv[i];
+  }
   apnav::PluginRegistry reg(apnav::PluginRegistry::default_search_path());
   auto base = apnav::Scenario::load(file, {}, reg);
   const auto robot = apnav::RobotModel::load(base.spec().robot);
   const fs::path tmp = fs::temp_directory_path() / "apnav_bench_train";
   fs::create_directories(tmp);
+
+  // The fast training setup (configs/shipped/active_grid_nt_fast.yaml): half-resolution camera.
+  const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
+                                              "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
+  apnav::learning::TrainSettings s;
+  s.num_envs = 64;
+  s.rollout = 32;
+  s.checkpoint_every = 1000;
+  auto fast_end_to_end = [&] {
+    auto f = s;
+    f.mode = "ppo";
+    f.ppo.epochs = 2;
+    const auto e = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast");
+    std::printf("end to end, fast setup (ppo, 64 envs x 32, 4 minibatches, 2 epochs, camera 120x68, pooled depth code, "
+                "resnet2d grid, maps at stride 1 / 2): %.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
+                e.steps_per_s, e.collect_s, e.learn_s);
+    // configs/train/active_grid_nt_fast_large_batch.yaml: the reference's minibatch of 2,048 samples.
+    f.num_envs = 128;
+    f.ppo.minibatches = 2;
+    const auto l = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast_lb");
+    std::printf("end to end, fast setup, large batch (ppo, 128 envs x 32, 2 minibatches of 2048, 2 epochs): %.0f env steps/s "
+                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+                l.steps_per_s, l.collect_s, l.learn_s);
+  };
+  if (fast_only) {
+    std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core\n",
+                env_step_ms(file, fast_sets, reg, robot, 40));
+    fast_end_to_end();
+    std::printf("threads: %d (envs and LibTorch together never exceed the cores)\n", apnav::ThreadPool::hardware_threads());
+    fs::remove_all(tmp);
+    return 0;
+  }
 
   // DCE weights of both architectures (untrained: the cost does not depend on the values).
   {
@@ -203,17 +243,10 @@ int main(int argc, char** argv) {
   std::printf("  the same with pixel_stride 2 in both maps       %.3f  (the shipped policy's setup)\n", full_s2);
   std::printf("  + DCE CPU default (stride 2: training setup)    %.3f  (encoder %.3f)\n", with_dce, with_dce - full_s2);
   std::printf("  paper DCE 270x480, stride 1                     %.3f  (encoder %.3f)\n", with_dce_paper, with_dce_paper - full);
-  // The fast training setup (configs/shipped/active_grid_nt_fast.yaml): half-resolution camera.
-  const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
-                                              "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
   const double fast = env_step_ms(file, fast_sets, reg, robot, 40);
   std::printf("  fast setup: camera 120x68, maps stride 1 / 2   %.3f\n", fast);
 
   // End to end: collect + learn, every core.
-  apnav::learning::TrainSettings s;
-  s.num_envs = 64;
-  s.rollout = 32;
-  s.checkpoint_every = 1000;
   const std::vector<std::string> cpu_sets = stride2;  // the shipped policy's setup: pooled encoder
   for (const char* mode : {"appo", "ppo"}) {
     s.mode = mode;
@@ -222,15 +255,7 @@ int main(int argc, char** argv) {
                 "%.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
                 mode, e.steps_per_s, e.collect_s, e.learn_s);
   }
-  {
-    auto f = s;
-    f.mode = "ppo";
-    f.ppo.epochs = 2;
-    const auto e = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast");
-    std::printf("end to end, fast setup (ppo, 2 epochs, camera 120x68, pooled depth code, resnet2d grid, maps at stride 1 / 2): "
-                "%.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
-                e.steps_per_s, e.collect_s, e.learn_s);
-  }
+  fast_end_to_end();
   {
     s.mode = "ppo";
     const auto e = train_rate(file, dce_sets, reg, robot, s, tmp / "run_dce");

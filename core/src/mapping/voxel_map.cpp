@@ -189,17 +189,20 @@ std::uint8_t RollingVoxelMap::state(const Eigen::Vector3i& c) const {
 float RollingVoxelMap::log_odds(const Eigen::Vector3i& c) const { return in_region(c) ? log_odds_[slot(c)] : 0.0f; }
 
 void RollingVoxelMap::clear_slab(int axis, int g) {
-  const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-  Eigen::Vector3i c;
-  c[axis] = g;
-  for (int i = 0; i < side_; ++i)
-    for (int j = 0; j < side_; ++j) {
-      c[a] = i;
-      c[b] = j;
-      const std::size_t s = slot(c);
-      state_[s] = LocalGrid::kUnknown;
-      log_odds_[s] = 0.0f;
-    }
+  // Slots are x-major (x, y, z): an x slab is one block, a y slab `side` runs, a z slab single cells.
+  const std::size_t n = static_cast<std::size_t>(side_);
+  const std::size_t i = static_cast<std::size_t>(g & mask_);
+  auto clear = [&](std::size_t first, std::size_t count) {
+    std::fill_n(state_.begin() + static_cast<std::ptrdiff_t>(first), count, LocalGrid::kUnknown);
+    std::fill_n(log_odds_.begin() + static_cast<std::ptrdiff_t>(first), count, 0.0f);
+  };
+  if (axis == 0) {
+    clear(i * n * n, n * n);
+  } else if (axis == 1) {
+    for (std::size_t x = 0; x < n; ++x) clear((x * n + i) * n, n);
+  } else {
+    for (std::size_t xy = 0; xy < n * n; ++xy) clear(xy * n + i, 1);
+  }
 }
 
 void RollingVoxelMap::recenter(const Vec3& p) {
