@@ -182,11 +182,14 @@ int main(int argc, char** argv) {
     std::printf("end to end, fast setup (ppo, 64 envs x 32, 4 minibatches, 2 epochs, camera 120x68, pooled depth code, "
                 "resnet2d grid, maps at stride 1 / 2): %.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
                 e.steps_per_s, e.collect_s, e.learn_s);
-    // configs/train/active_grid_nt_fast_large_batch.yaml: the reference's minibatch of 2,048 samples.
+    // configs/train/active_grid_nt_fast_large_batch.yaml: the reference's minibatch of 2,048 samples
+    // and the reference's grid channels.
     f.num_envs = 128;
     f.ppo.minibatches = 2;
+    f.network.grid_channels = {8, 16, 16};
     const auto l = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast_lb");
-    std::printf("end to end, fast setup, large batch (ppo, 128 envs x 32, 2 minibatches of 2048, 2 epochs): %.0f env steps/s "
+    std::printf("end to end, fast setup, large batch (ppo, 128 envs x 32, 2 minibatches of 2048, 2 epochs, grid channels 8/16/16): "
+                "%.0f env steps/s "
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
                 l.steps_per_s, l.collect_s, l.learn_s);
   };

@@ -1,5 +1,8 @@
 // Quadrotor dynamics and velocity control: hover, step response, yaw rate, frames of commands,
 // crashes at the right substep, determinism across thread counts.
+#include <atomic>
+#include <stdexcept>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,6 +10,7 @@
 #include "apnav/plugin/policy.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
 #include "apnav/sim/vec_env.hpp"
+#include "apnav/thread_pool.hpp"
 #include "sim_support.hpp"
 
 using apnav::Command;
@@ -344,4 +348,28 @@ TEST(World, CorridorMatchesThePaperRanges) {
     EXPECT_LE(l.start_yaw, apnav::kPi / 2);
     EXPECT_GT(l.goal.x() - l.start.x(), 6.5);  // opposite ends
   }
+}
+
+TEST(ThreadPool, CallsEveryIndexOnceAndRethrowsTheFirstError) {
+  apnav::ThreadPool pool(2);
+  EXPECT_EQ(pool.size(), std::min(2, apnav::ThreadPool::hardware_threads()));
+  std::vector<std::atomic<int>> calls(257);
+  pool.parallel_for(257, [&](int i) { calls[static_cast<std::size_t>(i)].fetch_add(1); });
+  for (const auto& c : calls) EXPECT_EQ(c.load(), 1);
+
+  // A throwing call does not stop the others; the error reaches the caller after the loop.
+  std::atomic<int> done{0};
+  EXPECT_THROW(pool.parallel_for(64,
+                                 [&](int i) {
+                                   if (i == 5) throw std::runtime_error("env 5 failed");
+                                   done.fetch_add(1);
+                                 }),
+               std::runtime_error);
+  EXPECT_EQ(done.load(), 63);
+
+  // A loop inside a loop runs on the calling thread (no second team, no deadlock).
+  std::atomic<int> inner{0};
+  pool.parallel_for(4, [&](int) { pool.parallel_for(8, [&](int) { inner.fetch_add(1); }); });
+  EXPECT_EQ(inner.load(), 32);
+  pool.parallel_for(0, [&](int) { ADD_FAILURE() << "no calls for n = 0"; });
 }
