@@ -13,6 +13,7 @@
 #include "apnav/plugin/policy.hpp"
 #include "apnav/sim/perception.hpp"
 #include "apnav/sim/types.hpp"
+#include "apnav/thread_pool.hpp"
 #include "apnav/world.hpp"
 
 namespace apnav::plugins {
@@ -60,12 +61,17 @@ class ExpertPolicy final : public Policy {
   void act(const ObservationBatch& obs, std::span<float> actions) override {
     if (obs.privileged == nullptr)
       throw Error("apnav.policy.expert needs the simulator's privileged view (it cannot run on a real robot)");
-    for (int i = 0; i < obs.num_envs; ++i) {
-      EnvPlan& e = envs_.at(static_cast<std::size_t>(i));
+    if (static_cast<std::size_t>(obs.num_envs) > envs_.size())
+      throw Error("apnav.policy.expert: configured for " + std::to_string(envs_.size()) + " envs, asked for " +
+                  std::to_string(obs.num_envs));
+    // Envs in parallel: each has its own plan and world, and a new episode's planning (voxelising
+    // the world, A*) takes milliseconds.
+    pool_.parallel_for(obs.num_envs, [&](int i) {
+      EnvPlan& e = envs_[static_cast<std::size_t>(i)];
       const PrivilegedView& pv = obs.privileged[i];
       if (!e.valid || e.episode != pv.episode || e.world != pv.world) prepare(e, pv);
       control(e, pv, actions.subspan(static_cast<std::size_t>(i) * kActionDim, kActionDim));
-    }
+    });
   }
 
  private:
@@ -242,6 +248,7 @@ class ExpertPolicy final : public Policy {
   }
 
   Config c_;
+  ThreadPool pool_;
   std::vector<EnvPlan> envs_;
 };
 
