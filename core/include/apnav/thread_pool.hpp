@@ -1,7 +1,9 @@
 // Data-parallel loops over environments, on the OpenMP runtime (GCC's libgomp) that LibTorch also
-// uses. One thread team serves the envs and the network in turn: a separate pool beside LibTorch's
-// team left that team's threads spinning while the envs ran (perf: 9 % of `apnav train`'s cycles in
-// libgomp), and it had one compute thread per core too many whenever both were awake.
+// uses. One thread team serves the envs and the network in turn. A pool of our own beside LibTorch's
+// team made one compute thread per core too many: LibTorch's idle worker spun on a core the envs
+// needed (perf: 9 % of `apnav train`'s cycles in libgomp). With one team, and indices handed out one
+// at a time (and the voxel traversal of the same commit), `apnav train` in the fast setup went from
+// 825 to 910 env steps/s (docs/PERFORMANCE.md).
 #pragma once
 
 #include <functional>
