@@ -183,7 +183,7 @@ bool RollingVoxelMap::in_region(const Eigen::Vector3i& c) const {
 }
 
 std::uint8_t RollingVoxelMap::state(const Eigen::Vector3i& c) const {
-  return in_region(c) ? state_[slot(c)] : LocalGrid::kUnknown;
+  return in_region(c) ? state_[slot(c)] : std::uint8_t{LocalGrid::kUnknown};
 }
 
 float RollingVoxelMap::log_odds(const Eigen::Vector3i& c) const { return in_region(c) ? log_odds_[slot(c)] : 0.0f; }
