@@ -3,7 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-# Evaluation of the shipped policy (models/policy_active_grid_nt_fast.pt, Active+Grid+n_t) on the default
+# Evaluation of the shipped policy (models/policy_active_grid_nt_fast_large_batch.pt, Active+Grid+n_t) on the default
 # scenario, the paper's 30-obstacle corridor; prints table.md.
 rm -rf runs/main
 build/bin/apnav eval --scenarios configs/shipped/active_grid_nt_fast.yaml --obstacles 30 --episodes 64 --seed 0 \
