@@ -2,7 +2,7 @@
 // ground truth, depth encoder, policy inference, learner) and end-to-end env steps/s of `apnav
 // train` for the CPU default and for the paper's architecture, PPO and APPO, in the same run.
 // Run: build/bin/bench_train [SCENARIO] [--fast-only] (default: configs/variants/active_grid_nt.yaml;
-// --fast-only: the fast setup's lines alone, a minute instead of five)
+// --fast-only: the fast setup's lines alone, two minutes instead of seven)
 #include <malloc.h>
 
 #include <atomic>
@@ -119,8 +119,10 @@ struct EndToEnd {
   double steps_per_s = 0, collect_s = 0, learn_s = 0;
 };
 
+/// Mean over iterations 2 .. iterations-1 (the first includes start-up, the last collects nothing).
 EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
-                    const apnav::RobotModel& robot, apnav::learning::TrainSettings s, const fs::path& out) {
+                    const apnav::RobotModel& robot, apnav::learning::TrainSettings s, const fs::path& out,
+                    int iterations = 4) {
   auto sc = apnav::Scenario::load(file, sets, reg);
   fs::remove_all(out);
   apnav::learning::TrainRequest req;
@@ -129,12 +131,12 @@ EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, 
   req.registry = &reg;
   req.settings = s;
   req.out = out;
-  req.max_iterations = 4;
+  req.max_iterations = iterations;
   req.progress = false;
   EndToEnd e;
   int n = 0;
   req.on_iteration = [&](const apnav::learning::IterationMetrics& m) {
-    if (m.iteration == 1 || m.iteration == 4) return;  // start-up; the last collects nothing
+    if (m.iteration == 1 || m.iteration == iterations) return;
     e.steps_per_s += m.env_steps_per_s;
     e.collect_s += m.collect_s;
     e.learn_s += m.learn_s;
@@ -178,7 +180,8 @@ int main(int argc, char** argv) {
     auto f = s;
     f.mode = "ppo";
     f.ppo.epochs = 2;
-    const auto e = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast");
+    // 10 iterations: this VM's speed drifts by 15-20 % over minutes; 8 measured iterations average it.
+    const auto e = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast", 10);
     std::printf("end to end, fast setup (ppo, 64 envs x 32, 4 minibatches, 2 epochs, camera 120x68, pooled depth code, "
                 "resnet2d grid, maps at stride 1 / 2): %.0f env steps/s (collect %.2f s, learn %.2f s per 2048 steps)\n",
                 e.steps_per_s, e.collect_s, e.learn_s);
@@ -187,7 +190,7 @@ int main(int argc, char** argv) {
     f.num_envs = 128;
     f.ppo.minibatches = 2;
     f.network.grid_channels = {8, 16, 16};
-    const auto l = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast_lb");
+    const auto l = train_rate(file, fast_sets, reg, robot, f, tmp / "run_fast_lb", 10);
     std::printf("end to end, fast setup, large batch (ppo, 128 envs x 32, 2 minibatches of 2048, 2 epochs, grid channels 8/16/16): "
                 "%.0f env steps/s "
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
