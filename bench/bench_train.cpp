@@ -196,10 +196,31 @@ int main(int argc, char** argv) {
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
                 l.steps_per_s, l.collect_s, l.learn_s);
   };
+  // Policy inference alone, one thread, batch 32, and its heap allocations of 64 KiB or more.
+  auto inference = [&](const fs::path& policy, const std::vector<std::string>& sets, const char* what, double large_env) {
+    OneCoreEnv fixture(file, sets, reg, robot);
+    apnav::VecEnv& env = fixture.env;
+    apnav::learning::ActorCriticModel model(policy, 1);
+    model.configure(kEnvs);
+    std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6);
+    const auto obs = env.observations();
+    model.act(obs, a, true);
+    const long before = g_large.load();
+    g_counting = true;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < 50; ++i) model.act(obs, a, true);
+    const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count() / (50 * kEnvs);
+    g_counting = false;
+    std::printf("  policy inference (%s)      %.3f\n", what, ms);
+    std::printf("heap allocations >= 64 KiB per vectorised step of 32 envs in steady state: env %.1f, policy inference %.1f\n",
+                large_env, static_cast<double>(g_large.load() - before) / 50);
+  };
   if (fast_only) {
+    double large_env = 0;
     std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core\n",
-                env_step_ms(file, fast_sets, reg, robot, 40));
+                env_step_ms(file, fast_sets, reg, robot, 40, &large_env));
     fast_end_to_end();
+    inference(tmp / "run_fast_lb/policy.pt", fast_sets, "the shipped recipe's network, grid 8/16/16, batch 32", large_env);
     std::printf("threads: %d (envs and LibTorch together never exceed the cores)\n", apnav::ThreadPool::hardware_threads());
     fs::remove_all(tmp);
     return 0;
@@ -269,24 +290,7 @@ int main(int argc, char** argv) {
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
                 e.steps_per_s, e.collect_s, e.learn_s);
   }
-  {  // policy inference alone, batch 32, one thread
-    OneCoreEnv fixture(file, cpu_sets, reg, robot);
-    apnav::VecEnv& env = fixture.env;
-    apnav::learning::ActorCriticModel model(tmp / "run_cpu/policy.pt", 1);
-    model.configure(kEnvs);
-    std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6);
-    const auto obs = env.observations();
-    model.act(obs, a, true);
-    const long before = g_large.load();
-    g_counting = true;
-    const auto t0 = Clock::now();
-    for (int i = 0; i < 50; ++i) model.act(obs, a, true);
-    const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count() / (50 * kEnvs);
-    g_counting = false;
-    std::printf("  policy inference (resnet2d grid, batch 32)      %.3f\n", ms);
-    std::printf("heap allocations >= 64 KiB per vectorised step of 32 envs in steady state: env %.1f, policy inference %.1f\n",
-                large_env, static_cast<double>(g_large.load() - before) / 50);
-  }
+  inference(tmp / "run_cpu/policy.pt", cpu_sets, "resnet2d grid 16/32/32, batch 32", large_env);
   s.mode = "ppo";
   s.network.grid_encoder = "resnet3d";
   s.network.grid_channels = {8, 16, 16};
