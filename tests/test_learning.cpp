@@ -11,6 +11,7 @@
 #include <fstream>
 #include <thread>
 
+#include "../learning/src/caching_cpu_allocator.hpp"
 #include "../learning/src/policy_file.hpp"
 #include "../learning/src/ppo_loss.hpp"
 #include "apnav/error.hpp"
@@ -396,4 +397,32 @@ TEST(Train, ASmallSeededRunImprovesItsSuccessRate) {
   const double after = success_of(req.out / "policy.pt");
   std::cout << "success of the untrained network " << before << ", after 8 iterations " << after << "\n";
   EXPECT_GE(after, before + 0.3);
+}
+
+TEST(CachingCpuAllocator, ReusesLargeBlocksAndFreesSmallOnes) {
+  apnav::learning::CachingCpuAllocator::install();
+  // A freed block of 64 KiB or more comes back for the next tensor of exactly its size.
+  const void* first = nullptr;
+  {
+    auto t = torch::full({256, 1024}, 3.0f);  // 1 MiB
+    first = t.data_ptr();
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(first) % 64, 0u);  // LibTorch's alignment
+  }
+  {
+    auto t = torch::zeros({256, 1024});
+    EXPECT_EQ(t.data_ptr(), first);
+    EXPECT_EQ(t.sum().item<float>(), 0.0f);  // handed out again, and written by the op as usual
+    auto u = torch::zeros({256, 1024});      // the cached block is in use: a new one
+    EXPECT_NE(u.data_ptr(), first);
+  }
+  // Other sizes, small tensors and raw allocations work as before.
+  auto small = torch::arange(10, torch::kFloat);
+  EXPECT_EQ(small.sum().item<float>(), 45.0f);
+  c10::Allocator* alloc = c10::GetCPUAllocator();
+  void* raw = alloc->raw_allocate(100000);
+  ASSERT_NE(raw, nullptr);
+  static_cast<char*>(raw)[99999] = 1;
+  alloc->raw_deallocate(raw);
+  auto big = torch::ones({300, 1000});
+  EXPECT_EQ(big.sum().item<float>(), 300000.0f);
 }
