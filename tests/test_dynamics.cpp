@@ -357,15 +357,19 @@ TEST(ThreadPool, CallsEveryIndexOnceAndRethrowsTheFirstError) {
   pool.parallel_for(257, [&](int i) { calls[static_cast<std::size_t>(i)].fetch_add(1); });
   for (const auto& c : calls) EXPECT_EQ(c.load(), 1);
 
-  // A throwing call does not stop the others; the error reaches the caller after the loop.
-  std::atomic<int> done{0};
-  EXPECT_THROW(pool.parallel_for(64,
-                                 [&](int i) {
-                                   if (i == 5) throw std::runtime_error("env 5 failed");
-                                   done.fetch_add(1);
-                                 }),
-               std::runtime_error);
-  EXPECT_EQ(done.load(), 63);
+  // A throwing call does not stop the others; the error reaches the caller after the loop, on one
+  // thread as on several.
+  for (int threads : {1, 2}) {
+    apnav::ThreadPool p(threads);
+    std::atomic<int> done{0};
+    EXPECT_THROW(p.parallel_for(64,
+                                [&](int i) {
+                                  if (i == 5) throw std::runtime_error("env 5 failed");
+                                  done.fetch_add(1);
+                                }),
+                 std::runtime_error);
+    EXPECT_EQ(done.load(), 63) << threads << " threads";
+  }
 
   // A loop inside a loop runs on the calling thread (no second team, no deadlock).
   std::atomic<int> inner{0};

@@ -21,21 +21,23 @@ ThreadPool::ThreadPool(int threads) {
 
 void ThreadPool::parallel_for(int n, const std::function<void(int)>& fn) {
   if (n <= 0) return;
-  if (threads_ == 1 || n == 1 || omp_in_parallel() != 0) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
+  // Every call runs, also after one threw (an exception must not leave an OpenMP region); the
+  // first exception is rethrown at the end, the same on one thread as on several.
   std::exception_ptr error;
   std::mutex error_mutex;
-  // An exception must not leave the parallel region: the first is kept and rethrown after it.
-#pragma omp parallel for num_threads(std::min(threads_, n)) schedule(dynamic, 1)
-  for (int i = 0; i < n; ++i) {
+  auto call = [&](int i) {
     try {
       fn(i);
     } catch (...) {
       std::lock_guard lock(error_mutex);
       if (!error) error = std::current_exception();
     }
+  };
+  if (threads_ == 1 || n == 1 || omp_in_parallel() != 0) {
+    for (int i = 0; i < n; ++i) call(i);
+  } else {
+#pragma omp parallel for num_threads(std::min(threads_, n)) schedule(dynamic, 1)
+    for (int i = 0; i < n; ++i) call(i);
   }
   if (error) std::rethrow_exception(error);
 }

@@ -19,7 +19,8 @@ class ThreadPool {
 
   /// Calls fn(i) for every i in [0, n) on up to size() threads, handing out indices one at a time
   /// (episodes that reset or crash make some envs' steps dearer than others). Blocks until all calls
-  /// return; rethrows the first exception a call threw. Inside another parallel loop it runs serially.
+  /// return; every call runs, and the first exception a call threw is rethrown after the loop. Inside
+  /// another parallel loop it runs serially.
   void parallel_for(int n, const std::function<void(int)>& fn);
 
   static int hardware_threads();
