@@ -11,6 +11,8 @@
 #include <fstream>
 #include <thread>
 
+#include <c10/core/CPUAllocator.h>
+
 #include "../learning/src/caching_cpu_allocator.hpp"
 #include "../learning/src/policy_file.hpp"
 #include "../learning/src/ppo_loss.hpp"
@@ -400,7 +402,7 @@ TEST(Train, ASmallSeededRunImprovesItsSuccessRate) {
 }
 
 TEST(CachingCpuAllocator, ReusesLargeBlocksAndFreesSmallOnes) {
-  apnav::learning::CachingCpuAllocator::install();
+  apnav::learning::install_caching_cpu_allocator();
   // A freed block of 64 KiB or more comes back for the next tensor of exactly its size.
   const void* first = nullptr;
   {

@@ -13,7 +13,7 @@ namespace apnav::learning {
 /// pool on top made 4 compute threads on 2 cores, spinning in sched_yield (bench_train: 372 -> 490
 /// env steps/s end to end with it at 1). Other BLAS libraries lack the symbol and are left alone.
 inline void set_compute_threads(int threads) {
-  CachingCpuAllocator::install();  // every LibTorch user here comes through this function first
+  install_caching_cpu_allocator();  // every LibTorch user here comes through this function first
   if (threads > 0) torch::set_num_threads(threads);
   using SetThreads = void (*)(int);
   void* sym = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
