@@ -21,7 +21,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
   auto* cmd = app.add_subcommand("train", "train a policy for a scenario (APPO or PPO, optional DAgger warm start)");
 #ifdef APNAV_WITH_TORCH
   struct Opts {
-    std::string scenario, config, out;
+    std::string scenario, config, out, init;
     std::vector<std::string> sets, train_sets;
     bool resume = false;
     int iterations = -1;
@@ -35,6 +35,8 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
   cmd->add_option("-t,--train-set", o->train_sets, "override a training setting: KEY.PATH=VALUE (repeatable)");
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its latest checkpoint");
+  cmd->add_option("--init", o->init,
+                  "start a new run from this policy's or checkpoint's network (fine-tuning; the optimiser starts fresh)");
   cmd->add_option("--iterations", o->iterations, "stop after this many iterations in this call (the run can be resumed)")
       ->check(CLI::Range(1, 100000000));
   cmd->add_flag("-q,--quiet", o->quiet, "no progress line");
@@ -59,6 +61,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     req.scenario_file = o->scenario;
     req.out = o->out;
     req.resume = o->resume;
+    req.init = o->init;
     req.max_iterations = o->iterations;
     req.progress = !o->quiet;
     const auto t0 = std::chrono::steady_clock::now();

@@ -22,6 +22,7 @@
 #include "apnav/sim/vec_env.hpp"
 #include "sim_support.hpp"
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 namespace L = apnav::learning;
 namespace fs = std::filesystem;
@@ -284,6 +285,49 @@ TEST(Train, CheckpointRoundTripIsBitIdentical) {
   fs::copy_file(req.out / "policy.pt", req.out / "checkpoint_latest.pt", fs::copy_options::overwrite_existing);
   req.resume = true;
   EXPECT_THAT([&] { L::train_policy(req); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("not a training checkpoint")));
+}
+
+TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.max_iterations = 1;
+  req.settings.ppo.learning_rate = 1e-2;  // moves the weights well away from their initialisation
+  L::train_policy(req);
+  const fs::path trained = req.out / "policy.pt";
+  auto params_of = [](const fs::path& f) {
+    auto ar = L::open_policy_archive(f);
+    return L::load_network(ar, f)->named_parameters();
+  };
+  const auto a = params_of(trained);
+  // A new run at a vanishing learning rate: with --init its network is the file's, without it the
+  // seed's fresh initialisation.
+  auto still = [&](const char* name, const fs::path& init) {
+    L::TrainRequest r = t.request();
+    r.out = t.dir.path() / name;
+    r.init = init;
+    r.max_iterations = 1;
+    r.settings.ppo.learning_rate = 1e-12;
+    r.settings.ppo.lr_schedule = "constant";
+    L::train_policy(r);
+    double max_diff = 0;
+    for (const auto& p : params_of(r.out / "policy.pt"))
+      max_diff = std::max(max_diff, (p.value() - a[p.key()]).abs().max().item<double>());
+    return max_diff;
+  };
+  EXPECT_LT(still("tuned", trained), 1e-6);
+  EXPECT_GT(still("fresh", {}), 1e-3);
+  EXPECT_TRUE(fs::exists(t.dir.path() / "tuned" / "init.txt"));
+  EXPECT_FALSE(fs::exists(t.dir.path() / "fresh" / "init.txt"));
+  // Another network shape is refused with both shapes named; a missing file is named.
+  L::TrainRequest other = t.request();
+  other.out = t.dir.path() / "other";
+  other.init = trained;
+  other.settings.network.mlp = {32};
+  EXPECT_THAT([&] { L::train_policy(other); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("--init"), HasSubstr("mlp [64,64]"), HasSubstr("mlp [32]"))));
+  other.out = t.dir.path() / "missing";
+  other.init = t.dir.path() / "nope.pt";
+  EXPECT_THAT([&] { L::train_policy(other); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("nope.pt: policy file not found")));
 }
 
 TEST(Train, ResumeAfterAKillContinuesTheSameRun) {

@@ -107,6 +107,17 @@ bool same_shape(const ActorCriticShape& a, const ActorCriticShape& b) {
          a.blocks == b.blocks && a.strided == b.strided && a.planar == b.planar && a.mlp == b.mlp && a.gru == b.gru;
 }
 
+std::string describe_shape(const ActorCriticShape& s) {
+  auto list = [](const std::vector<int>& v) {
+    std::string out;
+    for (int x : v) out += (out.empty() ? "" : ",") + std::to_string(x);
+    return "[" + out + "]";
+  };
+  return fmt::format("state {}, grid {}^3, {} {} x{} blocks, mlp {}, gru {}", s.state_dim, s.grid_side,
+                     s.planar ? "resnet2d" : (s.strided ? "resnet3d strided" : "resnet3d maxpool"), list(s.grid_channels),
+                     s.blocks, list(s.mlp), s.gru);
+}
+
 std::string read_text(const fs::path& f) {
   std::ifstream in(f);
   std::stringstream ss;
@@ -159,6 +170,7 @@ class Trainer {
   void save_checkpoint(const fs::path& file, double wall_total);
   void save_policy(const fs::path& file);
   void load_checkpoint(const fs::path& file);
+  void init_network(const fs::path& file);  ///< --init: weights and normalisers from a policy or checkpoint
   void write_metrics_header();
   void append_metrics(const IterationMetrics& m);
   void write_curves();
@@ -423,13 +435,26 @@ void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
   save_atomically(ar, file);
 }
 
+void Trainer::init_network(const fs::path& file) {
+  auto ar = open_policy_archive(file);
+  auto net = load_network(ar, file);
+  if (!same_shape(net->shape, learner_->shape))
+    throw Error(fmt::format("{}: --init: the file's network ({}) does not match the run's ({}); give the run the file's "
+                            "network settings (--config / -t network.KEY=VALUE) and the observation it was trained on",
+                            file.string(), describe_shape(net->shape), describe_shape(learner_->shape)));
+  copy_network(learner_, net);
+  write_text_atomically(req_.out / "init.txt", fs::absolute(file).string() + "\n");
+}
+
 void Trainer::load_checkpoint(const fs::path& file) {
   bool is_checkpoint = false;
   auto ar = open_policy_archive(file, &is_checkpoint);
   if (!is_checkpoint) throw Error(file.string() + ": a policy file, not a training checkpoint");
   auto net = load_network(ar, file);
   if (!same_shape(net->shape, learner_->shape))
-    throw Error(file.string() + ": the checkpoint's network does not match the run's settings (train.yaml network / scenario observation)");
+    throw Error(fmt::format("{}: the checkpoint's network ({}) does not match the run's settings ({}; train.yaml network / "
+                            "scenario observation)",
+                            file.string(), describe_shape(net->shape), describe_shape(learner_->shape)));
   copy_network(learner_, net);
   try {
     torch::serialize::InputArchive opt_ar;
@@ -626,6 +651,7 @@ TrainResult Trainer::run() {
     load_checkpoint(latest);
     history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_);
   } else {
+    if (!req_.init.empty()) init_network(req_.init);
     write_metrics_header();
   }
   if (appo) copy_network(behaviour_, learner_);

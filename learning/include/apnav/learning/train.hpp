@@ -184,6 +184,10 @@ struct TrainRequest {
   TrainSettings settings;
   std::filesystem::path out;
   bool resume = false;
+  /// A policy or checkpoint whose network (weights and normaliser statistics) starts a new run
+  /// (fine-tuning); the optimiser and counters start fresh. Ignored on resume (the checkpoint holds
+  /// the network). Recorded in the run directory as init.txt.
+  std::filesystem::path init;
   int max_iterations = -1;              ///< stop after this many (in this call) even if env_steps are not reached
   bool progress = true;                 ///< print a progress line per iteration
   std::function<void(const IterationMetrics&)> on_iteration;
