@@ -316,7 +316,13 @@ TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   };
   EXPECT_LT(still("tuned", trained), 1e-6);
   EXPECT_GT(still("fresh", {}), 1e-3);
-  EXPECT_TRUE(fs::exists(t.dir.path() / "tuned" / "init.txt"));
+  const auto init_txt = lines_of(t.dir.path() / "tuned" / "init.txt");
+  ASSERT_EQ(init_txt.size(), 2u);
+  EXPECT_EQ(init_txt[0], fs::absolute(trained).string());
+  EXPECT_EQ(init_txt[1], "a policy file");
+  // A checkpoint works too (the same network as policy.pt); init.txt says which iteration it held.
+  EXPECT_LT(still("from_checkpoint", req.out / "checkpoint_latest.pt"), 1e-6);
+  EXPECT_EQ(lines_of(t.dir.path() / "from_checkpoint" / "init.txt").at(1), "a checkpoint at iteration 1, 128 env steps");
   EXPECT_FALSE(fs::exists(t.dir.path() / "fresh" / "init.txt"));
   // Another network shape is refused with both shapes named; a missing file is named.
   L::TrainRequest other = t.request();

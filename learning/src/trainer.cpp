@@ -436,14 +436,21 @@ void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
 }
 
 void Trainer::init_network(const fs::path& file) {
-  auto ar = open_policy_archive(file);
+  bool is_checkpoint = false;
+  auto ar = open_policy_archive(file, &is_checkpoint);
   auto net = load_network(ar, file);
   if (!same_shape(net->shape, learner_->shape))
     throw Error(fmt::format("{}: --init: the file's network ({}) does not match the run's ({}); give the run the file's "
                             "network settings (--config / -t network.KEY=VALUE) and the observation it was trained on",
                             file.string(), describe_shape(net->shape), describe_shape(learner_->shape)));
   copy_network(learner_, net);
-  write_text_atomically(req_.out / "init.txt", fs::absolute(file).string() + "\n");
+  // The file may change later (a checkpoint of a run that goes on): record what it held.
+  std::string origin = "a policy file";
+  Tensor st;
+  if (is_checkpoint && ar.try_read("trainer", st, true) && st.numel() >= 2)
+    origin = fmt::format("a checkpoint at iteration {}, {} env steps", static_cast<long long>(st[0].item<double>()),
+                         static_cast<long long>(st[1].item<double>()));
+  write_text_atomically(req_.out / "init.txt", fmt::format("{}\n{}\n", fs::absolute(file).string(), origin));
 }
 
 void Trainer::load_checkpoint(const fs::path& file) {
