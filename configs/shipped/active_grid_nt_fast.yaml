@@ -19,4 +19,4 @@ mapping:
     pixel_stride: 2
 policy:
   plugin: apnav.policy.actor_critic
-  model: ../../models/policy_active_grid_nt_fast_large_batch.pt
+  model: ../../models/policy_active_grid_nt_fast_tuned.pt
