@@ -30,7 +30,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("scenario", o->scenario, "scenario YAML file")->required();
-  cmd->add_option("--out", o->out, "run directory (metrics, curves, checkpoints, policy.pt)")->required();
+  cmd->add_option("--out", o->out, "run directory (metrics, curves, checkpoints, policy.pt); required unless --print-settings");
   cmd->add_option("--config", o->config, "training settings YAML (configs/train/*.yaml; default: built-in defaults)");
   cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
   cmd->add_option("-t,--train-set", o->train_sets, "override a training setting: KEY.PATH=VALUE (repeatable)");
@@ -51,6 +51,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
       std::cout << config::to_yaml(config::Writer::write(req.settings));
       return;
     }
+    if (o->out.empty()) throw ConfigError("train: --out is required (the run directory)");
     auto registry = make_registry(g);
     Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
     if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");

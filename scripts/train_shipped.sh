@@ -1,17 +1,39 @@
 #!/usr/bin/env bash
 # Reproduces a shipped policy (models/MANIFEST.md), resumable: run this script again after an
-# interruption. Copies the run's best policy to models/. Extra arguments go to `apnav train`
+# interruption. Copies the run's policy to models/. Extra arguments go to `apnav train`
 # (e.g. --iterations 113).
-#   (no argument) or large_batch: models/policy_active_grid_nt_fast_large_batch.pt, the shipped policy
-#                                 (runs/train_agnt_fast_lb)
-#   fast:                         models/policy_active_grid_nt_fast.pt, the previous one (runs/train_agnt_fast)
-#   first:                        models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
+#   (no argument) or tuned: models/policy_active_grid_nt_fast_tuned.pt, the shipped policy, in two
+#                           stages: runs/train_agnt_prox_ref (the large-batch recipe with the
+#                           reference's proximity override) to 1,204,224 env steps, then
+#                           runs/tune_prox_ref_lowlr from its last checkpoint (--init) with the
+#                           learning rate capped at 1.5e-4, 499,712 env steps
+#   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
+#   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
+#   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-which=large_batch
-if [[ "${1:-}" == large_batch || "${1:-}" == fast || "${1:-}" == first ]]; then which=$1; shift; fi
+which=tuned
+if [[ "${1:-}" =~ ^(tuned|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
+pick=policy_best.pt
+train_run() {  # scenario, train config, run directory, then more apnav train arguments
+  local scenario=$1 train=$2 run=$3
+  shift 3
+  local resume=()
+  [[ -f $run/checkpoint_latest.pt ]] && resume=(--resume)
+  build/bin/apnav train "$scenario" "${sets[@]}" --config "$train" --out "$run" "${resume[@]}" "$@"
+}
+bash scripts/build.sh
 case $which in
+  tuned)
+    # The reference's success rule and proximity override while training (docs/LEARNING.md).
+    sets+=(--set env.success_rule=at_timeout --set rewards.proximity.form=reference)
+    scenario=configs/shipped/active_grid_nt_fast.yaml
+    train_run "$scenario" configs/train/active_grid_nt_fast_large_batch.yaml runs/train_agnt_prox_ref -t env_steps=1204224 "$@"
+    train=configs/train/active_grid_nt_fast_tune.yaml run=runs/tune_prox_ref_lowlr model=models/policy_active_grid_nt_fast_tuned.pt
+    sets+=(--init runs/train_agnt_prox_ref/checkpoint_latest.pt)  # ignored when the second stage resumes
+    pick=policy.pt  # the network of the last iteration (122), which was also its best window
+    set -- -t env_steps=499712 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
@@ -23,9 +45,6 @@ case $which in
     scenario=configs/shipped/active_grid_nt.yaml train=configs/train/active_grid_nt.yaml
     run=runs/train_agnt model=models/policy_active_grid_nt.pt ;;
 esac
-bash scripts/build.sh
-resume=()
-[[ -f $run/checkpoint_latest.pt ]] && resume=(--resume)
-build/bin/apnav train "$scenario" "${sets[@]}" --config "$train" --out "$run" "${resume[@]}" "$@"
-cp "$run/policy_best.pt" "$model"
-echo "$model <- $run/policy_best.pt"
+train_run "$scenario" "$train" "$run" "$@"
+cp "$run/$pick" "$model"
+echo "$model <- $run/$pick"

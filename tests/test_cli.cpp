@@ -140,6 +140,13 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
                 "/configs/train/active_grid_nt.yaml -t ppo.gamma=0.9 --print-settings");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, AllOf(HasSubstr("gamma: 0.9\n"), HasSubstr("mode: ppo"), HasSubstr("iterations: 60")));
+  // Printing the settings needs no run directory; training does.
+  const std::string scenario = std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml";
+  r = run_apnav("train " + scenario + " --print-settings");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = run_apnav("train " + scenario);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("--out is required"));
 }
 
 // ------------------------------------------------------------------ robots, meshes, worlds
