@@ -63,6 +63,8 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     req.out = o->out;
     req.resume = o->resume;
     req.init = o->init;
+    if (o->resume && !o->init.empty())
+      std::cerr << "apnav train: --init " << o->init << " is not used: --resume continues from the run's checkpoint\n";
     req.max_iterations = o->iterations;
     req.progress = !o->quiet;
     const auto t0 = std::chrono::steady_clock::now();

@@ -135,6 +135,12 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
   r = run_apnav("train " + base + " --resume");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("nothing to resume"));
+  r = run_apnav("train " + base + " --resume --init /nonexistent/policy.pt");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("--init /nonexistent/policy.pt is not used"), HasSubstr("nothing to resume")));
+  r = run_apnav("train " + base + " --init /nonexistent/policy.pt");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("/nonexistent/policy.pt: policy file not found"));
   // The resolved settings: defaults, the --config file, then -t.
   r = run_apnav("train " + base + " --config " + std::string(APNAV_SOURCE_DIR) +
                 "/configs/train/active_grid_nt.yaml -t ppo.gamma=0.9 --print-settings");
