@@ -171,6 +171,8 @@ class Trainer {
   void save_policy(const fs::path& file);
   void load_checkpoint(const fs::path& file);
   void init_network(const fs::path& file);  ///< --init: weights and normalisers from a policy or checkpoint
+  /// The archive's network into the learner (weights and normalisers); a shape mismatch names both.
+  void load_into_learner(torch::serialize::InputArchive& ar, const fs::path& file, const char* what, const char* hint);
   void write_metrics_header();
   void append_metrics(const IterationMetrics& m);
   void write_curves();
@@ -435,15 +437,20 @@ void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
   save_atomically(ar, file);
 }
 
+void Trainer::load_into_learner(torch::serialize::InputArchive& ar, const fs::path& file, const char* what,
+                                const char* hint) {
+  auto net = load_network(ar, file);
+  if (!same_shape(net->shape, learner_->shape))
+    throw Error(fmt::format("{}: {} ({}) does not match the run's ({}); {}", file.string(), what,
+                            describe_shape(net->shape), describe_shape(learner_->shape), hint));
+  copy_network(learner_, net);
+}
+
 void Trainer::init_network(const fs::path& file) {
   bool is_checkpoint = false;
   auto ar = open_policy_archive(file, &is_checkpoint);
-  auto net = load_network(ar, file);
-  if (!same_shape(net->shape, learner_->shape))
-    throw Error(fmt::format("{}: --init: the file's network ({}) does not match the run's ({}); give the run the file's "
-                            "network settings (--config / -t network.KEY=VALUE) and the observation it was trained on",
-                            file.string(), describe_shape(net->shape), describe_shape(learner_->shape)));
-  copy_network(learner_, net);
+  load_into_learner(ar, file, "--init: the file's network",
+                    "give the run the file's network settings (--config / -t network.KEY=VALUE) and the observation it was trained on");
   // The file may change later (a checkpoint of a run that goes on): record what it held.
   std::string origin = "a policy file";
   Tensor st;
@@ -457,12 +464,7 @@ void Trainer::load_checkpoint(const fs::path& file) {
   bool is_checkpoint = false;
   auto ar = open_policy_archive(file, &is_checkpoint);
   if (!is_checkpoint) throw Error(file.string() + ": a policy file, not a training checkpoint");
-  auto net = load_network(ar, file);
-  if (!same_shape(net->shape, learner_->shape))
-    throw Error(fmt::format("{}: the checkpoint's network ({}) does not match the run's settings ({}; train.yaml network / "
-                            "scenario observation)",
-                            file.string(), describe_shape(net->shape), describe_shape(learner_->shape)));
-  copy_network(learner_, net);
+  load_into_learner(ar, file, "the checkpoint's network", "the run's settings differ: train.yaml network / scenario observation");
   try {
     torch::serialize::InputArchive opt_ar;
     ar.read("optimizer", opt_ar);
