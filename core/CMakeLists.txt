@@ -15,6 +15,7 @@ add_library(apnav_core SHARED
   src/thread_pool.cpp
   src/vec_env.cpp
   src/observation.cpp
+  src/critic_features.cpp
   src/onboard.cpp
   src/ray_scene.cpp
   src/mapping/voxel_map.cpp

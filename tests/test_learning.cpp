@@ -19,6 +19,7 @@
 #include "apnav/error.hpp"
 #include "apnav/learning/actor_critic.hpp"
 #include "apnav/learning/train.hpp"
+#include "apnav/sim/critic_features.hpp"
 #include "apnav/sim/vec_env.hpp"
 #include "sim_support.hpp"
 
@@ -334,6 +335,75 @@ TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   other.out = t.dir.path() / "missing";
   other.init = t.dir.path() / "nope.pt";
   EXPECT_THAT([&] { L::train_policy(other); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("nope.pt: policy file not found")));
+}
+
+TEST(Train, APrivilegedCriticTakesTheActorOfAFileAndLearnsAloneFirst) {
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.max_iterations = 1;
+  req.settings.ppo.learning_rate = 1e-2;
+  L::train_policy(req);
+  const fs::path shared = req.out / "policy.pt";
+  auto net_of = [](const fs::path& f) {
+    auto ar = L::open_policy_archive(f);
+    return L::load_network(ar, f);
+  };
+  auto file_net = net_of(shared);
+  const auto file_params = file_net->named_parameters();
+  // A run whose critic also sees ground truth takes the file's actor; in its critic-only
+  // iterations the actor does not move even at a large learning rate, the new critic does.
+  L::TrainRequest r = t.request();
+  r.out = t.dir.path() / "privileged";
+  r.init = shared;
+  r.max_iterations = 2;
+  r.settings.network.critic = "privileged";
+  r.settings.warm_start.critic_iterations = 2;
+  r.settings.ppo.learning_rate = 1e-2;
+  L::train_policy(r);
+  auto tuned = net_of(r.out / "policy.pt");
+  EXPECT_EQ(tuned->shape.critic_inputs, apnav::kCriticFeatureDim);
+  torch::manual_seed(r.settings.seed);
+  L::ActorCriticNet fresh(tuned->shape);
+  for (const auto& p : tuned->named_parameters()) {
+    if (p.key().rfind("critic", 0) == 0) {
+      EXPECT_GT((p.value() - fresh->named_parameters()[p.key()]).abs().max().item<double>(), 1e-4) << p.key();
+    } else {
+      EXPECT_TRUE(torch::equal(p.value(), file_params[p.key()])) << p.key() << " moved in a critic-only iteration";
+    }
+  }
+  EXPECT_GT(tuned->critic_norm->count.item<double>(), 100.0) << "the critic's input statistics were not gathered";
+  const auto rows = lines_of(r.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_THAT(rows[1], HasSubstr(",critic,"));
+  EXPECT_THAT(lines_of(r.out / "init.txt").at(1), HasSubstr("its actor only"));
+  // The policy file acts as the file it started from: a deployed policy never needs ground truth.
+  const float state_row[] = {1, 0, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  std::vector<float> state;
+  for (int k = 0; k < file_net->shape.state_dim; ++k) state.push_back(k < 20 ? state_row[k] : 0.5f);
+  apnav::ObservationBatch obs;
+  obs.num_envs = 1;
+  obs.state_dim = file_net->shape.state_dim;
+  obs.state = state.data();
+  std::vector<float> a0(6), a1(6);
+  for (auto [file, out] : {std::pair{shared, &a0}, std::pair{r.out / "policy.pt", &a1}}) {
+    L::ActorCriticModel m(file, 1);
+    m.configure(1);
+    m.reset(0, 1);
+    m.act(obs, *out, false);
+  }
+  EXPECT_EQ(a0, a1);
+  // Back into a shared-critic run: the actor again. Resuming with another critic is refused.
+  L::TrainRequest back = t.request();
+  back.out = t.dir.path() / "back";
+  back.init = r.out / "policy.pt";
+  back.max_iterations = 1;
+  L::train_policy(back);
+  EXPECT_THAT(lines_of(back.out / "init.txt").at(1), HasSubstr("its actor only"));
+  L::TrainRequest wrong = t.request();
+  wrong.out = r.out;
+  wrong.resume = true;
+  EXPECT_THAT([&] { L::train_policy(wrong); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("the run was started with other settings")));
 }
 
 TEST(Train, ResumeAfterAKillContinuesTheSameRun) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "apnav/mapping/voxel_map.hpp"
+#include "apnav/sim/critic_features.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
 #include "sim_support.hpp"
 
@@ -368,4 +369,34 @@ TEST(GroundTruth, CountsNewlyObservedVoxelsOnce) {
   Perception q = c.render(w, v, GimbalState{0.0, apnav::kPi / 4});
   gt->update(*st, ctx, q, rng);
   EXPECT_GT(q.exploration.new_voxels, 0u);
+}
+
+TEST(CriticFeatures, ClearanceAlongTheYawFrameRaysAndTheVelocity) {
+  // A wall whose face is at y = 2; the vehicle at the origin heads +y (yaw 90 deg).
+  const auto w = world_of({box_at(Vec3(0, 2.5, 0), Vec3(40, 1.0, 40))});
+  apnav::VehicleState v;
+  v.attitude = apnav::quat_from_euler(0, 0, M_PI / 2);
+  apnav::PrivilegedView pv;
+  pv.world = &w;
+  pv.vehicle = &v;
+  float f[apnav::kCriticFeatureDim];
+  apnav::critic_features(pv, f);
+  const double range = apnav::kCriticRayRange;
+  EXPECT_NEAR(f[0], 2.0 / range, 1e-4);                        // level, along the heading
+  EXPECT_NEAR(f[2], 2.0 / std::cos(M_PI / 4) / range, 1e-4);   // level, 45 deg left of it
+  EXPECT_FLOAT_EQ(f[4], 1.0f);                                  // level, to the left (-x): open
+  EXPECT_FLOAT_EQ(f[8], 1.0f);                                  // level, behind: open
+  EXPECT_NEAR(f[16], 2.0 / std::cos(35 * M_PI / 180) / range, 1e-4);  // 35 deg up, along the heading
+  EXPECT_NEAR(f[24], 2.0 / std::cos(35 * M_PI / 180) / range, 1e-4);  // 35 deg down
+  EXPECT_NEAR(f[apnav::kClearanceRays - 1], 2.0 / range, 1e-4);  // still: the velocity ray is the heading
+  EXPECT_FLOAT_EQ(f[apnav::kClearanceRays], 0.0f);
+  // Flying backwards at 1.5 m/s: the velocity ray looks behind, the speed is recorded.
+  v.velocity = Vec3(0, -1.5, 0);
+  apnav::critic_features(pv, f);
+  EXPECT_FLOAT_EQ(f[apnav::kClearanceRays - 1], 1.0f);
+  EXPECT_NEAR(f[apnav::kClearanceRays], 1.5f, 1e-6);
+  // Beyond the range every clearance reads 1.
+  v.position = Vec3(0, -10, 0);
+  apnav::critic_features(pv, f);
+  for (int k = 0; k < apnav::kClearanceRays; ++k) EXPECT_FLOAT_EQ(f[k], 1.0f) << "ray " << k;
 }

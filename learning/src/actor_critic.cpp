@@ -61,7 +61,7 @@ void ActorCriticModel::act(const ObservationBatch& obs, std::span<float> actions
   auto state = torch::from_blob(const_cast<float*>(obs.state), {obs.num_envs, obs.state_dim});
   torch::Tensor grid;
   if (wants_grid) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {obs.num_envs, obs.grid_cells}, torch::kUInt8);
-  auto [mu, log_std, value, h] = m.net->step(m.net->features(state, grid), m.hidden);
+  auto [mu, log_std, h] = m.net->step(m.net->features(state, grid), m.hidden);
   m.hidden = h;
   auto mu_c = mu.contiguous();
   auto std_c = log_std.exp().contiguous();

@@ -1,6 +1,7 @@
 // The recurrent actor-critic of the paper (reference doc 6.3-6.5), private to apnav_learning:
 // state vector (+ optional 21^3 local grid through a 3-D IMPALA ResNet) -> MLP 256-128-64 ELU ->
-// GRU 64 -> Gaussian head with state-dependent log-std (6 means + 6 log-stds) and a value head.
+// GRU 64 -> Gaussian head with state-dependent log-std (6 means + 6 log-stds) and a value head
+// (optionally asymmetric: it also sees ground-truth features, sim/critic_features.hpp).
 // Running normalisation of both inputs and of the returns lives in buffers, so a saved network
 // carries its statistics.
 #pragma once
@@ -100,6 +101,7 @@ struct ActorCriticShape {
   std::vector<int> mlp{256, 128, 64};
   int gru = 64;
   int action_dim = 6;
+  int critic_inputs = 0;               ///< ground-truth features the value head also sees (0: none)
 };
 
 struct ActorCriticNetImpl : torch::nn::Module {
@@ -129,9 +131,17 @@ struct ActorCriticNetImpl : torch::nn::Module {
     }
     gru = register_module("gru", GRUCell(GRUCellOptions(in, s.gru)));
     actor = register_module("actor", Linear(s.gru, 2 * s.action_dim));
-    critic = register_module("critic", Linear(s.gru, 1));
-    // Shape record for loaders.
+    if (s.critic_inputs > 0) {
+      // Asymmetric critic: the GRU's output and the normalised ground truth through one ELU layer.
+      critic_norm = register_module("critic_norm", RunningNorm(std::vector<std::int64_t>{s.critic_inputs}));
+      critic_hidden = register_module("critic_hidden", Linear(s.gru + s.critic_inputs, kCriticHidden));
+      critic = register_module("critic", Linear(kCriticHidden, 1));
+    } else {
+      critic = register_module("critic", Linear(s.gru, 1));
+    }
+    // Shape record for loaders; an 8th entry only with critic inputs, so other files read as before.
     auto meta = std::vector<std::int64_t>{s.state_dim, s.grid_side, s.blocks, s.gru, s.action_dim, s.strided ? 1 : 0, s.planar ? 1 : 0};
+    if (s.critic_inputs > 0) meta.push_back(s.critic_inputs);
     register_buffer("shape_meta", torch::tensor(meta, torch::kLong));
     std::vector<std::int64_t> chans(s.grid_channels.begin(), s.grid_channels.end()), widths(s.mlp.begin(), s.mlp.end());
     register_buffer("shape_grid_channels", torch::tensor(chans, torch::kLong));
@@ -160,12 +170,17 @@ struct ActorCriticNetImpl : torch::nn::Module {
     for (auto& l : mlp) x = torch::elu(l(x));
     return x;
   }
-  /// One recurrent step: returns (means, log_stds, normalised value, new hidden).
-  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> step(const torch::Tensor& feat,
-                                                                              const torch::Tensor& hidden) {
+  /// One recurrent step: returns (means, log_stds, new hidden).
+  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> step(const torch::Tensor& feat, const torch::Tensor& hidden) {
     auto h = gru(feat, hidden);
     auto [mu, log_std] = head(h);
-    return {mu, log_std, critic(h).squeeze(1), h};
+    return {mu, log_std, h};
+  }
+  /// Normalised value [B] of GRU outputs h [B, gru]; `privileged` [B, critic_inputs] when the
+  /// critic takes ground truth (else ignored).
+  torch::Tensor value(const torch::Tensor& h, const torch::Tensor& privileged) {
+    if (shape.critic_inputs == 0) return critic(h).squeeze(1);
+    return critic(torch::elu(critic_hidden(torch::cat({h, critic_norm(privileged)}, 1)))).squeeze(1);
   }
   std::pair<torch::Tensor, torch::Tensor> head(const torch::Tensor& h) {
     auto out = actor(h);
@@ -176,12 +191,13 @@ struct ActorCriticNetImpl : torch::nn::Module {
   }
 
   ActorCriticShape shape;
-  RunningNorm state_norm{nullptr}, grid_norm{nullptr}, return_norm{nullptr};
+  static constexpr int kCriticHidden = 64;
+  RunningNorm state_norm{nullptr}, grid_norm{nullptr}, return_norm{nullptr}, critic_norm{nullptr};
   std::vector<ResStage3d> stages;
   std::vector<ResStage2d> stages2d;
   std::vector<torch::nn::Linear> mlp;
   torch::nn::GRUCell gru{nullptr};
-  torch::nn::Linear actor{nullptr}, critic{nullptr};
+  torch::nn::Linear actor{nullptr}, critic{nullptr}, critic_hidden{nullptr};
   int grid_features = 0;
 };
 TORCH_MODULE(ActorCriticNet);
@@ -207,7 +223,8 @@ inline ActorCriticShape read_shape(torch::serialize::InputArchive& ar) {
   ar.read("shape_meta", meta, true);
   ar.read("shape_grid_channels", chans, true);
   ar.read("shape_mlp", widths, true);
-  if (meta.numel() != 7) throw std::runtime_error("shape record has " + std::to_string(meta.numel()) + " entries, expected 7");
+  if (meta.numel() != 7 && meta.numel() != 8)
+    throw std::runtime_error("shape record has " + std::to_string(meta.numel()) + " entries, expected 7 or 8");
   ActorCriticShape s;
   auto m = meta.accessor<std::int64_t, 1>();
   s.state_dim = static_cast<int>(m[0]);
@@ -217,12 +234,13 @@ inline ActorCriticShape read_shape(torch::serialize::InputArchive& ar) {
   s.action_dim = static_cast<int>(m[4]);
   s.strided = m[5] != 0;
   s.planar = m[6] != 0;
+  s.critic_inputs = meta.numel() > 7 ? static_cast<int>(m[7]) : 0;
   s.grid_channels.clear();
   for (std::int64_t i = 0; i < chans.numel(); ++i) s.grid_channels.push_back(static_cast<int>(chans[i].item<std::int64_t>()));
   s.mlp.clear();
   for (std::int64_t i = 0; i < widths.numel(); ++i) s.mlp.push_back(static_cast<int>(widths[i].item<std::int64_t>()));
   if (s.state_dim < 1 || s.state_dim > 100000 || s.grid_side < 0 || s.grid_side > 256 || s.gru < 1 || s.action_dim != 6 ||
-      s.mlp.empty())
+      s.mlp.empty() || s.critic_inputs < 0 || s.critic_inputs > 100000)
     throw std::runtime_error("implausible shape record");
   return s;
 }

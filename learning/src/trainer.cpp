@@ -18,6 +18,7 @@
 #include "apnav/pictures.hpp"
 #include "apnav/plugin/registry.hpp"
 #include "apnav/scenario.hpp"
+#include "apnav/sim/critic_features.hpp"
 #include "apnav/sim/vec_env.hpp"
 #include "apnav/thread_pool.hpp"
 #include "compute_threads.hpp"
@@ -55,10 +56,12 @@ namespace {
 /// One rollout: T steps of N envs.
 struct Rollout {
   Tensor state, grid, actions, expert, log_prob, mu, log_std, values, rewards, dones, h0;
+  Tensor privileged;  ///< T+1 x N x critic inputs (ground truth for an asymmetric critic), or undefined
   bool imitation = false;
   int behaviour_iteration = 0;  ///< learner iterations the behaviour policy had seen
-  void allocate(int T, int N, int D, int cells, int gru) {
+  void allocate(int T, int N, int D, int cells, int gru, int critic_inputs) {
     state = torch::zeros({T, N, D});
+    if (critic_inputs > 0) privileged = torch::zeros({T + 1, N, critic_inputs});
     if (cells > 0) grid = torch::zeros({T, N, cells}, torch::kUInt8);
     actions = torch::zeros({T, N, kActionDim});
     expert = torch::zeros({T, N, kActionDim});
@@ -80,13 +83,19 @@ struct EpisodeStats {
 
 double denormalize(const RunningNormImpl& n, double v) { return v * std::sqrt(n.var.item<double>() + n.eps_) + n.mean.item<double>(); }
 
-/// Copies parameters and buffers (normaliser statistics) of `src` into `dst`.
-void copy_network(ActorCriticNet& dst, ActorCriticNet& src) {
+/// Parameters and buffers of the value head (critic, critic_hidden, critic_norm).
+bool is_critic_entry(const std::string& key) { return key.rfind("critic", 0) == 0; }
+
+/// Copies parameters and buffers (normaliser statistics) of `src` into `dst`; with `actor_only`,
+/// not the value head's (the shape record neither).
+void copy_network(ActorCriticNet& dst, ActorCriticNet& src, bool actor_only = false) {
   torch::NoGradGuard ng;
   auto sp = src->named_parameters(), dp = dst->named_parameters();
-  for (auto& p : dp) p.value().copy_(sp[p.key()]);
+  for (auto& p : dp)
+    if (!actor_only || !is_critic_entry(p.key())) p.value().copy_(sp[p.key()]);
   auto sb = src->named_buffers(), db = dst->named_buffers();
-  for (auto& b : db) b.value().copy_(sb[b.key()]);
+  for (auto& b : db)
+    if (!actor_only || (!is_critic_entry(b.key()) && b.key().rfind("shape_", 0) != 0)) b.value().copy_(sb[b.key()]);
 }
 
 ActorCriticShape shape_for(const NetworkSettings& n, int state_dim, int grid_side) {
@@ -99,12 +108,17 @@ ActorCriticShape shape_for(const NetworkSettings& n, int state_dim, int grid_sid
   s.planar = n.grid_encoder == "resnet2d";
   s.mlp = n.mlp;
   s.gru = n.gru;
+  s.critic_inputs = n.critic == "privileged" ? kCriticFeatureDim : 0;
   return s;
 }
 
-bool same_shape(const ActorCriticShape& a, const ActorCriticShape& b) {
+/// The same actor (everything but the value head's inputs).
+bool same_actor(const ActorCriticShape& a, const ActorCriticShape& b) {
   return a.state_dim == b.state_dim && a.grid_side == b.grid_side && a.grid_channels == b.grid_channels &&
          a.blocks == b.blocks && a.strided == b.strided && a.planar == b.planar && a.mlp == b.mlp && a.gru == b.gru;
+}
+bool same_shape(const ActorCriticShape& a, const ActorCriticShape& b) {
+  return same_actor(a, b) && a.critic_inputs == b.critic_inputs;
 }
 
 std::string describe_shape(const ActorCriticShape& s) {
@@ -113,9 +127,9 @@ std::string describe_shape(const ActorCriticShape& s) {
     for (int x : v) out += (out.empty() ? "" : ",") + std::to_string(x);
     return "[" + out + "]";
   };
-  return fmt::format("state {}, grid {}^3, {} {} x{} blocks, mlp {}, gru {}", s.state_dim, s.grid_side,
+  return fmt::format("state {}, grid {}^3, {} {} x{} blocks, mlp {}, gru {}, {} critic", s.state_dim, s.grid_side,
                      s.planar ? "resnet2d" : (s.strided ? "resnet3d strided" : "resnet3d maxpool"), list(s.grid_channels),
-                     s.blocks, list(s.mlp), s.gru);
+                     s.blocks, list(s.mlp), s.gru, s.critic_inputs > 0 ? "privileged" : "shared");
 }
 
 std::string read_text(const fs::path& f) {
@@ -172,7 +186,13 @@ class Trainer {
   void load_checkpoint(const fs::path& file);
   void init_network(const fs::path& file);  ///< --init: weights and normalisers from a policy or checkpoint
   /// The archive's network into the learner (weights and normalisers); a shape mismatch names both.
-  void load_into_learner(torch::serialize::InputArchive& ar, const fs::path& file, const char* what, const char* hint);
+  /// With `actor_may_differ_in_critic`, a file whose critic takes other inputs gives its actor only
+  /// (returns false then: the critic stays fresh).
+  bool load_into_learner(torch::serialize::InputArchive& ar, const fs::path& file, const char* what, const char* hint,
+                         bool actor_may_differ_in_critic = false);
+  [[nodiscard]] bool critic_only(const Rollout& ro) const {
+    return !ro.imitation && iteration_ <= s_.warm_start.iterations + s_.warm_start.critic_iterations;
+  }
   void write_metrics_header();
   void append_metrics(const IterationMetrics& m);
   void write_curves();
@@ -200,7 +220,7 @@ class Trainer {
   double lr_ = 0.0;
   double best_success_ = -1.0, best_return_ = -1e300;
   double wall_before_ = 0.0;  // wall time of earlier sessions of a resumed run
-  int state_dim_ = 0, grid_side_ = 0, grid_cells_ = 0;
+  int state_dim_ = 0, grid_side_ = 0, grid_cells_ = 0, critic_inputs_ = 0;
   std::vector<IterationMetrics> history_;
   std::vector<std::string> term_names_;
 };
@@ -223,7 +243,14 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   imitated_.resize(static_cast<std::size_t>(N), 0);
   if (ro.imitation) std::fill(imitated_.begin(), imitated_.end(), 1);
   std::vector<float> actions(static_cast<std::size_t>(N) * kActionDim);
-  auto value_of = [&](const Tensor& v) {  // normalised value head -> return units
+  auto value_of = [&](const Tensor& h, int t, const ObservationBatch& obs) {  // return units
+    Tensor priv;
+    if (critic_inputs_ > 0) {
+      priv = ro.privileged[t];
+      float* p = priv.data_ptr<float>();
+      for (int i = 0; i < N; ++i) critic_features(obs.privileged[i], p + static_cast<std::ptrdiff_t>(i) * critic_inputs_);
+    }
+    auto v = net->value(h, priv);
     if (!s_.ppo.normalize_returns) return v;
     const auto& rn = *net->return_norm;
     return v * std::sqrt(rn.var.item<double>() + rn.eps_) + rn.mean.item<double>();
@@ -237,14 +264,14 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
       grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8);
       ro.grid[t].copy_(grid);
     }
-    auto [mu, log_std, v, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
+    auto [mu, log_std, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
     hidden_ = h;
     auto a = mu + log_std.exp() * torch::randn(mu.sizes(), gen_);
     ro.actions[t].copy_(a);
     ro.mu[t].copy_(mu);
     ro.log_std[t].copy_(log_std);
     ro.log_prob[t].copy_(gaussian_log_prob(a, mu, log_std));
-    ro.values[t].copy_(value_of(v));
+    ro.values[t].copy_(value_of(h, t, obs));
     auto clipped = torch::clamp(a, -1.0, 1.0).contiguous();
     std::copy_n(clipped.data_ptr<float>(), actions.size(), actions.begin());
     if (ro.imitation) {
@@ -280,8 +307,8 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   auto st = torch::from_blob(const_cast<float*>(obs.state), {N, state_dim_}).clone();
   Tensor grid;
   if (grid_cells_ > 0) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8).clone();
-  auto [mu, log_std, v, h] = net->step(net->features(st, grid), hidden_);
-  ro.values[T].copy_(value_of(v));
+  auto [mu, log_std, h] = net->step(net->features(st, grid), hidden_);
+  ro.values[T].copy_(value_of(h, T, obs));
 }
 
 Trainer::Targets Trainer::targets(const Rollout& ro) {
@@ -307,9 +334,14 @@ Trainer::Targets Trainer::targets(const Rollout& ro) {
 void Trainer::learn(Rollout& ro, IterationMetrics& m) {
   const int T = s_.rollout, N = s_.num_envs;
   const auto& p = s_.ppo;
-  // Normaliser statistics: inputs and returns, from this rollout, before the epochs.
-  learner_->state_norm->update(ro.state.view({T * N, state_dim_}));
-  if (grid_cells_ > 0) learner_->grid_norm->update(ro.grid.view({T * N, 1, grid_side_, grid_side_, grid_side_}));
+  // Normaliser statistics: inputs and returns, from this rollout, before the epochs. Critic-only
+  // iterations leave the actor's input statistics too, so the actor is exactly what it was.
+  const bool only_critic = critic_only(ro);
+  if (!only_critic) {
+    learner_->state_norm->update(ro.state.view({T * N, state_dim_}));
+    if (grid_cells_ > 0) learner_->grid_norm->update(ro.grid.view({T * N, 1, grid_side_, grid_side_, grid_side_}));
+  }
+  if (critic_inputs_ > 0) learner_->critic_norm->update(ro.privileged.narrow(0, 0, T).reshape({T * N, critic_inputs_}));
   if (p.normalize_returns) {
     auto adv = torch::zeros({T, N}), ret = torch::zeros({T, N});
     compute_gae(T, N, ro.rewards.data_ptr<float>(), ro.values.data_ptr<float>(), ro.dones.data_ptr<std::uint8_t>(),
@@ -359,7 +391,9 @@ void Trainer::learn(Rollout& ro, IterationMetrics& m) {
         LossInputs in;
         in.mu = mu;
         in.log_std = log_std;
-        in.value = learner_->critic(H).squeeze(1);
+        // Critic-only iterations: the value loss must not move the shared layers, so the actor stays.
+        in.value = learner_->value(only_critic ? H.detach() : H,
+                                   critic_inputs_ > 0 ? sel(r.privileged.narrow(0, 0, T)).reshape({T * B, critic_inputs_}) : Tensor());
         in.actions = sel(r.actions).reshape({T * B, kActionDim});
         in.old_log_prob = sel(r.log_prob).reshape({T * B});
         in.old_mu = sel(r.mu).reshape({T * B, kActionDim});
@@ -369,6 +403,7 @@ void Trainer::learn(Rollout& ro, IterationMetrics& m) {
         in.returns = t.ret_n.index_select(1, idx).reshape({T * B});
         if (r.imitation) in.expert_actions = sel(r.expert).reshape({T * B, kActionDim});
         auto terms = ppo_loss_terms(in, coeff);
+        if (only_critic) terms.total = terms.value;
         opt_->zero_grad();
         terms.total.backward();
         torch::nn::utils::clip_grad_norm_(learner_->parameters(), p.max_grad_norm);
@@ -387,7 +422,7 @@ void Trainer::learn(Rollout& ro, IterationMetrics& m) {
         }
       }
     }
-    if (!ro.imitation) {
+    if (!ro.imitation && !only_critic) {
       lr_ = kl_adaptive_learning_rate(lr_, epoch_kl / std::max(1, epoch_mb), p);
       set_learning_rate(lr_);
     }
@@ -395,7 +430,7 @@ void Trainer::learn(Rollout& ro, IterationMetrics& m) {
   if (ro.imitation && s_.warm_start.replay > 0) {  // keep a copy for the next iterations
     Rollout copy = ro;
     for (Tensor* x : {&copy.state, &copy.grid, &copy.actions, &copy.expert, &copy.log_prob, &copy.mu, &copy.log_std,
-                      &copy.values, &copy.rewards, &copy.dones, &copy.h0})
+                      &copy.values, &copy.rewards, &copy.dones, &copy.h0, &copy.privileged})
       if (x->defined()) *x = x->clone();
     replay_.push_front(std::move(copy));
     while (static_cast<int>(replay_.size()) > s_.warm_start.replay) replay_.pop_back();
@@ -437,26 +472,36 @@ void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
   save_atomically(ar, file);
 }
 
-void Trainer::load_into_learner(torch::serialize::InputArchive& ar, const fs::path& file, const char* what,
-                                const char* hint) {
+bool Trainer::load_into_learner(torch::serialize::InputArchive& ar, const fs::path& file, const char* what,
+                                const char* hint, bool actor_may_differ_in_critic) {
   auto net = load_network(ar, file);
-  if (!same_shape(net->shape, learner_->shape))
+  const bool whole = same_shape(net->shape, learner_->shape);
+  if (!whole && !(actor_may_differ_in_critic && same_actor(net->shape, learner_->shape)))
     throw Error(fmt::format("{}: {} ({}) does not match the run's ({}); {}", file.string(), what,
                             describe_shape(net->shape), describe_shape(learner_->shape), hint));
-  copy_network(learner_, net);
+  copy_network(learner_, net, !whole);
+  return whole;
 }
 
 void Trainer::init_network(const fs::path& file) {
   bool is_checkpoint = false;
   auto ar = open_policy_archive(file, &is_checkpoint);
-  load_into_learner(ar, file, "--init: the file's network",
-                    "give the run the file's network settings (--config / -t network.KEY=VALUE) and the observation it was trained on");
+  const bool with_critic = load_into_learner(
+      ar, file, "--init: the file's network",
+      "give the run the file's network settings (--config / -t network.KEY=VALUE) and the observation it was trained on",
+      /*actor_may_differ_in_critic=*/true);
   // The file may change later (a checkpoint of a run that goes on): record what it held.
   std::string origin = "a policy file";
   Tensor st;
   if (is_checkpoint && ar.try_read("trainer", st, true) && st.numel() >= 2)
     origin = fmt::format("a checkpoint at iteration {}, {} env steps", static_cast<long long>(st[0].item<double>()),
                          static_cast<long long>(st[1].item<double>()));
+  if (!with_critic) {
+    origin += "; its actor only (its critic takes other inputs: the run's starts fresh)";
+    if (s_.warm_start.critic_iterations == 0)
+      std::cerr << "apnav train: --init " << file.string()
+                << ": the file's critic takes other inputs, the run's starts fresh; consider -t warm_start.critic_iterations=N\n";
+  }
   write_text_atomically(req_.out / "init.txt", fmt::format("{}\n{}\n", fs::absolute(file).string(), origin));
 }
 
@@ -650,9 +695,12 @@ TrainResult Trainer::run() {
     state_dim_ = obs.state_dim;
     grid_cells_ = obs.grid ? obs.grid_cells : 0;
     grid_side_ = static_cast<int>(std::lround(std::cbrt(static_cast<double>(grid_cells_))));
+    if (s_.network.critic == "privileged" && obs.privileged == nullptr)
+      throw ConfigError("train.network.critic: privileged needs the simulator's ground truth, which this env does not give");
     term_names_ = e.reward_terms();
   }
   learner_ = ActorCriticNet(shape_for(s_.network, state_dim_, grid_side_));
+  critic_inputs_ = learner_->shape.critic_inputs;
   behaviour_ = appo ? ActorCriticNet(learner_->shape) : learner_;
   opt_ = std::make_unique<torch::optim::Adam>(
       learner_->parameters(), torch::optim::AdamOptions(lr_).betas({0.9, 0.999}).eps(s_.ppo.adam_eps));
@@ -682,7 +730,7 @@ TrainResult Trainer::run() {
 
   const std::int64_t per_iteration = static_cast<std::int64_t>(s_.rollout) * s_.num_envs;
   Rollout buf[2];
-  for (auto& b : buf) b.allocate(s_.rollout, s_.num_envs, state_dim_, grid_cells_, s_.network.gru);
+  for (auto& b : buf) b.allocate(s_.rollout, s_.num_envs, state_dim_, grid_cells_, s_.network.gru, critic_inputs_);
   const auto t_start = std::chrono::steady_clock::now();
   auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
   const std::int64_t steps_at_start = env_steps_;
@@ -700,7 +748,7 @@ TrainResult Trainer::run() {
     ++done_here;
     IterationMetrics m;
     m.iteration = iteration_;
-    m.phase = buf[cur].imitation ? "dagger" : "rl";
+    m.phase = buf[cur].imitation ? "dagger" : (critic_only(buf[cur]) ? "critic" : "rl");
     set_learning_rate(buf[cur].imitation ? s_.warm_start.learning_rate : lr_);
     episodes_this_iteration_ = 0;
     const double t_iter = now_s();

@@ -28,6 +28,7 @@ struct NetworkSettings {
   std::string grid_downsample = "strided";
   std::vector<int> mlp{256, 128, 64};
   int gru = 64;
+  std::string critic = "shared";
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -43,6 +44,11 @@ struct NetworkSettings {
       one_of({"strided", "maxpool"}));
     a("mlp", mlp, "widths of the ELU layers before the GRU (the reference: 256, 128, 64)");
     a("gru", gru, "GRU hidden size (the reference: 64)", between(1, 4096));
+    a("critic", critic,
+      "shared: the value head reads the GRU's output only (the reference); privileged: it also reads ground truth "
+      "(clearance along 33 rays and the speed, sim/critic_features.hpp) through one ELU layer, an asymmetric "
+      "actor-critic: the actor, and so a deployed policy, never sees it",
+      one_of({"shared", "privileged"}));
   }
   [[nodiscard]] std::string validate() const {
     if (mlp.empty()) return "mlp: needs at least one layer";
@@ -110,6 +116,7 @@ struct WarmStartSettings {
   double learning_rate = 1e-3;      ///< Adam learning rate while imitating (constant)
   int epochs = 2;                   ///< passes over the imitation data per iteration
   int replay = 6;                   ///< earlier imitation rollouts trained on again (DAgger's aggregate)
+  int critic_iterations = 0;        ///< RL iterations after the imitation in which only the critic learns
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -121,6 +128,11 @@ struct WarmStartSettings {
     a("beta_start", beta_start, "share of steps that execute the expert's action in the first iteration", between(0.0, 1.0));
     a("beta_end", beta_end, "the same in the last warm-start iteration", between(0.0, 1.0));
     a("expert", expert, "policy plugin that labels the states (needs the simulator's privileged view)");
+    a("critic_iterations", critic_iterations,
+      "RL iterations after the imitation ones in which only the value head learns, on the GRU's output detached "
+      "(the actor does not change): a critic that is new to the network (--init from a file with another critic) "
+      "fits the returns before its advantages move the actor",
+      between(0, 1000000));
   }
 };
 
@@ -165,7 +177,7 @@ struct IterationMetrics {
   std::int64_t env_steps = 0;
   double wall_s = 0.0;
   double env_steps_per_s = 0.0;
-  std::string phase;              ///< "dagger" or "rl"
+  std::string phase;              ///< "dagger", "critic" (warm_start.critic_iterations) or "rl"
   int episodes = 0;               ///< finished in this iteration
   double success_rate = 0.0, crash_rate = 0.0, timeout_rate = 0.0;  ///< over the last stats_window episodes
   double episode_return = 0.0;    ///< mean over the last stats_window episodes
