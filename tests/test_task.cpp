@@ -148,6 +148,7 @@ TEST(Termination, SuccessOnReachOrOnlyAtTheTimeout) {
   ASSERT_EQ(a.finished().size(), 1u);
   EXPECT_EQ(a.finished()[0].outcome, apnav::Outcome::kSuccess);
   EXPECT_EQ(a.finished()[0].steps, 1);
+  EXPECT_FALSE(a.finished()[0].truncated) << "an arrival ends the episode: nothing to bootstrap";
   // ...and only at the 3 s timeout with the reference's.
   auto late = apnav::test::scenario_from(
       replaced(wall_task(""), "episode_timeout_s: 3", "episode_timeout_s: 3, success_rule: at_timeout"));
@@ -159,6 +160,14 @@ TEST(Termination, SuccessOnReachOrOnlyAtTheTimeout) {
   }
   EXPECT_EQ(steps, 30);
   EXPECT_EQ(b.finished()[0].outcome, apnav::Outcome::kSuccess);
+  EXPECT_TRUE(b.finished()[0].truncated) << "a success at the time limit was cut there: learners bootstrap it";
+  // A time-out is truncated under either rule.
+  auto far = apnav::test::scenario_from(replaced(wall_task(""), "goal_region: {min: [0.52, 0.5, 0.5], max: [0.52, 0.5, 0.5]}",
+                                                 "goal_region: {min: [0.9, 0.5, 0.5], max: [0.9, 0.5, 0.5]}"));
+  apnav::VecEnv c(far, robot);
+  while (c.finished().empty()) c.step(hover);
+  EXPECT_EQ(c.finished()[0].outcome, apnav::Outcome::kTimeout);
+  EXPECT_TRUE(c.finished()[0].truncated);
 }
 
 TEST(Termination, ACrashIsNeverAlsoASuccessAndItsRewardIsTheCrashOverride) {
@@ -174,6 +183,7 @@ TEST(Termination, ACrashIsNeverAlsoASuccessAndItsRewardIsTheCrashOverride) {
   std::vector<float> forward = {1, 0, 0, 0, 0, 0};
   while (env.finished().empty()) env.step(forward);
   EXPECT_EQ(env.finished()[0].outcome, apnav::Outcome::kCrash);
+  EXPECT_FALSE(env.finished()[0].truncated);
   EXPECT_FLOAT_EQ(env.rewards()[0], -2.0f);  // the override replaces progress
   ASSERT_EQ(env.reward_terms(), (std::vector<std::string>{"progress", "collision"}));
   EXPECT_LT(env.finished()[0].term_sums[0], 0.0);  // flying away from the goal, logged though overridden

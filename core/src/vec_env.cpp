@@ -282,6 +282,7 @@ void VecEnv::finish_step() {
     r.episode = e.episode;
     r.env = i;
     r.outcome = e.outcome;
+    r.truncated = e.outcome == Outcome::kTimeout || (success_at_timeout_ && e.outcome == Outcome::kSuccess);
     r.steps = e.step;
     r.crash_substep = e.crash_substep;
     r.duration_s = e.step * control_dt_;

@@ -292,7 +292,9 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
     const float* vp = ro.values[t].data_ptr<float>();
     for (const EpisodeResult& e : env_->finished()) {
       dp[e.env] = 1;
-      if (e.outcome == Outcome::kTimeout && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(gamma) * vp[e.env];
+      // Every episode the time limit cut, a success under the at_timeout rule too (the reference
+      // bootstraps on truncation): the robot hovering at the goal would go on collecting reward.
+      if (e.truncated && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(gamma) * vp[e.env];
       hidden_[e.env].zero_();
       if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
       window_.push_back({e.outcome, e.episode_return, e.term_sums});

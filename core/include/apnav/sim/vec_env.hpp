@@ -37,6 +37,9 @@ struct EpisodeResult {
   std::uint64_t episode = 0;  ///< global episode index
   int env = 0;
   Outcome outcome = Outcome::kRunning;
+  /// Ended by the time limit, not by a crash or an arrival (a time-out, or a success under the
+  /// at_timeout rule): the episode was cut, not finished, so a learner bootstraps its value.
+  bool truncated = false;
   int steps = 0;              ///< control steps taken
   int crash_substep = -1;     ///< physics substep (within the last control step) of the first contact
   double duration_s = 0.0;
