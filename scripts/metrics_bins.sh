@@ -23,7 +23,9 @@ awk -F, -v bin="$bin" -v file="$csv" '
     if (n[b] == 0) order[++nb] = b
     n[b]++; s[b] += $col["success_rate"]; c[b] += $col["crash_rate"]; t[b] += $col["timeout_rate"]
     r[b] += $col["return"]; steps[b] = $col["env_steps"]
-    ph = $col["phase"]; phase[b] = (phase[b] == "" || phase[b] == ph) ? ph : "dagger/rl"
+    ph = $col["phase"]  # a bin across phases names them in order: "dagger/rl", "critic/rl"
+    if (phase[b] == "") phase[b] = ph; else if (last[b] != ph) phase[b] = phase[b] "/" ph
+    last[b] = ph
     lo[b] = (lo[b] == "" || $col["iteration"] < lo[b]) ? $col["iteration"] : lo[b]
     hi[b] = ($col["iteration"] > hi[b]) ? $col["iteration"] : hi[b]
   }
