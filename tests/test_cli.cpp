@@ -132,6 +132,9 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
   r = run_apnav("train " + base + " -t mode=impala");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("train.mode"));
+  r = run_apnav("train " + base + " -t network.critic=asymmetric");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("train.network.critic"), HasSubstr("shared, privileged")));
   r = run_apnav("train " + base + " --resume");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("nothing to resume"));
