@@ -243,13 +243,15 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   imitated_.resize(static_cast<std::size_t>(N), 0);
   if (ro.imitation) std::fill(imitated_.begin(), imitated_.end(), 1);
   std::vector<float> actions(static_cast<std::size_t>(N) * kActionDim);
-  auto value_of = [&](const Tensor& h, int t, const ObservationBatch& obs) {  // return units
-    Tensor priv;
-    if (critic_inputs_ > 0) {
-      priv = ro.privileged[t];
-      float* p = priv.data_ptr<float>();
-      for (int i = 0; i < N; ++i) critic_features(obs.privileged[i], p + static_cast<std::ptrdiff_t>(i) * critic_inputs_);
-    }
+  // The asymmetric critic's ground truth at step t, recorded in the rollout (undefined without one).
+  auto record_privileged = [&](int t, const ObservationBatch& obs) {
+    if (critic_inputs_ == 0) return Tensor();
+    Tensor priv = ro.privileged[t];
+    float* p = priv.data_ptr<float>();
+    for (int i = 0; i < N; ++i) critic_features(obs.privileged[i], p + static_cast<std::ptrdiff_t>(i) * critic_inputs_);
+    return priv;
+  };
+  auto value_of = [&](const Tensor& h, const Tensor& priv) {  // normalised value head -> return units
     auto v = net->value(h, priv);
     if (!s_.ppo.normalize_returns) return v;
     const auto& rn = *net->return_norm;
@@ -271,7 +273,7 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
     ro.mu[t].copy_(mu);
     ro.log_std[t].copy_(log_std);
     ro.log_prob[t].copy_(gaussian_log_prob(a, mu, log_std));
-    ro.values[t].copy_(value_of(h, t, obs));
+    ro.values[t].copy_(value_of(h, record_privileged(t, obs)));
     auto clipped = torch::clamp(a, -1.0, 1.0).contiguous();
     std::copy_n(clipped.data_ptr<float>(), actions.size(), actions.begin());
     if (ro.imitation) {
@@ -310,7 +312,7 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   Tensor grid;
   if (grid_cells_ > 0) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8).clone();
   auto [mu, log_std, h] = net->step(net->features(st, grid), hidden_);
-  ro.values[T].copy_(value_of(h, T, obs));
+  ro.values[T].copy_(value_of(h, record_privileged(T, obs)));
 }
 
 Trainer::Targets Trainer::targets(const Rollout& ro) {
