@@ -30,6 +30,7 @@ void add_world_command(CLI::App& app, const GlobalOptions& g);
 void add_eval_command(CLI::App& app, const GlobalOptions& g);
 void add_dce_command(CLI::App& app, const GlobalOptions& g);
 void add_train_command(CLI::App& app, const GlobalOptions& g);
+void add_policy_command(CLI::App& app, const GlobalOptions& g);
 void add_node_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace apnav::cli

@@ -25,6 +25,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     std::vector<std::string> sets, train_sets;
     bool resume = false;
     int iterations = -1;
+    int snapshots = 0;
     bool quiet = false;
     bool print_settings = false;
   };
@@ -39,6 +40,9 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
                   "start a new run from this policy's or checkpoint's network (fine-tuning; the optimiser starts fresh)");
   cmd->add_option("--iterations", o->iterations, "stop after this many iterations in this call (the run can be resumed)")
       ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--snapshots", o->snapshots,
+                  "every N iterations keep the policy as RUN/snapshots/policy_<iteration>.pt (for scripts/snapshot_curve.sh)")
+      ->check(CLI::Range(0, 100000000));
   cmd->add_flag("-q,--quiet", o->quiet, "no progress line");
   cmd->add_flag("--print-settings", o->print_settings,
                 "print the resolved training settings (defaults, --config and -t applied) as YAML and exit");
@@ -67,6 +71,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
       std::cerr << "apnav train: --init " << o->init << " is not used: --resume continues from the run's checkpoint\n";
     req.max_iterations = o->iterations;
     req.progress = !o->quiet;
+    req.snapshot_every = o->snapshots;
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = learning::train_policy(req);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   apnav::cli::add_eval_command(app, global);
   apnav::cli::add_dce_command(app, global);
   apnav::cli::add_train_command(app, global);
+  apnav::cli::add_policy_command(app, global);
   apnav::cli::add_node_command(app, global);
 
   try {

@@ -2,6 +2,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include "test_support.hpp"
 
 using apnav::test::run_apnav;
@@ -118,6 +121,31 @@ TEST(Cli, NodeSettingsAreStrictAndPrintable) {
   r = run_apnav("node sim " + base + " --print-settings --domain 5 -n topics.odometry=/drone1/odom");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, AllOf(HasSubstr("domain_id: 5"), HasSubstr("odometry: /drone1/odom"), HasSubstr("max_input_age_s: 0.3")));
+}
+
+TEST(Cli, PolicyAverageOfTheShippedPolicyWithItselfIsAPolicy) {
+  apnav::test::TempDir d;
+  const std::string model = std::string(APNAV_SOURCE_DIR) + "/models/policy_active_grid_nt_fast_tuned.pt";
+  const auto out = (d.path() / "avg.pt").string();
+  auto r = run_apnav("policy average " + model + " " + model + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the mean of 2 policies"));
+  // It flies as the shipped policy does (the mean of a file with itself is the file).
+  const std::string scenario = std::string(APNAV_SOURCE_DIR) + "/configs/shipped/active_grid_nt_fast.yaml";
+  auto a = run_apnav("eval --scenarios " + scenario + " --obstacles 10 --episodes 2 --no-progress --out " +
+                     (d.path() / "a").string());
+  auto b = run_apnav("eval --scenarios " + scenario + " --obstacles 10 --episodes 2 --no-progress --set policy.model=" +
+                     out + " --out " + (d.path() / "b").string());
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  auto read_file = [](const std::filesystem::path& f) {
+    std::ifstream in(f);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(read_file(d.path() / "a" / "episodes.csv"), read_file(d.path() / "b" / "episodes.csv"));
+  r = run_apnav("policy average " + model + " " + (d.path() / "missing.pt").string() + " --out " + out + "2");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("missing.pt: policy file not found"));
 }
 
 TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {

@@ -260,6 +260,40 @@ TEST(ActorCritic, MismatchedObservationsAndBadFilesGetClearErrors) {
   EXPECT_THROW(L::ActorCriticModel x(d.path() / "cut.pt", 1), apnav::Error);
 }
 
+TEST(ActorCritic, AveragedPolicyHoldsTheMeansOfTheFiles) {
+  apnav::test::TempDir d;
+  torch::manual_seed(1);
+  L::ActorCriticNet a(tiny_shape(5));
+  torch::manual_seed(2);
+  L::ActorCriticNet b(tiny_shape(5));
+  {
+    torch::NoGradGuard g;
+    b->state_norm->mean.fill_(3.0);
+  }
+  save_policy(a, d.path() / "a.pt");
+  save_policy(b, d.path() / "b.pt");
+  L::average_policies({d.path() / "a.pt", d.path() / "b.pt"}, d.path() / "avg" / "m.pt");
+  auto ar = L::open_policy_archive(d.path() / "avg" / "m.pt");
+  auto m = L::load_network(ar, d.path() / "avg" / "m.pt");
+  auto pa = a->named_parameters(), pb = b->named_parameters();
+  ASSERT_EQ(m->named_parameters().size(), pa.size());
+  for (const auto& p : m->named_parameters())
+    EXPECT_TRUE(torch::allclose(p.value(), (pa[p.key()] + pb[p.key()]) / 2, 1e-6, 1e-7)) << p.key();
+  EXPECT_TRUE(torch::allclose(m->state_norm->mean, torch::full_like(m->state_norm->mean, 1.5)));
+  EXPECT_EQ(m->shape.grid_side, 5);  // the shape record is kept, not averaged
+  // Another shape and a file that is not a policy are refused, naming the file; nothing is written.
+  L::ActorCriticShape other = tiny_shape(5);
+  other.mlp = {12};
+  L::ActorCriticNet c(other);
+  save_policy(c, d.path() / "c.pt");
+  std::ofstream(d.path() / "junk.pt") << "junk";
+  EXPECT_THAT([&] { L::average_policies({d.path() / "a.pt", d.path() / "c.pt"}, d.path() / "x.pt"); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("c.pt: another network shape than"), HasSubstr("a.pt"))));
+  EXPECT_THAT([&] { L::average_policies({d.path() / "a.pt", d.path() / "junk.pt"}, d.path() / "x.pt"); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("junk.pt: not a policy or checkpoint")));
+  EXPECT_FALSE(fs::exists(d.path() / "x.pt"));
+}
+
 TEST(Train, CheckpointRoundTripIsBitIdentical) {
   SmallTaskRun t;
   auto& d = t.dir;
@@ -335,6 +369,46 @@ TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   other.out = t.dir.path() / "missing";
   other.init = t.dir.path() / "nope.pt";
   EXPECT_THAT([&] { L::train_policy(other); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("nope.pt: policy file not found")));
+}
+
+TEST(Train, SnapshotsKeepThePolicyOfEveryNthIteration) {
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.max_iterations = 3;
+  req.snapshot_every = 2;
+  req.settings.checkpoint_every = 1;
+  req.settings.ppo.learning_rate = 1e-2;
+  L::train_policy(req);
+  const fs::path snaps = req.out / "snapshots";
+  EXPECT_TRUE(fs::exists(snaps / "policy_000000.pt"));  // the network the run started from
+  EXPECT_TRUE(fs::exists(snaps / "policy_000002.pt"));
+  EXPECT_FALSE(fs::exists(snaps / "policy_000001.pt"));
+  EXPECT_FALSE(fs::exists(snaps / "policy_000003.pt"));
+  // Resumed with snapshots every iteration (an output option: the run's settings are unchanged).
+  L::TrainRequest more = req;
+  more.resume = true;
+  more.max_iterations = 1;
+  more.snapshot_every = 1;
+  L::train_policy(more);
+  ASSERT_TRUE(fs::exists(snaps / "policy_000004.pt"));
+  auto params_of = [](const fs::path& f) {
+    auto ar = L::open_policy_archive(f);
+    return L::load_network(ar, f)->named_parameters();
+  };
+  // A snapshot is the policy of its iteration: iteration 4's equals policy.pt, iteration 2's does not.
+  const auto last = params_of(req.out / "policy.pt");
+  double diff4 = 0, diff2 = 0;
+  for (const auto& p : params_of(snaps / "policy_000004.pt"))
+    diff4 = std::max(diff4, (p.value() - last[p.key()]).abs().max().item<double>());
+  for (const auto& p : params_of(snaps / "policy_000002.pt"))
+    diff2 = std::max(diff2, (p.value() - last[p.key()]).abs().max().item<double>());
+  double diff0 = 0;
+  const auto second = params_of(snaps / "policy_000002.pt");
+  for (const auto& p : params_of(snaps / "policy_000000.pt"))
+    diff0 = std::max(diff0, (p.value() - second[p.key()]).abs().max().item<double>());
+  EXPECT_EQ(diff4, 0.0);
+  EXPECT_GT(diff2, 1e-4);
+  EXPECT_GT(diff0, 1e-4);
 }
 
 TEST(Train, APrivilegedCriticTakesTheActorOfAFileAndLearnsAloneFirst) {

@@ -76,4 +76,36 @@ void ActorCriticModel::act(const ObservationBatch& obs, std::span<float> actions
     }
 }
 
+void average_policies(const std::vector<std::filesystem::path>& files, const std::filesystem::path& out) {
+  if (files.empty()) throw Error("average: no policy files given");
+  torch::NoGradGuard no_grad;
+  auto first_ar = open_policy_archive(files.front());
+  ActorCriticNet sum = load_network(first_ar, files.front());
+  auto sum_params = sum->named_parameters();
+  auto sum_buffers = sum->named_buffers();
+  for (std::size_t i = 1; i < files.size(); ++i) {
+    auto ar = open_policy_archive(files[i]);
+    ActorCriticNet net = load_network(ar, files[i]);
+    // The shape record (buffers "shape_*") names the whole architecture: equal records, equal tensors.
+    for (const auto& b : net->named_buffers()) {
+      const auto* mine = sum_buffers.find(b.key());
+      if (mine == nullptr || (b.key().starts_with("shape_") && !torch::equal(*mine, b.value())) ||
+          mine->sizes() != b.value().sizes())
+        throw Error(fmt::format("{}: another network shape than {} (buffer {})", files[i].string(),
+                                files.front().string(), b.key()));
+      if (!b.key().starts_with("shape_")) mine->add_(b.value());
+    }
+    for (const auto& p : net->named_parameters()) sum_params[p.key()].add_(p.value());
+  }
+  const double n = static_cast<double>(files.size());
+  for (auto& p : sum_params) p.value().div_(n);
+  for (auto& b : sum_buffers)
+    if (!b.key().starts_with("shape_")) b.value().div_(n);
+  torch::serialize::OutputArchive ar;
+  write_format(ar, false);
+  write_network(ar, sum);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  save_atomically(ar, out);
+}
+
 }  // namespace apnav::learning

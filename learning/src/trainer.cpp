@@ -183,6 +183,7 @@ class Trainer {
   std::deque<Rollout> replay_;  // the last imitation rollouts (DAgger's aggregated data, bounded)
   void save_checkpoint(const fs::path& file, double wall_total);
   void save_policy(const fs::path& file);
+  void save_snapshot(const fs::path& out);  ///< out/snapshots/policy_<iteration>.pt
   void load_checkpoint(const fs::path& file);
   void init_network(const fs::path& file);  ///< --init: weights and normalisers from a policy or checkpoint
   /// The archive's network into the learner (weights and normalisers); a shape mismatch names both.
@@ -459,6 +460,11 @@ void Trainer::save_policy(const fs::path& file) {
   save_atomically(pol, file);
 }
 
+void Trainer::save_snapshot(const fs::path& out) {
+  fs::create_directories(out / "snapshots");
+  save_policy(out / "snapshots" / fmt::format("policy_{:06d}.pt", iteration_));
+}
+
 void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
   torch::serialize::OutputArchive ar;
   write_format(ar, true);
@@ -714,6 +720,7 @@ TrainResult Trainer::run() {
   } else {
     if (!req_.init.empty()) init_network(req_.init);
     write_metrics_header();
+    if (req_.snapshot_every > 0) save_snapshot(out);  // iteration 0: the network the run starts from
   }
   if (appo) copy_network(behaviour_, learner_);
 
@@ -826,6 +833,7 @@ TrainResult Trainer::run() {
       save_policy(out / "policy_best.pt");
     }
     const bool last = !more;
+    if (req_.snapshot_every > 0 && iteration_ % req_.snapshot_every == 0) save_snapshot(out);
     if (iteration_ % s_.checkpoint_every == 0 || last) {
       save_checkpoint(latest, wall_before_ + now_s());
       save_policy(out / "policy.pt");

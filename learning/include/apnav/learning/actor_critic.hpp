@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "apnav/plugin/policy.hpp"
 
@@ -38,5 +39,12 @@ class ActorCriticModel {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Writes to `out` a policy file whose weights and input/return statistics are the element-wise means
+/// of those of `files` (policy files or checkpoints of one network shape, e.g. a run's snapshots):
+/// weight averaging (Izmailov et al. 2018; Nikishin et al. 2018 for RL) finds the centre of the
+/// region that late iterates of a run oscillate in. `out` is written atomically. Throws apnav::Error
+/// naming the file when one is unreadable or of another shape.
+void average_policies(const std::vector<std::filesystem::path>& files, const std::filesystem::path& out);
 
 }  // namespace apnav::learning

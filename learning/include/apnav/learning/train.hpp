@@ -202,6 +202,11 @@ struct TrainRequest {
   std::filesystem::path init;
   int max_iterations = -1;              ///< stop after this many (in this call) even if env_steps are not reached
   bool progress = true;                 ///< print a progress line per iteration
+  /// Every this many iterations, also keep the policy as snapshots/policy_<iteration>.pt (0: none;
+  /// a new run keeps its starting network as policy_000000.pt),
+  /// so that a learning curve can be measured afterwards on fixed evaluation episodes
+  /// (scripts/snapshot_curve.sh). An output option, not a learning setting: a run resumes with any.
+  int snapshot_every = 0;
   std::function<void(const IterationMetrics&)> on_iteration;
 };
 
@@ -213,7 +218,8 @@ struct TrainResult {
 };
 
 /// Trains into `out`: scenario.yaml and train.yaml (resolved), metrics.csv, curves.png,
-/// checkpoint_latest.pt and checkpoint_best.pt (atomic), policy.pt / policy_best.pt (network only).
+/// checkpoint_latest.pt and checkpoint_best.pt (atomic), policy.pt / policy_best.pt (network only),
+/// snapshots/policy_NNNNNN.pt with `snapshot_every`.
 /// With `resume`, continues the run in `out` from checkpoint_latest.pt (the scenario and settings
 /// must equal the run's). Throws apnav::Error / ConfigError.
 TrainResult train_policy(const TrainRequest& request);
