@@ -7,13 +7,19 @@
 #                           reference's proximity override) to 1,204,224 env steps, then
 #                           runs/tune_prox_ref_lowlr from its last checkpoint (--init) with the
 #                           learning rate capped at 1.5e-4, 499,712 env steps
+#   reference_episode:      models/policy_active_grid_nt_fast_reference_episode.pt, the policy for the
+#                           reference's 15.1 s episode, from the shipped policy in three more stages:
+#                           runs/tune7_bootfix (the fixed success bootstrap, 10 s episodes) to
+#                           2,531,328 env steps; runs/tune8_t151 (15.1 s episodes) from its policy to
+#                           1,638,400; runs/tune9_t151_lr5e-5 from that at the learning rate 5e-5 to
+#                           983,040; with snapshots for scripts/snapshot_curve.sh
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=tuned
-if [[ "${1:-}" =~ ^(tuned|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 train_run() {  # scenario, train config, run directory, then more apnav train arguments
@@ -34,6 +40,18 @@ case $which in
     sets+=(--init runs/train_agnt_prox_ref/checkpoint_latest.pt)  # ignored when the second stage resumes
     pick=policy.pt  # the network of the last iteration (122), which was also its best window
     set -- -t env_steps=499712 "$@" ;;
+  reference_episode)
+    # Every stage with the shipped policy's settings; a new critic target learns alone for 20 iterations.
+    sets+=(--set env.success_rule=at_timeout --set rewards.proximity.form=reference)
+    scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_tune.yaml
+    train_run "$scenario" "$train" runs/tune7_bootfix --init models/policy_active_grid_nt_fast_tuned.pt \
+      -t warm_start.critic_iterations=20 -t env_steps=2531328 "$@"
+    sets+=(--set env.episode_timeout_s=15.1)  # the reference's episode (fragments/reference_episode.yaml)
+    train_run "$scenario" "$train" runs/tune8_t151 --init runs/tune7_bootfix/policy.pt \
+      -t warm_start.critic_iterations=20 -t env_steps=1638400 --snapshots 40 "$@"
+    sets+=(--init runs/tune8_t151/policy.pt)  # iteration 400's network
+    run=runs/tune9_t151_lr5e-5 model=models/policy_active_grid_nt_fast_reference_episode.pt pick=policy.pt
+    set -- -t ppo.learning_rate=5e-5 -t ppo.lr_max=5e-5 -t env_steps=983040 --snapshots 40 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
