@@ -6,7 +6,8 @@
 # above it is named: the wall-clock time to that success rate.
 #   scripts/snapshot_curve.sh RUN SCENARIO [apnav eval options: --obstacles, --episodes, --seed, --set ...]
 # Evaluations go to RUN/snapshot_curve/<iteration>/ and are not redone when the script is run again
-# (so it can follow a run that is still training); the table goes to RUN/snapshot_curve.md too.
+# (so it can follow a run that is still training; other options than theirs are refused); the table
+# goes to RUN/snapshot_curve.md too.
 # APNAV: the apnav binary (default build/bin/apnav); EVERY=K: only the snapshots of iterations that
 # are multiples of K (and iteration 0, the network the run started from).
 set -euo pipefail
@@ -26,9 +27,19 @@ shopt -s nullglob
 snapshots=("$run"/snapshots/policy_*.pt)
 (( ${#snapshots[@]} > 0 )) || { echo "$run/snapshots: no policy_<iteration>.pt in it yet" >&2; exit 2; }
 
+# Cached evaluations are only comparable under the same options: refuse to mix.
+options="--scenarios $scenario $*"
+stamp=$run/snapshot_curve/options.txt
+if [[ -f $stamp && "$(cat "$stamp")" != "$options" ]]; then
+  echo "$run/snapshot_curve: evaluated with other options ($(cat "$stamp")); remove the directory or pass those" >&2
+  exit 2
+fi
+mkdir -p "$run/snapshot_curve"
+printf '%s' "$options" > "$stamp"
+
 table=$run/snapshot_curve.md
 {
-  echo "Evaluation: apnav eval --scenarios $scenario $* (mean actions unless the options say otherwise)"
+  echo "Evaluation: apnav eval $options (mean actions unless the options say otherwise)"
   echo
   echo "| iteration | env steps | training wall time (s) | success % | time-out % | crash % |"
   echo "|---|---|---|---|---|---|"
