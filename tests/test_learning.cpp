@@ -78,6 +78,21 @@ fs::path save_policy(L::ActorCriticNet& net, const fs::path& file) {
   return file;
 }
 
+/// The network a policy or checkpoint file holds.
+L::ActorCriticNet net_of(const fs::path& f) {
+  auto ar = L::open_policy_archive(f);
+  return L::load_network(ar, f);
+}
+
+/// The largest absolute difference between two files' weights (same shape).
+double max_weight_difference(const fs::path& a, const fs::path& b) {
+  const auto pb = net_of(b)->named_parameters();
+  double d = 0;
+  for (const auto& p : net_of(a)->named_parameters())
+    d = std::max(d, (p.value() - pb[p.key()]).abs().max().item<double>());
+  return d;
+}
+
 /// The small task loaded, and a training request for it (small settings, no progress line).
 struct SmallTaskRun {
   apnav::test::TempDir dir;
@@ -329,11 +344,6 @@ TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   req.settings.ppo.learning_rate = 1e-2;  // moves the weights well away from their initialisation
   L::train_policy(req);
   const fs::path trained = req.out / "policy.pt";
-  auto params_of = [](const fs::path& f) {
-    auto ar = L::open_policy_archive(f);
-    return L::load_network(ar, f)->named_parameters();
-  };
-  const auto a = params_of(trained);
   // A new run at a vanishing learning rate: with --init its network is the file's, without it the
   // seed's fresh initialisation.
   auto still = [&](const char* name, const fs::path& init) {
@@ -344,10 +354,7 @@ TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
     r.settings.ppo.learning_rate = 1e-12;
     r.settings.ppo.lr_schedule = "constant";
     L::train_policy(r);
-    double max_diff = 0;
-    for (const auto& p : params_of(r.out / "policy.pt"))
-      max_diff = std::max(max_diff, (p.value() - a[p.key()]).abs().max().item<double>());
-    return max_diff;
+    return max_weight_difference(r.out / "policy.pt", trained);
   };
   EXPECT_LT(still("tuned", trained), 1e-6);
   EXPECT_GT(still("fresh", {}), 1e-3);
@@ -391,24 +398,10 @@ TEST(Train, SnapshotsKeepThePolicyOfEveryNthIteration) {
   more.snapshot_every = 1;
   L::train_policy(more);
   ASSERT_TRUE(fs::exists(snaps / "policy_000004.pt"));
-  auto params_of = [](const fs::path& f) {
-    auto ar = L::open_policy_archive(f);
-    return L::load_network(ar, f)->named_parameters();
-  };
   // A snapshot is the policy of its iteration: iteration 4's equals policy.pt, iteration 2's does not.
-  const auto last = params_of(req.out / "policy.pt");
-  double diff4 = 0, diff2 = 0;
-  for (const auto& p : params_of(snaps / "policy_000004.pt"))
-    diff4 = std::max(diff4, (p.value() - last[p.key()]).abs().max().item<double>());
-  for (const auto& p : params_of(snaps / "policy_000002.pt"))
-    diff2 = std::max(diff2, (p.value() - last[p.key()]).abs().max().item<double>());
-  double diff0 = 0;
-  const auto second = params_of(snaps / "policy_000002.pt");
-  for (const auto& p : params_of(snaps / "policy_000000.pt"))
-    diff0 = std::max(diff0, (p.value() - second[p.key()]).abs().max().item<double>());
-  EXPECT_EQ(diff4, 0.0);
-  EXPECT_GT(diff2, 1e-4);
-  EXPECT_GT(diff0, 1e-4);
+  EXPECT_EQ(max_weight_difference(snaps / "policy_000004.pt", req.out / "policy.pt"), 0.0);
+  EXPECT_GT(max_weight_difference(snaps / "policy_000002.pt", req.out / "policy.pt"), 1e-4);
+  EXPECT_GT(max_weight_difference(snaps / "policy_000000.pt", snaps / "policy_000002.pt"), 1e-4);
 }
 
 TEST(Train, APrivilegedCriticTakesTheActorOfAFileAndLearnsAloneFirst) {
@@ -418,10 +411,6 @@ TEST(Train, APrivilegedCriticTakesTheActorOfAFileAndLearnsAloneFirst) {
   req.settings.ppo.learning_rate = 1e-2;
   L::train_policy(req);
   const fs::path shared = req.out / "policy.pt";
-  auto net_of = [](const fs::path& f) {
-    auto ar = L::open_policy_archive(f);
-    return L::load_network(ar, f);
-  };
   auto file_net = net_of(shared);
   const auto file_params = file_net->named_parameters();
   // A run whose critic also sees ground truth takes the file's actor; in its critic-only
