@@ -80,6 +80,20 @@ TEST(Cli, ConfigShowOutputChecksBack) {
   EXPECT_THAT(r.output, HasSubstr("ok: scenario 'cli_ok'"));
 }
 
+TEST(Cli, TheReferenceTrainingWorldFragmentComposesWithAVariant) {
+  // configs/fragments/reference_training_world.yaml over the evaluation corridor of a variant: the
+  // reference's 35 boxes, 3 panels and a ceiling, the variant's other settings kept.
+  apnav::test::TempDir d;
+  d.write("s.yaml", "extends: [" + std::string(APNAV_SOURCE_DIR) + "/configs/variants/active_grid_nt.yaml, " +
+                        std::string(APNAV_SOURCE_DIR) + "/configs/fragments/reference_training_world.yaml]\n");
+  auto r = run_apnav("config show " + (d.path() / "s.yaml").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("num_obstacles: 35"), HasSubstr("num_panels: 3"), HasSubstr("ceiling: true"),
+                              HasSubstr("name: active_grid_nt")));
+  auto check = run_apnav("check " + (d.path() / "s.yaml").string());
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+}
+
 TEST(Cli, BadScenariosFailWithFileLineAndKey) {
   auto range = run_apnav("check " + kData + "/scenarios/bad_range.yaml");
   EXPECT_EQ(range.exit_code, 1);
