@@ -2,7 +2,8 @@
 // Encoder's decoded images lose single obstacles: docs/DCE.md, docs/LEARNING.md). The normalised depth
 // image (reference encoding: 1 far / no return, -1 invalid, else depth / max_range) is split into
 // rows x cols blocks, and each latent entry is the block's nearest valid value (1 when the block has
-// none): what is closest in each direction, the information a collision encoding keeps. 8 x 8 = 64 values, the size of the paper's latent.
+// none): what is closest in each direction, the information a collision encoding keeps. 8 x 8 = 64
+// values, the size of the paper's latent.
 #include <algorithm>
 
 #include "apnav/plugin/task_plugins.hpp"
