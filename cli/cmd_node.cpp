@@ -137,7 +137,6 @@ void add_node_command(CLI::App& app, const GlobalOptions& g) {
       if (!so->trajectory.empty()) {
         traj.open(so->trajectory);
         if (!traj) throw Error(so->trajectory + ": cannot write the trajectory file");
-        write_trajectory_header(traj);
         opts.trajectory = &traj;
       }
       dds::SimNode node(s, scenario, robot, opts);

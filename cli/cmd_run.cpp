@@ -4,6 +4,7 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "apnav/error.hpp"
 #include "apnav/mapping/voxel_map.hpp"
@@ -62,21 +63,23 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     const std::string out_dir = o->out.empty() ? "runs/run_" + scenario.spec().name : o->out;
     scenario.save_resolved(std::filesystem::path(out_dir) / "scenario.resolved.yaml");
 
+    std::ofstream traj;
+    std::optional<TrajectoryWriter> trajectory;
+    if (!o->trajectory.empty()) {
+      traj.open(o->trajectory);
+      if (!traj) throw Error(o->trajectory + ": cannot write the trajectory file");
+      trajectory.emplace(traj);
+    }
     VecEnv::Options opts;
     opts.num_envs = o->envs;
     opts.threads = o->threads;
     opts.episode_limit = o->episodes;
+    if (trajectory) trajectory->attach(opts);
     VecEnv env(scenario, robot, opts);
     const int n = env.num_envs();
     policy->configure(n);
     for (int i = 0; i < n; ++i) policy->reset(i, env.policy_seed(i));
 
-    std::ofstream traj;
-    if (!o->trajectory.empty()) {
-      traj.open(o->trajectory);
-      if (!traj) throw Error(o->trajectory + ": cannot write the trajectory file");
-      write_trajectory_header(traj);
-    }
     std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
     int counts[4] = {0, 0, 0, 0};
     double sum_return = 0, sum_explored = 0;
@@ -124,9 +127,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         for (std::size_t k = 0; k < sum_terms.size(); ++k) sum_terms[k] += r.term_sums[k];
         policy->reset(r.env, env.policy_seed(r.env));
       }
-      if (traj.is_open()) {
-        for (int i = 0; i < n; ++i) write_trajectory_row(traj, s, i, env.env(i));
-      }
+      if (trajectory) trajectory->write_step(env);
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double env_steps = static_cast<double>(steps_done) * n;

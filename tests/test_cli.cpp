@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 
@@ -253,6 +254,37 @@ TEST(Cli, RunSimulatesAndSavesTheResolvedScenario) {
   auto bad = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy teleport --steps 3");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_THAT(bad.output, HasSubstr("no plugin named 'apnav.policy.teleport'"));
+}
+
+TEST(Cli, RunTrajectoryEndsEachEpisodeWithItsOutcomeAndState) {
+  // Episodes of 1 s (10 steps), 3 of them in 2 envs: the episode-end rows carry the outcome and the
+  // episode's own last state, and the env left without an episode writes no rows.
+  apnav::test::TempDir d;
+  const auto csv = (d.path() / "traj.csv").string();
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) +
+                     "/configs/base.yaml --policy hover --steps 100 --envs 2 --episodes 3 --set env.episode_timeout_s=1"
+                     " --trajectory " + csv + " --out " + d.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rows = apnav::test::read_csv(csv);
+  ASSERT_EQ(rows.size(), 1u + 30u);
+  ASSERT_EQ(rows[0].front(), "step");
+  ASSERT_EQ(rows[0].back(), "outcome");
+  std::vector<std::string> ends;  // "step/env/episode/outcome" of every row not running
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), rows[0].size()) << "row " << i;
+    if (rows[i].back() != "running") ends.push_back(rows[i][0] + "/" + rows[i][1] + "/" + rows[i][2] + "/" + rows[i].back());
+    EXPECT_NE(rows[i][2], "3") << "row " << i << ": no episode 3 was started";
+  }
+  EXPECT_THAT(ends, ::testing::ElementsAre("9/0/0/timeout", "9/1/1/timeout", "19/0/2/timeout"));
+  // The ending row holds the episode's last state: next to its step 8, not to the next episode's start.
+  auto moved = [&](std::size_t a, std::size_t b) {
+    double d2 = 0.0;
+    for (int k = 3; k < 6; ++k) d2 += std::pow(std::stod(rows[a][k]) - std::stod(rows[b][k]), 2);
+    return std::sqrt(d2);
+  };
+  EXPECT_LT(moved(1 + 2 * 9, 1 + 2 * 8), 0.2);
+  EXPECT_GT(moved(1 + 2 * 10, 1 + 2 * 9), 0.2);  // episode 2 starts elsewhere
+  EXPECT_EQ(rows[1 + 2 * 10][2], "2");
 }
 
 TEST(Cli, WorldExportWritesWorldsThatLoadBack) {

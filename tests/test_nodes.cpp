@@ -310,22 +310,6 @@ TEST(PolicyNode, RefusesAnExternalMapForAScenarioWithoutTheGrid) {
 }
 
 // ---------------------------------------------------------------- two processes on loopback
-namespace {
-
-std::vector<std::vector<std::string>> read_csv(const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
-}  // namespace
-
 #ifdef APNAV_WITH_TORCH
 TEST(NodeIntegration, SimAndPolicyProcessesReachTheGoalAndMatchTheInProcessRun) {
   test::TempDir dir;
@@ -361,7 +345,7 @@ TEST(NodeIntegration, SimAndPolicyProcessesReachTheGoalAndMatchTheInProcessRun) 
   for (const auto& s : sets) cmd += " " + s;
   const auto r = test::run_apnav(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto a = read_csv(sim_csv), b = read_csv(run_csv);
+  const auto a = test::read_csv(sim_csv), b = test::read_csv(run_csv);
   ASSERT_EQ(a.size(), b.size()) << "the lockstep run took another number of steps";
   ASSERT_GT(a.size(), 20u);
   for (std::size_t i = 0; i < a.size(); ++i) {

@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace apnav::test {
 
@@ -35,6 +37,19 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// The cells of a CSV file without quoting (apnav's trajectory and episode files), row by row.
+inline std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
 
 struct CommandResult {
   int exit_code = -1;

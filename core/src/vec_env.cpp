@@ -19,13 +19,40 @@ const char* outcome_name(Outcome o) {
   return "?";
 }
 
-void write_trajectory_header(std::ostream& out) { out << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,outcome\n"; }
+TrajectoryWriter::TrajectoryWriter(std::ostream& out) : out_(&out) {
+  *out_ << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,camera_pitch,camera_yaw,cmd_vx,cmd_vy,cmd_vz,cmd_yaw_rate,"
+           "cmd_camera_pitch,cmd_camera_yaw,outcome\n";
+}
 
-void write_trajectory_row(std::ostream& out, int step, int env_index, const Env& e) {
+void TrajectoryWriter::attach(VecEnv::Options& options) {
+  auto next = std::move(options.on_episode_end);
+  options.on_episode_end = [this, next = std::move(next)](const Env& e, const EpisodeResult& r) {
+    write_row(r.env, e);
+    if (ended_.size() <= static_cast<std::size_t>(r.env)) ended_.resize(static_cast<std::size_t>(r.env) + 1, 0);
+    ended_[static_cast<std::size_t>(r.env)] = 1;
+    if (next) next(e, r);
+  };
+}
+
+void TrajectoryWriter::write_step(const VecEnv& env) {
+  ended_.resize(static_cast<std::size_t>(env.num_envs()), 0);
+  for (int i = 0; i < env.num_envs(); ++i) {
+    if (ended_[static_cast<std::size_t>(i)] == 0 && env.env(i).active) write_row(i, env.env(i));
+    ended_[static_cast<std::size_t>(i)] = 0;
+  }
+  ++step_;
+}
+
+void TrajectoryWriter::write_row(int env_index, const Env& e) {
   const auto& v = e.vehicle;
-  out << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{}\n", step, env_index,
-                     e.episode, v.position.x(), v.position.y(), v.position.z(), v.attitude.x(), v.attitude.y(),
-                     v.attitude.z(), v.attitude.w(), v.velocity.x(), v.velocity.y(), v.velocity.z(), outcome_name(e.outcome));
+  const auto& g = e.perception.gimbal;
+  const auto& a = e.action;
+  *out_ << fmt::format(
+      "{},{},{},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},"
+      "{:.5f},{:.5f},{:.5f},{}\n",
+      step_, env_index, e.episode, v.position.x(), v.position.y(), v.position.z(), v.attitude.x(), v.attitude.y(),
+      v.attitude.z(), v.attitude.w(), v.velocity.x(), v.velocity.y(), v.velocity.z(), g.pitch, g.yaw, a[0], a[1], a[2],
+      a[3], a[4], a[5], outcome_name(e.outcome));
 }
 
 std::uint64_t stream_seed(std::uint64_t scenario_seed, std::uint64_t episode, Stream stream) {

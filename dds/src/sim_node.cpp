@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <deque>
+#include <memory>
 #include <thread>
 
 #include "apnav/dds/nodes.hpp"
@@ -21,7 +22,8 @@ struct SimNode::Impl {
   Impl(const NodeSettings& s, const Scenario& scenario, const RobotModel& robot, Options o)
       : s(s),
         options(o),
-        env(scenario, robot, env_options(o)),
+        trajectory(make_trajectory(o)),
+        env(scenario, robot, env_options(o, trajectory)),
         domain(s.domain_id, s.dds_config),
         // The sensor writers are reliable: they match best-effort and reliable readers alike.
         odom(domain, s.topic(s.topics.odometry), QosSettings{true, s.qos.sensors.depth, false}),
@@ -37,12 +39,17 @@ struct SimNode::Impl {
     waitset.attach(camera);
   }
 
-  static VecEnv::Options env_options(const Options& o) {
+  static std::unique_ptr<TrajectoryWriter> make_trajectory(const Options& o) {
+    return o.trajectory == nullptr ? nullptr : std::make_unique<TrajectoryWriter>(*o.trajectory);
+  }
+
+  static VecEnv::Options env_options(const Options& o, const std::unique_ptr<TrajectoryWriter>& trajectory) {
     VecEnv::Options v;
     v.num_envs = 1;
     v.threads = 1;
     v.first_episode = o.first_episode;
     v.episode_limit = static_cast<std::int64_t>(o.first_episode) + o.episodes;
+    if (trajectory) trajectory->attach(v);
     return v;
   }
 
@@ -97,10 +104,10 @@ struct SimNode::Impl {
     return c;
   }
 
-  void advance(const Command& c, std::uint64_t k) {
+  void advance(const Command& c) {
     env.step_commands(std::span<const Command>(&c, 1));
     ++result.steps;
-    if (options.trajectory != nullptr) write_trajectory_row(*options.trajectory, static_cast<int>(k), 0, env.env(0));
+    if (trajectory) trajectory->write_step(env);
     for (const auto& r : env.finished()) {
       result.episodes.push_back(r);
       if (on_episode) on_episode(r);
@@ -138,7 +145,7 @@ struct SimNode::Impl {
           ++result.resends;
         }
       }
-      advance(command_from_inputs(), k);
+      advance(command_from_inputs());
     }
   }
 
@@ -163,7 +170,7 @@ struct SimNode::Impl {
         c.camera_yaw = g.yaw;
         ++result.stale_commands;
       }
-      advance(c, k);
+      advance(c);
       if (now > next + period) next = now;  // fell behind: do not burst
     }
   }
@@ -178,6 +185,7 @@ struct SimNode::Impl {
 
   NodeSettings s;
   Options options;
+  std::unique_ptr<TrajectoryWriter> trajectory;  // before env, whose episode-end hook writes to it
   VecEnv env;
   Domain domain;
   Writer<nav_msgs_msg_dds__Odometry_> odom;

@@ -83,11 +83,6 @@ struct Env {
   double path_length = 0.0;
 };
 
-/// The trajectory CSV (`apnav run --trajectory`, `apnav node sim --trajectory`): the header, and
-/// one row per env per control step (the state after the step).
-void write_trajectory_header(std::ostream& out);
-void write_trajectory_row(std::ostream& out, int step, int env_index, const Env& env);
-
 class VecEnv {
  public:
   struct Options {
@@ -193,6 +188,30 @@ class VecEnv {
   mutable std::vector<PrivilegedView> privileged_;
   mutable std::vector<Rng> obs_rng_;  ///< observation noise, one stream per env
   mutable ThreadPool pool_;
+};
+
+/// The trajectory CSV (`apnav run --trajectory`, `apnav node sim --trajectory`): one row per env per
+/// control step with the state after the step, the camera's angles and the step's command (physical
+/// units). An env whose episode ended in the step gets that episode's last state (at the contact for
+/// a crash) and its outcome, not the first state of the episode it was reset to.
+class TrajectoryWriter {
+ public:
+  /// Writes the header.
+  explicit TrajectoryWriter(std::ostream& out);
+  TrajectoryWriter(const TrajectoryWriter&) = delete;  // the episode-end hook holds its address
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+  /// Chains the writer into `options.on_episode_end`; call before the VecEnv is built from them.
+  /// The writer must outlive that VecEnv.
+  void attach(VecEnv::Options& options);
+  /// After each step(): the rows of the active envs whose episode did not end in it.
+  void write_step(const VecEnv& env);
+
+ private:
+  void write_row(int env_index, const Env& env);
+
+  std::ostream* out_;
+  int step_ = 0;
+  std::vector<char> ended_;  ///< per env: its row of this step was written at its episode's end
 };
 
 }  // namespace apnav
