@@ -329,7 +329,7 @@ TEST(LocalGrid, FollowsYawButNotRollOrPitchInTheVehicleFrame) {
     for (double tilt : {0.0, 0.3}) {
       auto st = mapper->make_state();
       apnav::VehicleState v;
-      v.attitude = apnav::quat_from_euler(tilt, -tilt, 0.0);
+      v.attitude = apnav::quat_from_euler(tilt, -tilt, 0.7);
       apnav::EpisodeLayout layout;
       apnav::MappingContext ctx{&w, &layout, &v};
       apnav::Rng rng(1);
@@ -339,6 +339,11 @@ TEST(LocalGrid, FollowsYawButNotRollOrPitchInTheVehicleFrame) {
       Perception p = c.render(w, level);
       mapper->update(*st, ctx, p, rng);
       grids.push_back(p.local_grid);
+      // The grid says which axes it has (the braking reward reads velocities in them), up to the
+      // simulated odometry's yaw drift of one step.
+      const apnav::Quat want = frame == "body" ? v.attitude : apnav::quat_from_euler(0.0, 0.0, 0.7);
+      EXPECT_LT(p.local_grid_attitude.angularDistance(want), 2e-3) << frame << " tilt " << tilt;
+      EXPECT_GT(p.local_grid_attitude.angularDistance(apnav::Quat::Identity()), 0.5);
     }
     if (frame == "vehicle") EXPECT_TRUE(grids[0].cells == grids[1].cells);
     else EXPECT_FALSE(grids[0].cells == grids[1].cells);

@@ -108,6 +108,40 @@ TEST(Rewards, ProximityBothForms) {
   EXPECT_NEAR(ref.value, -1.0 - 2.0 / 343.0, 1e-12);  // (4,0,0) is outside the 7^3 block
 }
 
+TEST(Rewards, BrakingPenalisesClosingFasterThanTheRobotCanStop) {
+  apnav::Perception p;
+  p.has_local_grid = true;
+  p.local_grid.cells.fill(apnav::LocalGrid::kFree);
+  apnav::VehicleState v;
+  RewardContext c = distances(1, 1);
+  c.perception = &p;
+  c.vehicle = &v;
+  auto at = [&](int i, int j, int k) -> std::uint8_t& {
+    return p.local_grid.cells[static_cast<std::size_t>(apnav::LocalGrid::index(10 + i, 10 + j, 10 + k))];
+  };
+  const std::string cfg = "weight: 2";
+  v.velocity = Vec3(1, 0, 0);
+  EXPECT_DOUBLE_EQ(term("apnav.reward.braking", cfg, c).value, 0.0);  // nothing mapped
+  at(5, 0, 0) = apnav::LocalGrid::kOccupied;
+  at(-2, 0, 0) = apnav::LocalGrid::kOccupied;  // behind: the robot moves away from it
+  at(0, 4, 0) = apnav::LocalGrid::kUnknown;    // unknown cells do not count
+  // 0.5 m ahead: clearance 0.5 - 0.25 (box) - 0.05 (half a cell) = 0.2 m; allowed (0.2 - 0.05) / 0.5 s.
+  const auto r = term("apnav.reward.braking", cfg, c);
+  EXPECT_FALSE(r.overrides);
+  EXPECT_NEAR(r.value, -2.0 * (1.0 - 0.3), 1e-12);
+  v.velocity = Vec3(0.2, 0, 0);  // slow enough
+  EXPECT_DOUBLE_EQ(term("apnav.reward.braking", cfg, c).value, 0.0);
+  v.velocity = Vec3(0, 1, 0);  // passing it sideways
+  EXPECT_DOUBLE_EQ(term("apnav.reward.braking", cfg, c).value, 0.0);
+  // The grid's axes turned 90 deg in yaw: world +y is the grid's +x, straight at the cell.
+  p.local_grid_attitude = apnav::quat_from_euler(0.0, 0.0, apnav::kPi / 2);
+  EXPECT_NEAR(term("apnav.reward.braking", cfg, c).value, -2.0 * 0.7, 1e-12);
+  EXPECT_NEAR(term("apnav.reward.braking", cfg + "\nstop_time: 0.25\nmargin: 0", c).value, -2.0 * (1.0 - 0.8), 1e-12);
+  apnav::Perception none;
+  c.perception = &none;
+  EXPECT_THROW(term("apnav.reward.braking", cfg, c), apnav::ConfigError);
+}
+
 TEST(Rewards, CollisionBothForms) {
   RewardContext c = distances(1, 1);
   c.outcome = apnav::Outcome::kCrash;

@@ -86,8 +86,14 @@ class LocalMap final : public Mapper {
     s.map.recenter(T_W_B.translation());
     rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
     s.map.integrate(s.rays, c_.rays.merge_run);
-    if (body_) s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
-    else s.map.extract_yaw_aligned(T_W_B.translation(), yaw_of(Quat(T_W_B.linear())), io.local_grid);
+    if (body_) {
+      s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
+      io.local_grid_attitude = Quat(T_W_B.linear());
+    } else {
+      const double yaw = yaw_of(Quat(T_W_B.linear()));
+      s.map.extract_yaw_aligned(T_W_B.translation(), yaw, io.local_grid);
+      io.local_grid_attitude = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+    }
     io.has_local_grid = true;
     io.own_map = &s.map;
   }

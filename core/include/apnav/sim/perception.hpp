@@ -76,6 +76,7 @@ struct Perception {
   DepthFrame depth;
   LocalGrid local_grid;
   bool has_local_grid = false;
+  Quat local_grid_attitude = Quat::Identity();  ///< world from the grid's axes (yaw-aligned or body)
   const RollingVoxelMap* own_map = nullptr;  ///< the robot's map, when a mapping plugin keeps one
   ExplorationStats exploration;
   bool has_exploration = false;
