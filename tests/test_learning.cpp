@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <thread>
 
@@ -402,6 +404,25 @@ TEST(Train, SnapshotsKeepThePolicyOfEveryNthIteration) {
   EXPECT_EQ(max_weight_difference(snaps / "policy_000004.pt", req.out / "policy.pt"), 0.0);
   EXPECT_GT(max_weight_difference(snaps / "policy_000002.pt", req.out / "policy.pt"), 1e-4);
   EXPECT_GT(max_weight_difference(snaps / "policy_000000.pt", snaps / "policy_000002.pt"), 1e-4);
+}
+
+TEST(Train, TheActionStdFloorHoldsInCollectionAndLoss) {
+  // A fresh network's log-stds are near 0 (std about 1): a floor of 3 lifts every one of them, so
+  // the reported entropy is exactly the floor's; without it, it is the network's own.
+  auto entropy_of = [](double floor) {
+    SmallTaskRun t;
+    L::TrainRequest req = t.request();
+    req.max_iterations = 1;
+    req.settings.ppo.min_action_std = floor;
+    L::train_policy(req);
+    const auto rows = apnav::test::read_csv((req.out / "metrics.csv").string());
+    const auto& header = rows.at(0);
+    const auto col = static_cast<std::size_t>(std::find(header.begin(), header.end(), "entropy") - header.begin());
+    return std::stod(rows.at(1).at(col));
+  };
+  const double floored = 6 * (std::log(3.0) + 0.5 * std::log(2 * apnav::kPi * std::exp(1.0)));
+  EXPECT_NEAR(entropy_of(3.0), floored, 1e-4);
+  EXPECT_LT(entropy_of(0.0), floored - 3.0);
 }
 
 TEST(Train, APrivilegedCriticTakesTheActorOfAFileAndLearnsAloneFirst) {

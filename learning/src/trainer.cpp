@@ -53,6 +53,11 @@ double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s) {
 
 namespace {
 
+/// The exploration floor of ppo.min_action_std (0: the network's log-std as it is).
+Tensor floored_log_std(const Tensor& log_std, double min_std) {
+  return min_std > 0.0 ? torch::clamp_min(log_std, std::log(min_std)) : log_std;
+}
+
 /// One rollout: T steps of N envs.
 struct Rollout {
   Tensor state, grid, actions, expert, log_prob, mu, log_std, values, rewards, dones, h0;
@@ -267,7 +272,8 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
       grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8);
       ro.grid[t].copy_(grid);
     }
-    auto [mu, log_std, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
+    auto [mu, raw_log_std, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
+    const Tensor log_std = floored_log_std(raw_log_std, s_.ppo.min_action_std);
     hidden_ = h;
     auto a = mu + log_std.exp() * torch::randn(mu.sizes(), gen_);
     ro.actions[t].copy_(a);
@@ -395,7 +401,7 @@ void Trainer::learn(Rollout& ro, IterationMetrics& m) {
         auto [mu, log_std] = learner_->head(H);
         LossInputs in;
         in.mu = mu;
-        in.log_std = log_std;
+        in.log_std = floored_log_std(log_std, p.min_action_std);
         // Critic-only iterations: the value loss must not move the shared layers, so the actor stays.
         in.value = learner_->value(only_critic ? H.detach() : H,
                                    critic_inputs_ > 0 ? sel(r.privileged.narrow(0, 0, T)).reshape({T * B, critic_inputs_}) : Tensor());

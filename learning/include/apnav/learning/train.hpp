@@ -69,6 +69,7 @@ struct PpoSettings {
   double value_loss_coeff = 2.0;
   double kl_loss_coeff = 0.1;
   double entropy_coeff = 0.0;
+  double min_action_std = 0.0;      ///< 0: none (the reference)
   double max_grad_norm = 1.0;
   double learning_rate = 1e-4;
   double lr_min = 1e-6;
@@ -92,6 +93,9 @@ struct PpoSettings {
     a("value_loss_coeff", value_loss_coeff, "weight of the value loss", at_least(0.0));
     a("kl_loss_coeff", kl_loss_coeff, "weight of the KL(behaviour || new) penalty", at_least(0.0));
     a("entropy_coeff", entropy_coeff, "weight of the entropy bonus", at_least(0.0));
+    a("min_action_std", min_action_std,
+      "floor of the action std in collection and loss, for exploration (0: none); not applied at deployment",
+      between(0.0, 10.0));
     a("max_grad_norm", max_grad_norm, "gradient clipping (global L2 norm)", greater_than(0.0));
     a("learning_rate", learning_rate, "Adam learning rate (initial)", greater_than(0.0));
     a("lr_min", lr_min, "floor of the KL-adaptive learning rate", greater_than(0.0));
