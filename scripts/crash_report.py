@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""How the crashes of a trajectory happened: speed at the contact, direction of travel against the
-body and the camera, and whether the robot was braking.
+"""How the crashes of a trajectory happened: speed and commanded speed at the contact, direction of
+travel against the camera's axis, whether the robot was braking, and the velocity loop's response.
 
   apnav run SCENARIO --episodes 400 --steps 100000 --envs 16 --trajectory traj.csv
   python3 scripts/crash_report.py traj.csv [--hfov-deg 87]
@@ -81,7 +81,6 @@ def main():
     print(f"travelling inside the camera's {a.hfov_deg:g} deg field of view for the last {a.window} steps: "
           f"{in_view} of {len(crashes)}")
     print(f"commanding at least 0.1 m/s less than flown at the contact (braking): {braking} of {len(crashes)}")
-
 
 
 if __name__ == "__main__":

@@ -45,7 +45,8 @@ class BrakingReward final : public RewardTerm {
         for (int k = 0; k < S; ++k) {
           const Vec3 o = Vec3(i - C, j - C, k - C) * c.resolution;
           Vec3 gap;
-          for (int a = 0; a < 3; ++a) gap[a] = std::max(0.0, std::abs(o[a]) - c.half_extent[static_cast<std::size_t>(a)] - 0.5 * c.resolution);
+          for (int a = 0; a < 3; ++a)
+            gap[a] = std::max(0.0, std::abs(o[a]) - c.half_extent[static_cast<std::size_t>(a)] - 0.5 * c.resolution);
           Cell& cell = cells_[static_cast<std::size_t>(LocalGrid::index(i, j, k))];
           cell.direction = o.norm() > 0 ? Vec3(o.normalized()) : Vec3::Zero();
           cell.allowed = std::max(0.0, gap.norm() - c.margin) / c.stop_time;
