@@ -13,15 +13,21 @@
 #                           2,531,328 env steps; runs/tune8_t151 (15.1 s episodes) from its policy to
 #                           1,638,400; runs/tune9_t151_lr5e-5 from that at the learning rate 5e-5 to
 #                           983,040; with snapshots for scripts/snapshot_curve.sh
+#   reference_episode_averaged: models/policy_active_grid_nt_fast_reference_episode_averaged.pt, the
+#                           policy for the reference's episode from one run from nothing
+#                           (runs/ref_episode_floor: DAgger, then RL under the 15.1 s episode with an
+#                           action-std floor) to 7,864,320 env steps; the mean of its snapshots
+#                           1120-1920 (apnav policy average)
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=tuned
-if [[ "${1:-}" =~ ^(tuned|reference_episode|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
+average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
 train_run() {  # scenario, train config, run directory, then more apnav train arguments
   local scenario=$1 train=$2 run=$3
   shift 3
@@ -52,6 +58,15 @@ case $which in
     sets+=(--init runs/tune8_t151/policy.pt)  # iteration 400's network
     run=runs/tune9_t151_lr5e-5 model=models/policy_active_grid_nt_fast_reference_episode.pt pick=policy.pt
     set -- -t ppo.learning_rate=5e-5 -t ppo.lr_max=5e-5 -t env_steps=983040 --snapshots 40 "$@" ;;
+  reference_episode_averaged)
+    # From nothing: the large-batch recipe's DAgger, then RL in the reference's episode with a 50 times
+    # larger crash penalty, the rate capped at 1.5e-4 and the action std held at 0.25 or more.
+    sets+=(--set env.success_rule=at_timeout --set rewards.proximity.form=reference
+           --set env.episode_timeout_s=15.1 --set rewards.collision.crash_penalty=-100)
+    scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
+    run=runs/ref_episode_floor model=models/policy_active_grid_nt_fast_reference_episode_averaged.pt
+    average=(1120 1280 1440 1600 1760 1920)
+    set -- -t ppo.lr_max=1.5e-4 -t ppo.min_action_std=0.25 -t env_steps=7864320 --snapshots 80 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
@@ -64,5 +79,11 @@ case $which in
     run=runs/train_agnt model=models/policy_active_grid_nt.pt ;;
 esac
 train_run "$scenario" "$train" "$run" "$@"
+if (( ${#average[@]} > 0 )); then
+  snapshots=()
+  for i in "${average[@]}"; do snapshots+=("$(printf '%s/snapshots/policy_%06d.pt' "$run" "$i")"); done
+  build/bin/apnav policy average "${snapshots[@]}" --out "$run/policy_averaged.pt"
+  pick=policy_averaged.pt
+fi
 cp "$run/$pick" "$model"
 echo "$model <- $run/$pick"
