@@ -45,6 +45,9 @@ mapping:
     plugin: apnav.mapping.local_map
   ground_truth:
     plugin: apnav.mapping.ground_truth
+  # The authors' map over their fixed box: their exploration measure beside apnav's (docs/EVALUATION.md).
+  reference_map:
+    plugin: apnav.mapping.reference_map
 
 # The paper's reward R = r_t + l_t + n_t + p_t, plus the crash penalty. n_t is off by default (the
 # paper: "not used unless explicitly stated"); the +n_t variant switches it on.

@@ -19,6 +19,7 @@ add_library(apnav_core SHARED
   src/onboard.cpp
   src/ray_scene.cpp
   src/mapping/voxel_map.cpp
+  src/mapping/reference_map.cpp
   src/mapping/voxelized_world.cpp
   src/pictures.cpp
   src/eval/evaluation.cpp

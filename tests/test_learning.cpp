@@ -205,6 +205,37 @@ TEST(PpoLoss, TermsOnAFixedBatch) {
   EXPECT_NEAR(im.total.item<double>(), im.imitation.item<double>() + 1.25, 1e-5);
 }
 
+TEST(PpoLoss, ImitatingTheMotionOnlyLeavesTheCameraHeadOutOfTheLoss) {
+  // Six outputs, N(0, 1); the expert's camera components are far off. With imitated_dims 4 the
+  // loss is the motion components' negative log-likelihood alone and the camera outputs get no
+  // gradient from it.
+  L::LossInputs in;
+  in.mu = torch::zeros({1, 6}, torch::requires_grad());
+  in.log_std = torch::zeros({1, 6}, torch::requires_grad());
+  in.actions = torch::zeros({1, 6});
+  in.old_log_prob = torch::zeros({1});
+  in.advantages = torch::zeros({1});
+  in.old_mu = torch::zeros({1, 6});
+  in.old_log_std = torch::zeros({1, 6});
+  in.value = torch::zeros({1});
+  in.old_value = torch::zeros({1});
+  in.returns = torch::zeros({1});
+  in.expert_actions = torch::tensor({{0.5f, 0.0f, 0.0f, 0.0f, 1.0f, -1.0f}});
+  const double half_log_2pi = 0.9189385332046727;
+  in.imitated_dims = 4;
+  auto motion = L::ppo_loss_terms(in, {});
+  EXPECT_NEAR(motion.imitation.item<double>(), 0.5 * 0.25 + 4 * half_log_2pi, 1e-5);
+  motion.imitation.backward();
+  const auto g_mu = in.mu.grad();
+  EXPECT_NEAR(g_mu[0][0].item<double>(), -0.5, 1e-5);
+  EXPECT_EQ(g_mu[0][4].item<double>(), 0.0);
+  EXPECT_EQ(g_mu[0][5].item<double>(), 0.0);
+  EXPECT_EQ(in.log_std.grad()[0][5].item<double>(), 0.0);
+  in.imitated_dims = 6;  // all: the camera's errors (1 and -1) count too
+  auto all = L::ppo_loss_terms(in, {});
+  EXPECT_NEAR(all.imitation.item<double>(), 0.5 * (0.25 + 1 + 1) + 6 * half_log_2pi, 1e-5);
+}
+
 TEST(ActorCritic, GruStateIsResetAtEpisodeStarts) {
   apnav::test::TempDir d;
   torch::manual_seed(0);

@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "apnav/mapping/reference_map.hpp"
 #include "apnav/mapping/voxel_map.hpp"
+#include "apnav/sim/vec_env.hpp"
 #include "apnav/sim/critic_features.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
 #include "sim_support.hpp"
@@ -13,6 +15,7 @@ using apnav::LocalGrid;
 using apnav::Perception;
 using apnav::Pose;
 using apnav::Vec3;
+using ::testing::HasSubstr;
 
 namespace {
 
@@ -404,4 +407,180 @@ TEST(CriticFeatures, ClearanceAlongTheYawFrameRaysAndTheVelocity) {
   v.position = Vec3(0, -10, 0);
   apnav::critic_features(pv, f);
   for (int k = 0; k < apnav::kClearanceRays; ++k) EXPECT_FLOAT_EQ(f[k], 1.0f) << "ray " << k;
+}
+
+// ---------------------------------------------------------------- the authors' map
+namespace {
+
+// A one-pixel frame looking along the camera's optical axis, taken at `origin` with the optical axis
+// along world +x (planar depth = range on the axis).
+apnav::DepthFrame axis_frame(float depth) {
+  apnav::DepthFrame f;
+  f.width = f.height = 1;
+  f.fx = f.fy = 100;
+  f.cx = f.cy = 0.5f;
+  f.metres = {depth};
+  Pose T = Pose::Identity();
+  T.linear() = apnav::optical_in_link().toRotationMatrix();  // optical z -> world x
+  T.translation() = Vec3(0.03, 0.03, 0.03);
+  f.T_W_C = T;
+  return f;
+}
+
+}  // namespace
+
+TEST(ReferenceMap, OneRayMarksItsSamplesFreeAndItsHitOccupied) {
+  // The authors' box: index = int((p + (6, 4, 3)) * 10). From (0.03, 0.03, 0.03) along +x the
+  // samples' x coordinate runs 60.3 + 0.2 k (k = 0..100) for a hit at 2 m: points 60..80 at
+  // y = 40, z = 30, the last one (the hit, at 80.3) occupied.
+  apnav::ReferenceMap m;
+  m.reset({});
+  EXPECT_EQ(m.total(), 597861u);
+  const auto f = axis_frame(2.0f);
+  EXPECT_EQ(m.integrate(f, f.T_W_C), 21u);
+  EXPECT_EQ(m.known(), 21u);
+  EXPECT_EQ(m.state(59, 40, 30), apnav::ReferenceMap::kUnknown);
+  EXPECT_EQ(m.state(60, 40, 30), apnav::ReferenceMap::kFree);
+  EXPECT_EQ(m.state(79, 40, 30), apnav::ReferenceMap::kFree);
+  EXPECT_EQ(m.state(80, 40, 30), apnav::ReferenceMap::kOccupied);
+  EXPECT_EQ(m.state(81, 40, 30), apnav::ReferenceMap::kUnknown);
+  EXPECT_EQ(m.integrate(f, f.T_W_C), 0u);  // the same ray again: nothing new
+  EXPECT_NEAR(m.known_fraction(), 21.0 / 597861.0, 1e-12);
+}
+
+TEST(ReferenceMap, RaysWithoutAHitMarkAnOccupiedBorderPointAndFreeSpaceStopsAtFiveMetres) {
+  // No return: free to 5 m (x = 60.3 + 0.5 k: points 60..110), the end 1000 m away clamps onto the
+  // border point x = 120 and is marked occupied (the authors' artefact).
+  apnav::ReferenceMap m;
+  m.reset({});
+  const auto none = axis_frame(std::numeric_limits<float>::infinity());
+  EXPECT_EQ(m.integrate(none, none.T_W_C), 52u);
+  EXPECT_EQ(m.state(110, 40, 30), apnav::ReferenceMap::kFree);
+  EXPECT_EQ(m.state(111, 40, 30), apnav::ReferenceMap::kUnknown);
+  EXPECT_EQ(m.state(120, 40, 30), apnav::ReferenceMap::kOccupied);
+  // A hit at 5.5 m: free only to 5 m, the hit (x = 115.3) occupied, the points between unknown.
+  apnav::ReferenceMap h;
+  h.reset({});
+  const auto far = axis_frame(5.5f);
+  EXPECT_EQ(h.integrate(far, far.T_W_C), 52u);
+  EXPECT_EQ(h.state(112, 40, 30), apnav::ReferenceMap::kUnknown);
+  EXPECT_EQ(h.state(115, 40, 30), apnav::ReferenceMap::kOccupied);
+  // Beyond the 10 m hit range a return counts as none.
+  apnav::ReferenceMap b;
+  b.reset({});
+  const auto beyond = axis_frame(10.5f);
+  b.integrate(beyond, beyond.T_W_C);
+  EXPECT_EQ(b.state(120, 40, 30), apnav::ReferenceMap::kOccupied);
+  EXPECT_EQ(b.known(), 52u);
+}
+
+TEST(ReferenceMap, AFrameOfABoxMatchesTheAuthorsLoopWrittenOut) {
+  // The camera in front of a wall; every pixel through the authors' loop, written out as they
+  // write it (p = o + (0.01 i) r_free d, then the index formula), against the plugin.
+  auto plugin = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.reference_map");
+  Camera c;
+  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 3, 3))});  // face at x = 2.0, 3 m square
+  apnav::EpisodeLayout layout;
+  layout.bounds = Eigen::AlignedBox3d(Vec3(-5, -3, -2), Vec3(5, 3, 2));
+  apnav::VehicleState v;
+  apnav::MappingContext ctx{&w, &layout, &v};
+  auto st = plugin->make_state();
+  apnav::Rng rng(1);
+  plugin->reset(*st, ctx, rng);
+  Perception p = c.render(w, v, GimbalState{0.0, 0.3});
+  plugin->update(*st, ctx, p, rng);
+  ASSERT_TRUE(p.has_exploration_reference);
+
+  std::vector<std::uint8_t> map(121 * 81 * 61, 0);
+  const Eigen::Vector3f lo(-6, -4, -3), ext(12, 8, 6), top(120, 80, 60);
+  auto index = [&](const Eigen::Vector3f& q) {
+    Eigen::Vector3i c;
+    for (int k = 0; k < 3; ++k) c[k] = static_cast<int>(std::clamp((q[k] - lo[k]) / ext[k] * top[k], 0.0f, top[k]));
+    return (static_cast<std::size_t>(c.x()) * 81 + static_cast<std::size_t>(c.y())) * 61 + static_cast<std::size_t>(c.z());
+  };
+  const apnav::DepthFrame& f = p.depth;
+  const Eigen::Matrix3f R = f.T_W_C.linear().cast<float>();
+  const Eigen::Vector3f o = f.T_W_C.translation().cast<float>();
+  int hits = 0, misses = 0;
+  for (int vv = 0; vv < f.height; ++vv)
+    for (int u = 0; u < f.width; ++u) {
+      const float z = f.metres[static_cast<std::size_t>(vv * f.width + u)];
+      if (std::isnan(z)) continue;  // no range to mark with (nearer than the camera's minimum)
+      const Eigen::Vector3f ray((u + 0.5f - f.cx) / f.fx, (vv + 0.5f - f.cy) / f.fy, 1.0f);
+      const Eigen::Vector3f d = R * ray.normalized();
+      const float range = z * ray.norm();
+      const float r = range <= 10.0f ? range : 1000.0f;
+      (range <= 10.0f ? hits : misses) += 1;
+      const float r_free = std::min(r, 5.0f);
+      for (int i = 0; i <= 100; ++i) map[index(o + (0.01f * static_cast<float>(i)) * r_free * d)] |= 1;
+      map[index(o + r * d)] = 2;
+    }
+  ASSERT_GT(hits, 1000);
+  ASSERT_GT(misses, 1000);  // the camera looks past the wall's edge too
+  std::uint64_t known = 0;
+  for (auto x : map) known += x > 0;
+  // The two compute the same points in float with the operations in another order: a handful may
+  // fall on the other side of a point's boundary.
+  EXPECT_NEAR(static_cast<double>(p.exploration_reference.observed_voxels), static_cast<double>(known), 1e-3 * known);
+  EXPECT_EQ(p.exploration_reference.total_voxels, 597861u);
+}
+
+TEST(Mapping, RaysLongerThanThreeMetresAreIntegrated) {
+  // 8 m (6 m for the robot's map) at 0.1 m: past the 64^3 ring's 31 cells; the plugins take a larger ring.
+  auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth", "max_range: 8\nmerge_run: 0\n");
+  auto lm = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.local_map",
+                                                     "max_range: 6\nregion_log2: 7\nodometry_drift: {position_walk: 0, yaw_walk: 0}\n");
+  Camera c;
+  auto w = world_of({box_at(Vec3(6.5, 0, 0), Vec3(1.0, 8, 8))});  // face at x = 6.0
+  apnav::EpisodeLayout layout;
+  layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -5, -5), Vec3(9, 5, 5));
+  apnav::VehicleState v;
+  apnav::MappingContext ctx{&w, &layout, &v};
+  apnav::Rng rng(1);
+  auto gs = gt->make_state(), ls = lm->make_state();
+  gt->reset(*gs, ctx, rng);
+  lm->reset(*ls, ctx, rng);
+  Perception p = c.render(w, v);
+  gt->update(*gs, ctx, p, rng);
+  lm->update(*ls, ctx, p, rng);
+  ASSERT_NE(p.observed, nullptr);
+  ASSERT_NE(p.own_map, nullptr);
+  // Observed along the axis up to the wall at 6 m, nothing behind it; the robot's map (128^3 cells:
+  // +-6.4 m) free to the wall and occupied at it.
+  auto cell = [&](double x) {
+    return Eigen::Vector3i(static_cast<int>(std::floor((x - layout.bounds.min().x()) / 0.1)),
+                           static_cast<int>(std::floor((0.05 - layout.bounds.min().y()) / 0.1)),
+                           static_cast<int>(std::floor((0.05 - layout.bounds.min().z()) / 0.1)));
+  };
+  EXPECT_TRUE(p.observed->is_observed(cell(5.05)));
+  EXPECT_TRUE(p.observed->is_observed(cell(5.95)));
+  EXPECT_FALSE(p.observed->is_observed(cell(6.55)));
+  EXPECT_EQ(p.own_map->state_at(Vec3(5.05, 0.05, 0.05)), LocalGrid::kFree);
+  EXPECT_EQ(p.own_map->state_at(Vec3(6.05, 0.05, 0.05)), LocalGrid::kOccupied);
+  // The limit is stated: 13 m at 0.1 m is refused with the cells and metres.
+  EXPECT_THAT([] {
+    try {
+      (void)apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth", "max_range: 13\n");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }(), HasSubstr("at most 127 cells"));
+}
+
+TEST(CameraAxisStats, AScriptedTrajectory) {
+  // Flying along +x: looking ahead (0 deg), 45 deg to the side, straight down (90 deg), and a slow
+  // step that does not count.
+  apnav::CameraAxisStats s;
+  s.add(Vec3(1, 0, 0), Vec3(1, 0, 0));
+  s.add(Vec3(1, 1, 0), Vec3(0.5, 0, 0));
+  s.add(Vec3(0, 0, -1), Vec3(0.3, 0, 0));
+  s.add(Vec3(0, 1, 0), Vec3(0.1, 0, 0));  // 0.1 m/s: below 0.2, no direction of flight
+  EXPECT_EQ(s.steps, 3);
+  EXPECT_NEAR(s.mean_deg(), (0.0 + 45.0 + 90.0) / 3.0, 1e-9);
+  EXPECT_EQ(s.off_axis_steps, 2);
+  EXPECT_NEAR(s.off_axis_share(), 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(s.hist[0], 1);
+  EXPECT_EQ(s.hist[4], 1);
+  EXPECT_EQ(s.hist[9], 1);
 }

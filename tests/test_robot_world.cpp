@@ -95,7 +95,7 @@ TEST(RobotModel, WideGimbalVariantHasPaperLimits) {
 }
 
 TEST(RobotModel, ReadsTheAuthorsUrdfWithVendorAttributes) {
-  RobotModel r = RobotModel::load(std::string(APNAV_SOURCE_DIR) + "/../shared/testdata/urdf/lmf2_model.urdf");
+  RobotModel r = RobotModel::load(std::string(APNAV_SOURCE_DIR) + "/tests/data/robots/aerial_gym/lmf2_model.urdf");
   EXPECT_NEAR(r.mass(), 1.24, 1e-9);
   EXPECT_TRUE(r.has_link("front_left_prop"));
   EXPECT_FALSE(r.has_joint("camera_pitch_joint"));

@@ -268,4 +268,39 @@ void write_curves_png(const std::vector<CurvePanel>& panels, const std::string& 
   save(img, file);
 }
 
+void write_histogram_png(const std::vector<std::int64_t>& counts, double bin_width, const std::string& x_label,
+                         double marker, const std::string& title, const std::filesystem::path& file) {
+  constexpr int kW = 640, kH = 320, kLeft = 50, kRight = 16, kTop = 34, kBottom = 46;
+  cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  const int pw = kW - kLeft - kRight, ph = kH - kTop - kBottom;
+  const int n = std::max<int>(1, static_cast<int>(counts.size()));
+  std::int64_t total = 0, top = 1;
+  for (auto c : counts) total += c, top = std::max(top, c);
+  cv::rectangle(img, cv::Rect(kLeft, kTop, pw, ph), cv::Scalar(120, 120, 120), 1);
+  cv::putText(img, title, {kLeft, 22}, font, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  char buf[64];
+  for (int b = 0; b < static_cast<int>(counts.size()); ++b) {
+    const int x0 = kLeft + pw * b / n, x1 = kLeft + pw * (b + 1) / n;
+    const int h = static_cast<int>(std::lround(static_cast<double>(counts[static_cast<std::size_t>(b)]) / static_cast<double>(top) * (ph - 14)));
+    cv::rectangle(img, cv::Rect(x0 + 1, kTop + ph - h, std::max(1, x1 - x0 - 2), h), cv::Scalar(180, 119, 31), cv::FILLED);
+    if (total > 0 && counts[static_cast<std::size_t>(b)] > 0) {
+      std::snprintf(buf, sizeof buf, "%.0f%%", 100.0 * static_cast<double>(counts[static_cast<std::size_t>(b)]) / static_cast<double>(total));
+      cv::putText(img, buf, {x0 + 2, kTop + ph - h - 3}, font, 0.3, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+    if (b % 3 == 0) {
+      std::snprintf(buf, sizeof buf, "%g", b * bin_width);
+      cv::putText(img, buf, {x0, kTop + ph + 14}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    }
+  }
+  if (std::isfinite(marker)) {
+    const int x = kLeft + static_cast<int>(std::lround(marker / (bin_width * n) * pw));
+    cv::line(img, {x, kTop}, {x, kTop + ph}, cv::Scalar(40, 40, 214), 1);
+  }
+  std::snprintf(buf, sizeof buf, "%lld steps", static_cast<long long>(total));
+  cv::putText(img, buf, {kLeft + pw - 110, kTop + 14}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  cv::putText(img, x_label, {kLeft + pw / 2 - 120, kTop + ph + 34}, font, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  save(img, file);
+}
+
 }  // namespace apnav

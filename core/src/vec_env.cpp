@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 
@@ -154,10 +155,22 @@ void VecEnv::reset() {
   observed_ = false;
 }
 
+void CameraAxisStats::add(const Vec3& axis, const Vec3& velocity) {
+  const double speed = velocity.norm();
+  if (!(speed >= kMinSpeed)) return;
+  const double c = std::clamp(axis.normalized().dot(velocity / speed), -1.0, 1.0);
+  const double deg = std::acos(c) * 180.0 / kPi;
+  ++steps;
+  sum_deg += deg;
+  off_axis_steps += deg > kOffAxisDeg ? 1 : 0;
+  ++hist[static_cast<std::size_t>(std::clamp(static_cast<int>(deg / kBinDeg), 0, kBins - 1))];
+}
+
 void VecEnv::reset_env(Env& e, std::uint64_t episode, bool active) {
   e.episode = episode;
   e.step = 0;
   e.path_length = 0.0;
+  e.camera.clear();
   e.crash_substep = -1;
   e.outcome = Outcome::kRunning;
   e.active = active;
@@ -226,10 +239,12 @@ void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) 
   e.action = e.command.as_array();
   if (e.outcome == Outcome::kCrash) {
     e.perception.exploration.new_voxels = 0;  // nothing was seen on the way into the obstacle
+    e.perception.exploration_reference.new_voxels = 0;
   } else {
     if (actuator_ != nullptr)
       actuator_->step(*e.actuator_state, e.perception.gimbal, e.command.camera_pitch, e.command.camera_yaw, control_dt_);
     perceive(e);
+    if (!sensors_.empty()) e.camera.add(e.perception.depth.T_W_C.linear() * Vec3::UnitZ(), e.vehicle.velocity);
     // The labels exclude each other: crash first, then success, then timeout.
     const double d = (e.layout.goal - e.vehicle.position).norm();
     const bool near = d < success_radius_;
@@ -319,6 +334,9 @@ void VecEnv::finish_step() {
     r.episode_return = e.episode_return;
     r.term_sums = e.term_sums;
     r.explored_fraction = e.perception.has_exploration ? e.perception.exploration.explored_fraction() : 0.0;
+    r.explored_fraction_reference =
+        e.perception.has_exploration_reference ? e.perception.exploration_reference.explored_fraction() : 0.0;
+    r.camera = e.camera;
     if (options_.on_episode_end) options_.on_episode_end(e, r);
     finished_.push_back(r);
     to_reset.emplace_back(i, take_episode());
@@ -340,7 +358,7 @@ void VecEnv::observe() const {
   }
   pool_.parallel_for(n, [&](int i) {
     const Env& e = envs_[static_cast<std::size_t>(i)];
-    privileged_[static_cast<std::size_t>(i)] = {&e.world, &e.layout, &e.vehicle, &e.perception.gimbal, e.episode};
+    privileged_[static_cast<std::size_t>(i)] = {&e.world, &e.layout, &e.vehicle, &e.perception.gimbal, e.episode, &e.perception};
     float* o = obs_state_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(state_dim_);
     // Its own stream, seeded from the episode and the step: the noise does not depend on whether
     // or how often observations were asked for.

@@ -14,6 +14,9 @@ struct LossInputs {
   torch::Tensor advantages;                  ///< normalised
   torch::Tensor old_value, returns;          ///< normalised
   torch::Tensor expert_actions;              ///< defined in imitation minibatches
+  /// Imitate the first this many action components only (0: all; 4: the motion, leaving the
+  /// camera head out of the imitation loss).
+  int imitated_dims = 0;
 };
 
 struct LossTerms {
@@ -38,7 +41,10 @@ inline LossTerms ppo_loss_terms(const LossInputs& in, const LossCoefficients& c)
   t.kl = gaussian_kl(in.mu, in.log_std, in.old_mu, in.old_log_std).mean();
   t.entropy = gaussian_entropy(in.log_std).mean();
   if (in.expert_actions.defined()) {
-    t.imitation = -gaussian_log_prob(torch::clamp(in.expert_actions, -1.0, 1.0), in.mu, in.log_std).mean();
+    const std::int64_t k = in.imitated_dims > 0 ? in.imitated_dims : in.mu.size(-1);
+    t.imitation = -gaussian_log_prob(torch::clamp(in.expert_actions.narrow(-1, 0, k), -1.0, 1.0), in.mu.narrow(-1, 0, k),
+                                     in.log_std.narrow(-1, 0, k))
+                       .mean();
     t.total = t.imitation + t.value;
   } else {
     t.imitation = torch::zeros({});

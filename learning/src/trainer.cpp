@@ -204,6 +204,9 @@ class Trainer {
   void write_curves();
   void window_stats(IterationMetrics& m) const;
   [[nodiscard]] double beta(int iteration) const;
+  /// Action components the warm start imitates and executes from the expert: all, or the motion
+  /// (vx, vy, vz, yaw rate).
+  [[nodiscard]] int imitated_dims() const { return s_.warm_start.imitate == "motion" ? 4 : kActionDim; }
 
   const TrainRequest& req_;
   TrainSettings s_;
@@ -286,9 +289,10 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
     if (ro.imitation) {
       expert_->act(obs, expert_actions_);
       ro.expert[t].copy_(torch::from_blob(expert_actions_.data(), {N, kActionDim}));
+      const int taken = imitated_dims();  // the camera stays the student's with imitate: motion
       for (int i = 0; i < N; ++i)
         if (mix_rng_.bernoulli(b))
-          std::copy_n(expert_actions_.begin() + i * kActionDim, kActionDim, actions.begin() + i * kActionDim);
+          std::copy_n(expert_actions_.begin() + i * kActionDim, taken, actions.begin() + i * kActionDim);
     }
     env_->step(actions);
     const auto& rw = env_->rewards();
@@ -413,6 +417,7 @@ void Trainer::learn(Rollout& ro, IterationMetrics& m) {
         in.old_value = t.old_v.index_select(1, idx).reshape({T * B});
         in.returns = t.ret_n.index_select(1, idx).reshape({T * B});
         if (r.imitation) in.expert_actions = sel(r.expert).reshape({T * B, kActionDim});
+        in.imitated_dims = imitated_dims();
         auto terms = ppo_loss_terms(in, coeff);
         if (only_critic) terms.total = terms.value;
         opt_->zero_grad();

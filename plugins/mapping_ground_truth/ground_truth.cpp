@@ -28,7 +28,11 @@ class GroundTruth final : public Mapper {
   };
 
   void bind(const RobotModel& /*robot*/) override {}
-  std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
+  std::unique_ptr<PluginState> make_state() const override {
+    auto s = std::make_unique<State>();
+    s->grid.set_max_ray_cells(c_.rays.ray_cells());
+    return s;
+  }
   bool needs_world() const override { return true; }
 
   void reset(PluginState& ps, const MappingContext& ctx, Rng& /*rng*/) const override {

@@ -50,7 +50,7 @@ class LocalMap final : public Mapper {
   explicit LocalMap(const Config& c) : c_(c), body_(c.grid_frame == "body") {}
 
   struct State final : PluginState {
-    explicit State(const Config& c) : map(c.rays.resolution, c.region_log2) {}
+    explicit State(const Config& c) : map(c.rays.resolution, c.region_log2) { map.set_max_ray_cells(c.rays.ray_cells()); }
     RollingVoxelMap map;
     RayBundle rays;
     Vec3 drift_p = Vec3::Zero();

@@ -1,14 +1,18 @@
 // apnav.policy.expert: the privileged expert. It plans with A* on the ground-truth world
 // (voxelised, clearance field, voxels nearer than `robot_radius` to an obstacle blocked, a cost for
 // passing close), shortcuts the path by line of sight, follows it with velocity commands toward a
-// lookahead point, turns to face its direction of travel and points the camera along the path ahead.
-// It replans when pushed off the path. A classical reference row for the results table and the
+// lookahead point, turns to face its direction of travel and points the camera along the path ahead
+// (`camera: path`) or, with `camera: explore`, along the path ahead only while the path has voxels
+// the camera has not yet observed, and otherwise toward the direction within the joint limits that
+// shows the most unobserved voxels beside it (a teacher that does not teach a fixed camera). It
+// replans when pushed off the path. A classical reference row for the results table and the
 // teacher for warm-starting learners. Needs the simulator's privileged view of each env.
 #include <algorithm>
 #include <cmath>
 #include <queue>
 
 #include "apnav/error.hpp"
+#include "apnav/mapping/voxel_map.hpp"
 #include "apnav/mapping/voxelized_world.hpp"
 #include "apnav/plugin/policy.hpp"
 #include "apnav/sim/perception.hpp"
@@ -31,6 +35,9 @@ struct ExpertConfig {
   double camera_yaw_limit = kPi / 4;
   double replan_distance = 0.5;
   double goal_tolerance = 0.4;
+  std::string camera = "path";
+  double explore_range = 3.0;
+  int path_unseen_threshold = 2;
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -47,6 +54,14 @@ struct ExpertConfig {
     a("camera_yaw_limit", camera_yaw_limit, "camera yaw of raw action 1 (rad)", greater_than(0.0));
     a("replan_distance", replan_distance, "replan when this far off the path (m)", greater_than(0.0));
     a("goal_tolerance", goal_tolerance, "the plan ends within this distance of the goal (m)", greater_than(0.0));
+    a("camera", camera,
+      "path: the camera looks along the path 2 m ahead; explore: along the path while it holds unobserved voxels, "
+      "else toward the most unobserved voxels within the joint limits (needs apnav.mapping.ground_truth)",
+      one_of({"path", "explore"}));
+    a("explore_range", explore_range, "explore: unobserved voxels are counted up to this distance (m)", greater_than(0.0));
+    a("path_unseen_threshold", path_unseen_threshold,
+      "explore: the camera returns to the path once more than this many of its voxels 2 m ahead are unobserved",
+      at_least(0));
   }
 };
 
@@ -82,6 +97,8 @@ class ExpertPolicy final : public Policy {
     VoxelizedWorld grid;
     std::vector<Vec3> path;
     std::size_t progress = 0;  // index of the path segment the robot is on
+    double look_yaw = 0.0, look_pitch = 0.0;  // explore: the camera direction being looked at (body yaw frame)
+    double look_score = 0.0;
   };
 
   void prepare(EnvPlan& e, const PrivilegedView& pv) {
@@ -236,15 +253,77 @@ class ExpertPolicy final : public Policy {
     const std::size_t keep = e.progress;
     const Vec3 far = lookahead(e, v.position, 2.0, &off2) - v.position;
     e.progress = keep;
-    const double cam_yaw = std::clamp(wrap_angle(std::atan2(far.y(), far.x()) - yaw), -c_.camera_yaw_limit, c_.camera_yaw_limit);
-    const double cam_pitch = std::clamp(-std::atan2(far.z(), std::hypot(far.x(), far.y())), -c_.camera_pitch_limit,
-                                        c_.camera_pitch_limit);
+    double cam_yaw = std::clamp(wrap_angle(std::atan2(far.y(), far.x()) - yaw), -c_.camera_yaw_limit, c_.camera_yaw_limit);
+    double cam_pitch = std::clamp(-std::atan2(far.z(), std::hypot(far.x(), far.y())), -c_.camera_pitch_limit,
+                                  c_.camera_pitch_limit);
+    const ObservationGrid* seen = pv.perception != nullptr ? pv.perception->observed : nullptr;
+    if (c_.camera == "explore" && seen != nullptr && path_unseen(e, *seen, v.position) <= c_.path_unseen_threshold)
+      explore_direction(e, *seen, v.position, yaw, cam_yaw, cam_pitch);
+    else
+      e.look_score = 0.0;
     a[0] = static_cast<float>(v_vehicle.x() / c_.max_speed);
     a[1] = static_cast<float>(v_vehicle.y() / c_.max_speed);
     a[2] = static_cast<float>(v_vehicle.z() / c_.max_speed);
     a[3] = static_cast<float>(yaw_rate / c_.max_yaw_rate);
     a[4] = static_cast<float>(cam_pitch / c_.camera_pitch_limit);
     a[5] = static_cast<float>(cam_yaw / c_.camera_yaw_limit);
+  }
+
+  // Unobserved voxels on the path's next 2 m (points every 0.2 m and 0.3 m to either side).
+  int path_unseen(EnvPlan& e, const ObservationGrid& seen, const Vec3& p) const {
+    const std::size_t keep = e.progress;
+    int n = 0;
+    for (double s = 0.2; s <= 2.0 + 1e-9; s += 0.2) {
+      double off = 0;
+      const Vec3 q = lookahead(e, p, s, &off);
+      const Vec3 d = q - p;
+      const Vec3 side = Vec3(-d.y(), d.x(), 0.0).normalized() * 0.3;
+      for (const Vec3& x : {q, Vec3(q + side), Vec3(q - side)})
+        if (e.grid.clearance_at(x) > 0.05 && !seen.is_observed_at(x)) ++n;
+    }
+    e.progress = keep;
+    return n;
+  }
+
+  // Unobserved voxels in the camera's view along body-yaw-frame direction (yaw, pitch): 9 rays
+  // (the axis and 8 at +-20 deg), sampled every 0.25 m up to explore_range, each stopping at an
+  // obstacle.
+  int unseen_in_view(const EnvPlan& e, const ObservationGrid& seen, const Vec3& p, double heading, double pitch) const {
+    int n = 0;
+    constexpr double kSpread = 20.0 * kPi / 180.0;
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b) {
+        const double h = heading + a * kSpread, el = -(pitch + b * kSpread);
+        const Vec3 d(std::cos(el) * std::cos(h), std::cos(el) * std::sin(h), std::sin(el));
+        for (double r = 0.5; r <= c_.explore_range + 1e-9; r += 0.25) {
+          const Vec3 x = p + r * d;
+          if (e.grid.clearance_at(x) <= 0.05) break;  // inside an obstacle or outside the bounds
+          if (!seen.is_observed_at(x)) ++n;
+        }
+      }
+    return n;
+  }
+
+  // The joint-limited direction that shows the most unobserved voxels; the current one is kept
+  // unless another shows a third more (no dithering between near-equal views).
+  void explore_direction(EnvPlan& e, const ObservationGrid& seen, const Vec3& p, double yaw, double& cam_yaw,
+                         double& cam_pitch) const {
+    double best = -1, best_yaw = cam_yaw, best_pitch = cam_pitch;
+    for (int i = -3; i <= 3; ++i)
+      for (int j = -2; j <= 2; ++j) {
+        const double cy = c_.camera_yaw_limit * i / 3.0, cp = c_.camera_pitch_limit * 0.5 * j / 2.0;
+        const double score = unseen_in_view(e, seen, p, yaw + cy, cp);
+        if (score > best) best = score, best_yaw = cy, best_pitch = cp;
+      }
+    const double current = unseen_in_view(e, seen, p, yaw + e.look_yaw, e.look_pitch);
+    if (e.look_score <= 0.0 || best > 1.33 * current + 1.0) {
+      e.look_yaw = best_yaw;
+      e.look_pitch = best_pitch;
+    }
+    e.look_score = std::max(best, 1.0);
+    if (best <= 0) return;  // nothing unobserved in reach: keep looking along the path
+    cam_yaw = e.look_yaw;
+    cam_pitch = e.look_pitch;
   }
 
   Config c_;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -55,6 +56,11 @@ struct CurvePanel {
   std::vector<CurveSeries> series;
   bool unit_range = false;
 };
+/// A histogram: bars of `counts` over bins `bin_width` wide from 0, their shares of the total
+/// labelled, an optional vertical marker at `marker` (e.g. a threshold; NaN: none).
+void write_histogram_png(const std::vector<std::int64_t>& counts, double bin_width, const std::string& x_label,
+                         double marker, const std::string& title, const std::filesystem::path& file);
+
 /// Learning curves: the panels in two columns, each with its axis ranges labelled and a legend.
 void write_curves_png(const std::vector<CurvePanel>& panels, const std::string& x_label, const std::filesystem::path& file);
 

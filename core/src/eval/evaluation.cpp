@@ -30,8 +30,8 @@ namespace {
 
 const char* const kHeader =
     "variant,column,obstacles,world,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
-    "explored_fraction,terms";
-constexpr int kFields = 13;
+    "explored_fraction,explored_fraction_reference,camera_off_axis_deg,camera_off_axis_share,camera_off_axis_hist,terms";
+constexpr int kFields = 17;
 
 struct Row {
   std::string variant, column;
@@ -40,7 +40,10 @@ struct Row {
   std::uint64_t episode = 0;
   std::string outcome;
   int steps = 0;
-  double duration = 0, path = 0, final_distance = 0, ret = 0, explored = 0;
+  double duration = 0, path = 0, final_distance = 0, ret = 0, explored = 0, explored_reference = 0;
+  double camera_off_axis_deg = 0, camera_off_axis_share = 0;
+  std::array<std::int64_t, CameraAxisStats::kBins> camera_hist{};
+  std::int64_t camera_steps = 0;  ///< steps in camera_hist (0: no camera, or never flown fast enough)
   std::string terms;
 };
 
@@ -104,7 +107,18 @@ std::vector<Row> read_rows(const fs::path& csv) {
       r.final_distance = std::stod(f[9]);
       r.ret = std::stod(f[10]);
       r.explored = std::stod(f[11]);
-      r.terms = f[12];
+      r.explored_reference = std::stod(f[12]);
+      r.camera_off_axis_deg = std::stod(f[13]);
+      r.camera_off_axis_share = std::stod(f[14]);
+      const auto bins = split(f[15], ';');
+      if (bins.size() != r.camera_hist.size()) throw bad(fmt::format("camera_off_axis_hist: expected {} counts", r.camera_hist.size()));
+      for (std::size_t b = 0; b < bins.size(); ++b) {
+        r.camera_hist[b] = std::stoll(bins[b]);
+        r.camera_steps += r.camera_hist[b];
+      }
+      r.terms = f[16];
+    } catch (const Error&) {
+      throw;
     } catch (const std::exception&) {
       throw bad("a number field is not a number");
     }
@@ -120,10 +134,13 @@ std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vect
   std::string terms;
   for (std::size_t k = 0; k < term_names.size(); ++k)
     terms += fmt::format("{}{}={:.6g}", k == 0 ? "" : ";", term_names[k], r.term_sums[k]);
-  return fmt::format("{},{},{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{}\n", cell.variant, cell.column(),
-                     cell.obstacles, cell.world.empty() ? "" : fs::path(cell.world).stem().string(), r.episode,
-                     outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
-                     r.episode_return, r.explored_fraction, terms);
+  std::string hist;
+  for (std::size_t b = 0; b < r.camera.hist.size(); ++b) hist += fmt::format("{}{}", b == 0 ? "" : ";", r.camera.hist[b]);
+  return fmt::format("{},{},{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{},{}\n", cell.variant,
+                     cell.column(), cell.obstacles, cell.world.empty() ? "" : fs::path(cell.world).stem().string(),
+                     r.episode, outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
+                     r.episode_return, r.explored_fraction, r.explored_fraction_reference, r.camera.mean_deg(),
+                     r.camera.off_axis_share(), hist, terms);
 }
 
 // Appends one whole line with a single write(): lines from parallel processes never interleave.
@@ -305,6 +322,23 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
   return ran;
 }
 
+namespace {
+
+// Mean and a normal-approximation 95 % interval of per-episode values, clamped to [lo, hi].
+Json mean_interval(const std::vector<double>& v, double lo, double hi) {
+  const double n = static_cast<double>(v.size());
+  if (v.empty()) return Json{{"mean", nullptr}, {"ci95_low", nullptr}, {"ci95_high", nullptr}, {"episodes", 0}};
+  double sum = 0, sq = 0;
+  for (double x : v) sum += x, sq += x * x;
+  const double mean = sum / n;
+  const double sd = v.size() > 1 ? std::sqrt(std::max(0.0, (sq - sum * mean) / (n - 1))) : 0.0;
+  const double half = v.size() > 1 ? 1.96 * sd / std::sqrt(n) : 0.0;
+  return Json{{"mean", mean}, {"ci95_low", std::max(lo, mean - half)}, {"ci95_high", std::min(hi, mean + half)},
+              {"episodes", v.size()}};
+}
+
+}  // namespace
+
 std::string summarize(const Options& o) {
   const auto rows = read_rows(o.out / "episodes.csv");
   std::map<std::string, std::vector<const Row*>> by_cell;
@@ -316,14 +350,21 @@ std::string summarize(const Options& o) {
     auto list = by_cell[key];
     std::sort(list.begin(), list.end(), [](const Row* a, const Row* b) { return a->episode < b->episode; });
     std::int64_t n = 0, s = 0, c = 0, t = 0;
-    double e_sum = 0, e_sq = 0, time_sum = 0, path_sum = 0, ret_sum = 0;
+    double time_sum = 0, path_sum = 0, ret_sum = 0;
+    std::vector<double> explored, explored_reference, off_axis_deg, off_axis_share;
+    std::vector<std::int64_t> hist(CameraAxisStats::kBins, 0);
     for (const Row* r : list) {
       ++n;
       s += r->outcome == "success";
       c += r->outcome == "crash";
       t += r->outcome == "timeout";
-      e_sum += r->explored;
-      e_sq += r->explored * r->explored;
+      explored.push_back(r->explored);
+      explored_reference.push_back(r->explored_reference);
+      if (r->camera_steps > 0) {  // episodes with a camera, flown fast enough to have a direction
+        off_axis_deg.push_back(r->camera_off_axis_deg);
+        off_axis_share.push_back(r->camera_off_axis_share);
+        for (std::size_t b = 0; b < hist.size(); ++b) hist[b] += r->camera_hist[b];
+      }
       ret_sum += r->ret;
       if (r->outcome == "success") {
         time_sum += r->duration;
@@ -334,9 +375,6 @@ std::string summarize(const Options& o) {
       const Interval w = wilson(k, n);
       return Json{{"count", k}, {"rate", w.rate}, {"ci95_low", w.low}, {"ci95_high", w.high}};
     };
-    const double e_mean = n > 0 ? e_sum / static_cast<double>(n) : 0.0;
-    const double e_sd = n > 1 ? std::sqrt(std::max(0.0, (e_sq - e_sum * e_mean) / static_cast<double>(n - 1))) : 0.0;
-    const double e_half = n > 1 ? 1.96 * e_sd / std::sqrt(static_cast<double>(n)) : 0.0;
     Json m = {{"variant", cell.variant},
               {"scenario", cell.scenario.string()},
               {"policy", cell.policy.empty() ? "(scenario's)" : cell.policy},
@@ -346,12 +384,24 @@ std::string summarize(const Options& o) {
               {"success", rate(s)},
               {"timeout", rate(t)},
               {"crash", rate(c)},
-              {"exploration", {{"mean", e_mean}, {"ci95_low", std::max(0.0, e_mean - e_half)}, {"ci95_high", std::min(1.0, e_mean + e_half)}}},
+              {"exploration", mean_interval(explored, 0.0, 1.0)},
+              {"exploration_reference", mean_interval(explored_reference, 0.0, 1.0)},
+              {"camera_off_axis_deg", mean_interval(off_axis_deg, 0.0, 180.0)},
+              {"camera_off_axis_share", mean_interval(off_axis_share, 0.0, 1.0)},
               {"time_to_goal_s", s > 0 ? Json(time_sum / static_cast<double>(s)) : Json(nullptr)},
               {"path_length_m", s > 0 ? Json(path_sum / static_cast<double>(s)) : Json(nullptr)},
               {"mean_return", n > 0 ? Json(ret_sum / static_cast<double>(n)) : Json(nullptr)}};
     metrics[key] = m;
     cells.push_back(m);
+    if (!off_axis_deg.empty()) {
+      std::string stem = cell.variant;
+      std::replace(stem.begin(), stem.end(), '/', '-');
+      write_histogram_png(hist, CameraAxisStats::kBinDeg, "angle between the optical axis and the velocity (deg)",
+                          CameraAxisStats::kOffAxisDeg,
+                          fmt::format("{}  {}: camera off the direction of flight", cell.variant,
+                                      cell.obstacles >= 0 ? cell.column() + " obstacles" : cell.column()),
+                          o.out / "pictures" / fmt::format("{}_{}_camera_axis.png", stem, cell.column()));
+    }
   }
   Json summary = {{"seed", o.seed}, {"episodes_per_cell", o.episodes}, {"cells", cells}};
   std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
@@ -364,7 +414,7 @@ std::string summarize(const Options& o) {
     auto& list = c.obstacles >= 0 ? densities : worlds;
     if (std::find(list.begin(), list.end(), c.column()) == list.end()) list.push_back(c.column());
   }
-  auto pct = [](double x) { return fmt::format("{:.1f}%", 100.0 * x); };
+  auto pct = [](const Json& x) { return x.is_number() ? fmt::format("{:.1f}%", 100.0 * x.get<double>()) : std::string("-"); };
   std::string head = "| # obstacles |", sub = "|---|", second = "| |";
   for (const auto& d : densities) {
     head += fmt::format(" {} | | |", d);
@@ -372,28 +422,33 @@ std::string summarize(const Options& o) {
     second += " Success | Timeout | Crash |";
   }
   for (const auto& w : worlds) {
-    head += fmt::format(" {} | |", w);
-    sub += "---|---|";
-    second += " Success | Exploration |";
+    head += fmt::format(" {} | | |", w);
+    sub += "---|---|---|";
+    second += " Success | Exploration | Exploration, authors' |";
   }
   if (!densities.empty()) {
-    head += " |";
-    sub += "---|";
-    second += fmt::format(" *Exploration* ({}) |", densities.back());
+    head += " | | |";
+    sub += "---|---|---|";
+    second += fmt::format(" *Exploration* ({0}) | *Exploration, authors'* ({0}) | *Camera > 20 deg off* ({0}) |",
+                          densities.back());
   }
   std::string table = head + "\n" + sub + "\n" + second + "\n";
   for (const auto& v : variants) {
     std::string line = "| " + v + " |";
     for (const auto& d : densities) {
       const Json& m = metrics[key_of(v, d)];
-      line += " " + pct(m["success"]["rate"].get<double>()) + " | " + pct(m["timeout"]["rate"].get<double>()) + " | " +
-              pct(m["crash"]["rate"].get<double>()) + " |";
+      line += " " + pct(m["success"]["rate"]) + " | " + pct(m["timeout"]["rate"]) + " | " + pct(m["crash"]["rate"]) + " |";
     }
     for (const auto& w : worlds) {
       const Json& m = metrics[key_of(v, w)];
-      line += " " + pct(m["success"]["rate"].get<double>()) + " | " + pct(m["exploration"]["mean"].get<double>()) + " |";
+      line += " " + pct(m["success"]["rate"]) + " | " + pct(m["exploration"]["mean"]) + " | " +
+              pct(m["exploration_reference"]["mean"]) + " |";
     }
-    if (!densities.empty()) line += " " + pct(metrics[key_of(v, densities.back())]["exploration"]["mean"].get<double>()) + " |";
+    if (!densities.empty()) {
+      const Json& m = metrics[key_of(v, densities.back())];
+      line += " " + pct(m["exploration"]["mean"]) + " | " + pct(m["exploration_reference"]["mean"]) + " | " +
+              pct(m["camera_off_axis_share"]["mean"]) + " |";
+    }
     table += line + "\n";
   }
   std::set<std::string> policies;

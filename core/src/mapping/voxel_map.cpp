@@ -70,7 +70,7 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
     const Eigen::Vector3f e = (rays.endpoints[i] - offset) * inv_res;
     if (!coherent) {
       walk(o, e, [&](int x, int y, int z, int) {
-        const std::size_t s = FrameStamps::slot(x, y, z);
+        const std::size_t s = stamps.slot(x, y, z);
         if (stamps.get(s) == 0) {
           stamps.set(s, 1);
           on_free(x, y, z);
@@ -89,7 +89,7 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
         first = false;
         return true;
       }
-      const std::size_t s = FrameStamps::slot(x, y, z);
+      const std::size_t s = stamps.slot(x, y, z);
       const std::uint32_t m = stamps.get(s);
       if (m == 1) {
         if (++run >= merge_run) {
@@ -108,7 +108,7 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
     if (!stopped) {
       const Eigen::Vector3i oc = floor_cell(o);
       if (oc != floor_cell(e)) {
-        const std::size_t s = FrameStamps::slot(oc.x(), oc.y(), oc.z());
+        const std::size_t s = stamps.slot(oc.x(), oc.y(), oc.z());
         if (stamps.get(s) == 0) {
           stamps.set(s, 1);
           on_free(oc.x(), oc.y(), oc.z());
@@ -120,21 +120,25 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
 
 }  // namespace
 
+void cache_pixel_directions(const DepthFrame& f, std::vector<Eigen::Vector3f>& dirs, std::vector<float>& norms,
+                            std::array<float, 6>& key) {
+  const std::array<float, 6> k{static_cast<float>(f.width), static_cast<float>(f.height), f.fx, f.fy, f.cx, f.cy};
+  if (k == key && dirs.size() == f.metres.size()) return;
+  key = k;
+  dirs.clear();
+  norms.clear();
+  for (int v = 0; v < f.height; ++v)
+    for (int u = 0; u < f.width; ++u) {
+      const Eigen::Vector3f d((static_cast<float>(u) + 0.5f - f.cx) / f.fx, (static_cast<float>(v) + 0.5f - f.cy) / f.fy,
+                              1.0f);
+      norms.push_back(d.norm());
+      dirs.push_back(d.normalized());
+    }
+}
+
 void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out, int stride) {
   out.clear();
-  const std::array<float, 6> key{static_cast<float>(f.width), static_cast<float>(f.height), f.fx, f.fy, f.cx, f.cy};
-  if (key != out.pixel_key || out.pixel_dirs.size() != f.metres.size()) {
-    out.pixel_key = key;
-    out.pixel_dirs.clear();
-    out.pixel_norms.clear();
-    for (int v = 0; v < f.height; ++v)
-      for (int u = 0; u < f.width; ++u) {
-        const Eigen::Vector3f d((static_cast<float>(u) + 0.5f - f.cx) / f.fx, (static_cast<float>(v) + 0.5f - f.cy) / f.fy,
-                                1.0f);
-        out.pixel_norms.push_back(d.norm());
-        out.pixel_dirs.push_back(d.normalized());
-      }
-  }
+  cache_pixel_directions(f, out.pixel_dirs, out.pixel_norms, out.pixel_key);
   out.endpoints.reserve(f.metres.size());
   out.hit.reserve(f.metres.size());
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
@@ -153,8 +157,9 @@ void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, Ra
 }
 
 std::string RayIntegrationSettings::validate() const {
-  if (max_range / resolution > kMaxStampedRayCells)
-    return "max_range / resolution must be at most " + std::to_string(kMaxStampedRayCells) + " cells";
+  if (max_range / resolution > kMaxRayCells)
+    return "max_range / resolution must be at most " + std::to_string(kMaxRayCells) + " cells (" +
+           std::to_string(kMaxRayCells * resolution) + " m at this resolution)";
   return {};
 }
 
@@ -238,7 +243,8 @@ void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run) {
     stamps_.set(c, 2);
     update(slot(c), true);
   }
-  // Locals, not members, in the loop (see FrameStamps::View).
+  // Locals, not members, in the loop: a uint8_t store may alias any member, so through `this` the
+  // compiler would reload them after every byte stored.
   float* const log_odds = log_odds_.data();
   std::uint8_t* const state = state_.data();
   const Eigen::Vector3i lo = lo_;

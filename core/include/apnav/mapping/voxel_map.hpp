@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -44,20 +45,35 @@ struct RayBundle {
   std::array<float, 6> pixel_key{};
 };
 
+/// Unit pixel directions of `frame` in its optical frame (through pixel centres) and the length of
+/// ((u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy, 1), the factor from planar depth to range; recomputed
+/// only when the intrinsics (`key`) change.
+void cache_pixel_directions(const DepthFrame& frame, std::vector<Eigen::Vector3f>& dirs, std::vector<float>& norms,
+                            std::array<float, 6>& key);
+
 /// Rays of `frame` seen from camera pose `T_W_C`, truncated at `max_range` metres along each ray.
 /// Invalid pixels are skipped; no-return pixels give free space up to max_range. `stride` > 1 takes
 /// every stride-th pixel across and down (at 3 m, 240 x 135 pixels over 87 deg are 2.4 cm apart:
 /// a stride of 2 still puts several rays through every 0.1 m voxel).
 void rays_from_depth(const DepthFrame& frame, const Pose& T_W_C, float max_range, RayBundle& out, int stride = 1);
 
-/// Per-frame "already visited" marks for the voxels within 32 cells of the camera (rays of one frame
-/// never reach farther than that at 0.1 m and 3 m range): a 64^3 ring of bytes keyed by the global
-/// cell, each holding a 6-bit frame number and a 2-bit mark, so it stays in the L2 cache.
+/// Per-frame "already visited" marks for the voxels near the camera: a ring of 2^n bytes per side
+/// keyed by the global cell, each holding a 6-bit frame number and a 2-bit mark. Rays of one frame
+/// reach at most `ray_cells` from the camera, so a ring of side > 2 * (ray_cells + 1) never
+/// aliases; the default (64^3, rays up to 31 cells: 3.1 m at 0.1 m) stays in the L2 cache, longer
+/// rays get a larger ring (256^3 = 16 MB for 10 m).
 class FrameStamps {
  public:
-  static constexpr int kLog2 = 6;
-  static constexpr int kSide = 1 << kLog2;
-  FrameStamps() : stamp_(std::size_t{1} << (3 * kLog2), 0) {}
+  /// Log2 of the ring side that holds rays of `ray_cells` cells.
+  [[nodiscard]] static int log2_for(int ray_cells) {
+    int l = 6;
+    while ((1 << l) / 2 - 1 < ray_cells) ++l;
+    return l;
+  }
+  explicit FrameStamps(int log2 = 6)
+      : log2_(log2), mask_((1 << log2) - 1), stamp_(std::size_t{1} << (3 * log2), 0) {}
+  /// Longest ray (in cells) this ring dedups without aliasing.
+  [[nodiscard]] int max_ray_cells() const { return (1 << log2_) / 2 - 1; }
   /// Starts a frame; earlier marks no longer count.
   void next_frame() {
     if (++frame_ == 64) {  // the frame number wrapped: forget every old mark
@@ -65,10 +81,9 @@ class FrameStamps {
       frame_ = 1;
     }
   }
-  [[nodiscard]] static std::size_t slot(int x, int y, int z) {
-    constexpr int m = kSide - 1;
-    return (static_cast<std::size_t>(x & m) << (2 * kLog2)) | (static_cast<std::size_t>(y & m) << kLog2) |
-           static_cast<std::size_t>(z & m);
+  [[nodiscard]] std::size_t slot(int x, int y, int z) const {
+    return (static_cast<std::size_t>(x & mask_) << (2 * log2_)) | (static_cast<std::size_t>(y & mask_) << log2_) |
+           static_cast<std::size_t>(z & mask_);
   }
   /// 0 if unmarked this frame, else the mark (1 free, 2 occupied) set for it.
   [[nodiscard]] std::uint32_t get(std::size_t slot) const {
@@ -79,27 +94,14 @@ class FrameStamps {
   [[nodiscard]] std::uint32_t get(const Eigen::Vector3i& c) const { return get(slot(c.x(), c.y(), c.z())); }
   void set(const Eigen::Vector3i& c, std::uint32_t mark) { set(slot(c.x(), c.y(), c.z()), mark); }
 
-  /// The marks of the current frame as plain values, for the traversal loop: held in locals, the
-  /// pointer and frame number are not reloaded after every byte stored (a uint8_t store may alias
-  /// any member, so through `this` the compiler must reload them).
-  struct View {
-    std::uint8_t* stamp;
-    std::uint32_t frame;
-    [[nodiscard]] std::uint32_t get(std::size_t slot) const {
-      const std::uint8_t v = stamp[slot];
-      return (v >> 2) == frame ? (v & 3u) : 0u;
-    }
-    void set(std::size_t slot, std::uint32_t mark) const { stamp[slot] = static_cast<std::uint8_t>((frame << 2) | mark); }
-  };
-  [[nodiscard]] View view() { return {stamp_.data(), frame_}; }
-
  private:
+  int log2_, mask_;
   std::vector<std::uint8_t> stamp_;
   std::uint32_t frame_ = 0;
 };
 
-/// Longest ray (in cells) FrameStamps can dedup without aliasing.
-inline constexpr int kMaxStampedRayCells = FrameStamps::kSide / 2 - 1;
+/// Longest ray (in cells) a mapping plugin may integrate: 12.7 m at 0.1 m (a 256^3 ring of stamps).
+inline constexpr int kMaxRayCells = 127;
 
 /// How a mapping plugin turns depth frames into voxel updates. Its keys sit directly in the plugin's
 /// config (the plugin's describe() calls this describe() with its own archive).
@@ -112,7 +114,10 @@ struct RayIntegrationSettings {
   void describe(A& a) {
     using namespace config;
     a("resolution", resolution, "voxel size (m)", between(0.01, 1.0));
-    a("max_range", max_range, "rays are integrated up to this distance (m), the paper's d_m", greater_than(0.0));
+    a("max_range", max_range,
+      "rays are integrated up to this distance (m), the paper's d_m; beyond 31 cells (3.1 m at 0.1 m) the per-frame "
+      "marks take a larger ring (docs/MAPPING.md)",
+      greater_than(0.0));
     a("merge_run", merge_run,
       "0: exact ray traversal (as OctoMap); k > 0: walk back from each endpoint and stop after k voxels "
       "other rays already freed (docs/MAPPING.md: k = 8 agrees with exact on > 99 % of voxels)",
@@ -123,6 +128,8 @@ struct RayIntegrationSettings {
       between(1, 16));
   }
   [[nodiscard]] std::string validate() const;
+  /// The longest ray in cells.
+  [[nodiscard]] int ray_cells() const { return static_cast<int>(std::ceil(max_range / resolution)); }
 };
 
 class RollingVoxelMap {
@@ -134,6 +141,8 @@ class RollingVoxelMap {
   /// Moves the region so that `p` lies in its central voxel; voxels that leave are forgotten.
   void recenter(const Vec3& p);
   void integrate(const RayBundle& rays, int merge_run);
+  /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
+  void set_max_ray_cells(int cells) { stamps_ = FrameStamps(FrameStamps::log2_for(cells)); }
 
   [[nodiscard]] double resolution() const { return res_; }
   [[nodiscard]] int side() const { return side_; }
@@ -189,9 +198,17 @@ class ObservationGrid {
   void reset(const Eigen::AlignedBox3d& bounds, double resolution);
   /// Marks the voxels the rays reach; returns how many were new.
   std::uint32_t integrate(const RayBundle& rays, int merge_run);
+  /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
+  void set_max_ray_cells(int cells) { stamps_ = FrameStamps(FrameStamps::log2_for(cells)); }
   [[nodiscard]] std::uint64_t observed() const { return observed_; }
   [[nodiscard]] std::uint64_t total() const { return static_cast<std::uint64_t>(dims_.prod()); }
   [[nodiscard]] bool is_observed(const Eigen::Vector3i& cell) const;
+  /// Whether the voxel holding `p` is observed (false outside the box).
+  [[nodiscard]] bool is_observed_at(const Vec3& p) const {
+    const Vec3 g = (p - origin_) / res_;
+    return is_observed(Eigen::Vector3i(static_cast<int>(std::floor(g.x())), static_cast<int>(std::floor(g.y())),
+                                       static_cast<int>(std::floor(g.z()))));
+  }
   [[nodiscard]] const Eigen::Vector3i& dims() const { return dims_; }
   [[nodiscard]] const Eigen::Vector3d& origin() const { return origin_; }
   [[nodiscard]] double resolution() const { return res_; }

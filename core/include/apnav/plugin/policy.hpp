@@ -14,6 +14,7 @@ inline constexpr int kActionDim = 6;
 struct EpisodeLayout;
 struct VehicleState;
 struct GimbalState;
+struct Perception;
 class World;
 
 /// Ground truth about one env, for privileged policies (the expert); absent on a real robot.
@@ -23,6 +24,7 @@ struct PrivilegedView {
   const VehicleState* vehicle = nullptr;
   const GimbalState* gimbal = nullptr;
   std::uint64_t episode = 0;
+  const Perception* perception = nullptr;  ///< the env's perception, privileged bookkeeping included
 };
 
 /// Observations of a batch of envs, row-major (layout in docs/OBSERVATIONS.md). `grid` is null for

@@ -69,6 +69,7 @@ struct ExplorationStats {
 
 class RollingVoxelMap;
 class ObservationGrid;
+class ReferenceMap;
 
 /// Everything perception produces for one env, refreshed every control step.
 struct Perception {
@@ -81,6 +82,10 @@ struct Perception {
   ExplorationStats exploration;
   bool has_exploration = false;
   const ObservationGrid* observed = nullptr;  ///< the ground-truth observed voxels, when kept
+  /// The authors' measure over their fixed box (apnav.mapping.reference_map): grid points known.
+  ExplorationStats exploration_reference;
+  bool has_exploration_reference = false;
+  const ReferenceMap* reference_map = nullptr;
 };
 
 }  // namespace apnav

@@ -32,6 +32,25 @@ namespace apnav {
 enum class Stream : std::uint64_t { kWorld = 1, kVehicle = 2, kSensor = 3, kPolicy = 4 };
 std::uint64_t stream_seed(std::uint64_t scenario_seed, std::uint64_t episode, Stream stream);
 
+/// Where the camera looks against where the robot flies, over an episode: the angle between the
+/// camera's optical axis and the velocity direction, at every control step flown at 0.2 m/s or
+/// more (slower, the direction of flight is noise), in 10-degree bins.
+struct CameraAxisStats {
+  static constexpr int kBins = 18;
+  static constexpr double kBinDeg = 10.0;
+  static constexpr double kMinSpeed = 0.2;  ///< m/s
+  static constexpr double kOffAxisDeg = 20.0;
+  std::array<int, kBins> hist{};
+  int steps = 0;
+  int off_axis_steps = 0;  ///< more than kOffAxisDeg off
+  double sum_deg = 0.0;
+  void clear() { *this = CameraAxisStats{}; }
+  /// Adds one step; `axis` is the optical axis, `velocity` the world velocity.
+  void add(const Vec3& axis, const Vec3& velocity);
+  [[nodiscard]] double mean_deg() const { return steps == 0 ? 0.0 : sum_deg / steps; }
+  [[nodiscard]] double off_axis_share() const { return steps == 0 ? 0.0 : static_cast<double>(off_axis_steps) / steps; }
+};
+
 /// One finished episode.
 struct EpisodeResult {
   std::uint64_t episode = 0;  ///< global episode index
@@ -49,6 +68,9 @@ struct EpisodeResult {
   double episode_return = 0.0;
   std::vector<double> term_sums;  ///< per reward term (VecEnv::reward_terms() order)
   double explored_fraction = 0.0; ///< ground-truth exploration at the end (0 without the plugin)
+  /// The authors' measure at the end (apnav.mapping.reference_map; 0 without it)
+  double explored_fraction_reference = 0.0;
+  CameraAxisStats camera;          ///< empty without a camera
 };
 
 /// Everything one environment holds.
@@ -81,6 +103,7 @@ struct Env {
   Outcome outcome = Outcome::kRunning;  ///< of the last step
   int crash_substep = -1;
   double path_length = 0.0;
+  CameraAxisStats camera;
 };
 
 class VecEnv {

@@ -121,9 +121,15 @@ struct WarmStartSettings {
   int epochs = 2;                   ///< passes over the imitation data per iteration
   int replay = 6;                   ///< earlier imitation rollouts trained on again (DAgger's aggregate)
   int critic_iterations = 0;        ///< RL iterations after the imitation in which only the critic learns
+  std::string imitate = "all";      ///< all outputs, or the motion only (the camera stays the student's)
   template <class A>
   void describe(A& a) {
     using namespace config;
+    a("imitate", imitate,
+      "all: every output imitates the expert; motion: only velocity and yaw rate are imitated and taken from the "
+      "expert when it acts; the camera is always the student's own and its head has no imitation loss (a warm start "
+      "that does not teach where to look)",
+      one_of({"all", "motion"}));
     a("learning_rate", learning_rate, "Adam learning rate of the imitation iterations", greater_than(0.0));
     a("epochs", epochs, "passes over the imitation data per iteration", between(1, 1000));
     a("replay", replay, "earlier imitation rollouts kept and trained on again (DAgger's aggregated data set)",

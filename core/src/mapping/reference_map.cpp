@@ -1,0 +1,91 @@
+#include "apnav/mapping/reference_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "apnav/mapping/voxel_map.hpp"
+
+namespace apnav {
+
+void ReferenceMap::reset(const ReferenceMapSettings& s) {
+  s_ = s;
+  min_f_ = s.min.cast<float>();
+  top_ = (s.points - Eigen::Vector3i::Ones()).cast<float>();
+  scale_ = top_.cwiseQuotient((s.max - s.min).cast<float>());
+  const std::size_t words = (static_cast<std::size_t>(total()) + 63) / 64;
+  known_bits_.assign(words, 0);
+  occupied_bits_.assign(words, 0);
+  known_ = 0;
+  scratch_.resize(static_cast<std::size_t>(std::max(1, s.samples)));
+}
+
+Eigen::Vector3i ReferenceMap::index_of(const Eigen::Vector3f& p) const {
+  const Eigen::Vector3f q = ((p - min_f_).cwiseProduct(scale_)).cwiseMax(0.0f).cwiseMin(top_);
+  return q.cast<int>();  // truncation, as the authors' int()
+}
+
+std::uint8_t ReferenceMap::state(int i, int j, int k) const {
+  const std::size_t n = linear({i, j, k});
+  const std::uint64_t bit = std::uint64_t{1} << (n & 63);
+  if (occupied_bits_[n >> 6] & bit) return kOccupied;
+  return (known_bits_[n >> 6] & bit) ? kFree : kUnknown;
+}
+
+std::uint32_t ReferenceMap::recount() {
+  std::uint64_t sum = 0;
+  for (const std::uint64_t w : known_bits_) sum += static_cast<std::uint64_t>(__builtin_popcountll(w));
+  const auto fresh = static_cast<std::uint32_t>(sum - known_);
+  known_ = sum;
+  return fresh;
+}
+
+std::uint32_t ReferenceMap::integrate_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float range, bool hit) {
+  mark_ray(o, d, range, hit);
+  return recount();
+}
+
+void ReferenceMap::mark_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float range, bool hit) {
+  const float r = hit ? range : s_.no_hit_distance;
+  const float r_free = std::min(r, s_.free_range);
+  const int n = s_.samples;
+  const float step = n > 1 ? 1.0f / static_cast<float>(n - 1) : 0.0f;
+  // Grid coordinates of the samples: a + t * b per axis, the index formula with p = o + t * d.
+  const float ax = (o.x() - min_f_.x()) * scale_.x(), ay = (o.y() - min_f_.y()) * scale_.y(),
+              az = (o.z() - min_f_.z()) * scale_.z();
+  const float bx = d.x() * scale_.x(), by = d.y() * scale_.y(), bz = d.z() * scale_.z();
+  const float tx = top_.x(), ty = top_.y(), tz = top_.z();
+  const std::int32_t ny = s_.points.y(), nz = s_.points.z();
+  std::uint32_t* idx = scratch_.data();
+  // Plain arrays, signed conversions and no stores to members: this loop vectorises.
+  for (int k = 0; k < n; ++k) {
+    const float t = (step * static_cast<float>(k)) * r_free;
+    const float qx = std::min(std::max(ax + t * bx, 0.0f), tx);
+    const float qy = std::min(std::max(ay + t * by, 0.0f), ty);
+    const float qz = std::min(std::max(az + t * bz, 0.0f), tz);
+    idx[k] = static_cast<std::uint32_t>((static_cast<std::int32_t>(qx) * ny + static_cast<std::int32_t>(qy)) * nz +
+                                        static_cast<std::int32_t>(qz));
+  }
+  std::uint64_t* known = known_bits_.data();
+  for (int k = 0; k < n; ++k) known[idx[k] >> 6] |= std::uint64_t{1} << (idx[k] & 63);  // no branch
+  const std::size_t e = linear(index_of(o + r * d));
+  known[e >> 6] |= std::uint64_t{1} << (e & 63);
+  occupied_bits_[e >> 6] |= std::uint64_t{1} << (e & 63);
+}
+
+std::uint32_t ReferenceMap::integrate(const DepthFrame& f, const Pose& T_W_C, int stride) {
+  cache_pixel_directions(f, pixel_dirs_, pixel_norms_, pixel_key_);
+  const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
+  const Eigen::Vector3f o = T_W_C.translation().cast<float>();
+  const int st = std::max(1, stride), off = st / 2;
+  for (int v = off; v < f.height; v += st)
+    for (int u = off; u < f.width; u += st) {
+      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
+      const float z = f.metres[i];
+      if (std::isnan(z)) continue;
+      const float range = z * pixel_norms_[i];  // planar depth -> range (inf stays inf)
+      mark_ray(o, R * pixel_dirs_[i], range, range <= s_.hit_range);
+    }
+  return recount();
+}
+
+}  // namespace apnav

@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_mapping_reference_map SOURCES reference_map.cpp)
