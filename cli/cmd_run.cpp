@@ -29,6 +29,8 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     std::int64_t episodes = -1;
     std::string out;
     std::string trajectory;
+    std::string video;
+    int video_env = 0;
     std::string frames_dir;
     std::vector<int> frame_steps = {0, 10, 20, 50};
     std::vector<int> frame_envs = {0};
@@ -46,6 +48,10 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--set", o->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
   cmd->add_option("--out", o->out, "run directory for the resolved scenario (default: runs/run_<scenario name>)");
   cmd->add_option("--trajectory", o->trajectory, "write every env's state at every step to this CSV file");
+  cmd->add_option("--video", o->video,
+                  "render env --video-env's episodes to this MPEG-4 file at the control rate: the top-down view with the "
+                  "camera's field of view and the observed voxels, the depth image and the local grid");
+  cmd->add_option("--video-env", o->video_env, "the environment --video renders (default 0)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--save-frames", o->frames_dir,
                   "write depth image, local-grid slices and top-down map PNGs at the --frame-steps into this directory");
   cmd->add_option("--frame-steps", o->frame_steps, "control steps whose frames --save-frames writes (after the step)")
@@ -82,7 +88,8 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
 
     std::vector<float> actions(static_cast<std::size_t>(n) * kActionDim, 0.0f);
     int counts[4] = {0, 0, 0, 0};
-    double sum_return = 0, sum_explored = 0;
+    double sum_return = 0, sum_explored = 0, sum_explored_reference = 0;
+    CameraAxisStats camera;  // every finished episode's steps together
     std::vector<double> sum_terms(env.reward_terms().size(), 0.0);
     double sum_len = 0, sum_path = 0;
     int episodes = 0;
@@ -111,6 +118,25 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     };
     if (!o->frames_dir.empty() && env.env(0).perception.depth.metres.empty())
       throw ConfigError(o->scenario + ": --save-frames needs a sensor (e.g. apnav.sensor.depth_camera) in the scenario");
+    std::optional<EpisodeVideo> video;
+    std::vector<TrajectorySample> video_path;
+    std::uint64_t video_episode = ~std::uint64_t{0};
+    if (!o->video.empty()) {
+      if (o->video_env >= n) throw Error("--video-env: env " + std::to_string(o->video_env) + " does not exist (0.." + std::to_string(n - 1) + ")");
+      if (env.env(0).perception.depth.metres.empty())
+        throw ConfigError(o->scenario + ": --video needs a sensor (e.g. apnav.sensor.depth_camera) in the scenario");
+      video.emplace(o->video, 1.0 / env.control_dt());
+    }
+    // One frame per control step of the chosen env; its trajectory starts again with each episode.
+    auto record_video = [&] {
+      const Env& e = env.env(o->video_env);
+      if (!e.active) return;
+      if (e.episode != video_episode) video_path.clear(), video_episode = e.episode;
+      video_path.push_back({e.vehicle.position, e.perception.depth.optical_axis_heading()});
+      video->add(e.world, e.layout, e.perception, video_path, scenario.spec().env.success_radius,
+                 fmt::format("{}  episode {}  step {}", scenario.spec().name, e.episode, e.step));
+    };
+    if (video) record_video();
     const auto t0 = std::chrono::steady_clock::now();
     int steps_done = 0;
     for (int s = 0; s < o->steps && !env.all_done(); ++s, ++steps_done) {
@@ -124,10 +150,15 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         sum_path += r.path_length_m;
         sum_return += r.episode_return;
         sum_explored += r.explored_fraction;
+        sum_explored_reference += r.explored_fraction_reference;
+        camera.steps += r.camera.steps;
+        camera.off_axis_steps += r.camera.off_axis_steps;
+        camera.sum_deg += r.camera.sum_deg;
         for (std::size_t k = 0; k < sum_terms.size(); ++k) sum_terms[k] += r.term_sums[k];
         policy->reset(r.env, env.policy_seed(r.env));
       }
       if (trajectory) trajectory->write_step(env);
+      if (video) record_video();
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double env_steps = static_cast<double>(steps_done) * n;
@@ -145,6 +176,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
                                100.0 * counts[static_cast<int>(Outcome::kTimeout)] / episodes);
       std::cout << fmt::format("mean episode length {:.2f} s, mean path length {:.2f} m, mean return {:.2f}, mean explored {:.1f} %\n",
                                sum_len / episodes, sum_path / episodes, sum_return / episodes, 100.0 * sum_explored / episodes);
+      std::cout << fmt::format("mean explored (the authors' measure) {:.1f} %; camera {:.1f} deg off the direction of "
+                               "flight on average, more than 20 deg in {:.1f} % of the steps\n",
+                               100.0 * sum_explored_reference / episodes, camera.mean_deg(), 100.0 * camera.off_axis_share());
       std::string terms;
       for (std::size_t k = 0; k < sum_terms.size(); ++k)
         terms += fmt::format("  {} {:.3f}", env.reward_terms()[k], sum_terms[k] / episodes);

@@ -256,6 +256,25 @@ TEST(Cli, RunSimulatesAndSavesTheResolvedScenario) {
   EXPECT_THAT(bad.output, HasSubstr("no plugin named 'apnav.policy.teleport'"));
 }
 
+TEST(Cli, RunVideoWritesAnMpeg4FileAndReportsBothExplorationMeasures) {
+  apnav::test::TempDir d;
+  const auto mp4 = d.path() / "ep.mp4";
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/variants/active_grid_nt.yaml --policy expert --steps 12 "
+                     "--envs 1 --set env.episode_timeout_s=1 --video " + mp4.string() + " --out " + d.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("mean explored (the authors' measure)"), HasSubstr("off the direction of flight")));
+  ASSERT_TRUE(std::filesystem::exists(mp4));
+  EXPECT_GT(std::filesystem::file_size(mp4), 10000u);  // 13 frames of 1120 x 480
+  std::ifstream in(mp4, std::ios::binary);
+  char head[8] = {};
+  in.read(head, 8);
+  EXPECT_EQ(std::string(head + 4, 4), "ftyp");  // an ISO media (MP4) file
+  auto bad = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --steps 2 --envs 1 --video-env 3 --video " +
+                       mp4.string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.output, HasSubstr("--video-env: env 3 does not exist"));
+}
+
 TEST(Cli, RunTrajectoryEndsEachEpisodeWithItsOutcomeAndState) {
   // Episodes of 1 s (10 steps), 3 of them in 2 envs: the episode-end rows carry the outcome and the
   // episode's own last state, and the env left without an episode writes no rows.

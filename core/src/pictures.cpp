@@ -6,6 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "apnav/error.hpp"
 #include "apnav/mapping/voxel_map.hpp"
@@ -31,7 +32,10 @@ cv::Vec3b cell_colour(std::uint8_t s) {
 
 }  // namespace
 
-void write_depth_png(const DepthFrame& f, const std::filesystem::path& file) {
+namespace {
+
+// The depth image in colour at twice its size (turbo, near warm; invalid black; no return white).
+cv::Mat depth_mat(const DepthFrame& f) {
   cv::Mat grey(f.height, f.width, CV_8UC1);
   cv::Mat mask_invalid(f.height, f.width, CV_8UC1, cv::Scalar(0));
   cv::Mat mask_far(f.height, f.width, CV_8UC1, cv::Scalar(0));
@@ -48,11 +52,12 @@ void write_depth_png(const DepthFrame& f, const std::filesystem::path& file) {
   colour.setTo(cv::Scalar(255, 255, 255), mask_far);
   cv::Mat big;
   cv::resize(colour, big, cv::Size(), 2.0, 2.0, cv::INTER_NEAREST);
-  save(big, file);
+  return big;
 }
 
-void write_grid_png(const LocalGrid& g, const std::filesystem::path& file) {
-  constexpr int S = LocalGrid::kSide, px = 8, gap = 4, cols = 7;
+// The 21 z-slices of the local grid, 7 per row, `px` pixels per cell.
+cv::Mat grid_mat(const LocalGrid& g, int px) {
+  constexpr int S = LocalGrid::kSide, gap = 4, cols = 7;
   const int rows = (S + cols - 1) / cols;
   cv::Mat img(rows * (S * px + gap) + gap, cols * (S * px + gap) + gap, CV_8UC3, cv::Scalar(60, 60, 60));
   for (int k = 0; k < S; ++k) {
@@ -68,8 +73,14 @@ void write_grid_png(const LocalGrid& g, const std::filesystem::path& file) {
       cv::rectangle(img, cv::Rect(c, r, px, px), cv::Scalar(0, 0, 255), 2);
     }
   }
-  save(img, file);
+  return img;
 }
+
+}  // namespace
+
+void write_depth_png(const DepthFrame& f, const std::filesystem::path& file) { save(depth_mat(f), file); }
+
+void write_grid_png(const LocalGrid& g, const std::filesystem::path& file) { save(grid_mat(g, 8), file); }
 
 void write_topdown_png(const RollingVoxelMap& map, const World& world, const VehicleState& v, double camera_heading,
                        const Vec3& goal, const std::filesystem::path& file) {
@@ -112,9 +123,13 @@ void write_topdown_png(const RollingVoxelMap& map, const World& world, const Veh
   save(img, file);
 }
 
-void write_episode_png(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
-                       const std::vector<TrajectorySample>& traj, bool crashed, double success_radius,
-                       const std::string& title, const std::filesystem::path& file) {
+namespace {
+
+// The top-down episode picture (write_episode_png); with `frustum_half` > 0, the camera's horizontal
+// field of view at the trajectory's last sample (3 m long).
+cv::Mat episode_mat(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
+                    const std::vector<TrajectorySample>& traj, bool crashed, double success_radius,
+                    const std::string& title, double frustum_half) {
   const Eigen::AlignedBox3d& b = layout.bounds;
   const double margin = 0.5;
   const double wx = b.sizes().x() + 2 * margin, wy = b.sizes().y() + 2 * margin;
@@ -199,9 +214,67 @@ void write_episode_png(const World& world, const EpisodeLayout& layout, const Ob
     cv::line(img, c + cv::Point(-9, -9), c + cv::Point(9, 9), cv::Scalar(0, 0, 255), 3);
     cv::line(img, c + cv::Point(-9, 9), c + cv::Point(9, -9), cv::Scalar(0, 0, 255), 3);
   }
+  if (frustum_half > 0 && !traj.empty()) {
+    const Vec3& p = traj.back().position;
+    const double h = traj.back().camera_heading;
+    for (double a : {h - frustum_half, h + frustum_half})
+      cv::line(img, px(p), px(p + 3.0 * Vec3(std::cos(a), std::sin(a), 0)), cv::Scalar(0, 160, 230), 2, cv::LINE_AA);
+    cv::circle(img, px(p), 5, cv::Scalar(200, 80, 0), cv::FILLED);
+  }
   cv::putText(img, title, cv::Point(8, 21), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  save(img, file);
+  return img;
 }
+
+}  // namespace
+
+void write_episode_png(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
+                       const std::vector<TrajectorySample>& traj, bool crashed, double success_radius,
+                       const std::string& title, const std::filesystem::path& file) {
+  save(episode_mat(world, layout, observed, traj, crashed, success_radius, title, 0.0), file);
+}
+
+// ---------------------------------------------------------------- EpisodeVideo
+struct EpisodeVideo::Impl {
+  cv::VideoWriter writer;
+  std::filesystem::path file;
+};
+
+EpisodeVideo::EpisodeVideo(const std::filesystem::path& file, double fps) : impl_(std::make_unique<Impl>()) {
+  impl_->file = file;
+  std::error_code ec;
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
+  if (!impl_->writer.open(file.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(kWidth, kHeight)))
+    throw Error(file.string() + ": cannot open a video writer (OpenCV's FFmpeg backend, mp4v)");
+}
+
+EpisodeVideo::~EpisodeVideo() = default;
+
+void EpisodeVideo::add(const World& world, const EpisodeLayout& layout, const Perception& perception,
+                       const std::vector<TrajectorySample>& trajectory, double success_radius, const std::string& title) {
+  cv::Mat frame(kHeight, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));
+  const DepthFrame& d = perception.depth;
+  const double half = d.fx > 0 ? std::atan(0.5 * d.width / d.fx) : 0.0;
+  // Left: the top-down view, letterboxed into 640 x 480.
+  const cv::Mat top = episode_mat(world, layout, perception.observed, trajectory, false, success_radius, title, half);
+  const double k = std::min(640.0 / top.cols, 480.0 / top.rows);
+  cv::Mat small;
+  cv::resize(top, small, cv::Size(), k, k, cv::INTER_AREA);
+  small.copyTo(frame(cv::Rect(0, 0, small.cols, small.rows)));
+  // Right: the depth image (480 wide) over the local grid's slices.
+  if (!d.metres.empty()) {
+    cv::Mat depth;
+    const cv::Mat big = depth_mat(d);
+    cv::resize(big, depth, cv::Size(480, std::min(270, static_cast<int>(480.0 * big.rows / big.cols))), 0, 0, cv::INTER_NEAREST);
+    depth.copyTo(frame(cv::Rect(640, 0, depth.cols, depth.rows)));
+  }
+  if (perception.has_local_grid) {
+    const cv::Mat grid = grid_mat(perception.local_grid, 3);
+    grid.copyTo(frame(cv::Rect(640, kHeight - grid.rows, std::min(grid.cols, 480), grid.rows)));
+  }
+  impl_->writer.write(frame);
+}
+
+void EpisodeVideo::close() { impl_->writer.release(); }
 
 }  // namespace apnav
 

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -641,8 +642,22 @@ void Trainer::write_curves() {
     lr.y.push_back(std::log10(std::max(m.learning_rate, 1e-12)));
     kl.y.push_back(m.kl);
   }
+  // Each reward term's mean sum per episode: how much of the return each pays (n_t against progress).
+  static constexpr std::array<std::array<unsigned char, 3>, 6> kTermColours{
+      {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189}, {140, 86, 75}}};
+  std::vector<CurveSeries> terms;
+  for (std::size_t k = 0; k < term_names_.size(); ++k) {
+    CurveSeries t{term_names_[k], {}, {}, kTermColours[k % kTermColours.size()]};
+    for (const auto& m : history_)
+      if (k < m.term_returns.size()) {
+        t.x.push_back(static_cast<double>(m.env_steps));
+        t.y.push_back(m.term_returns[k]);
+      }
+    terms.push_back(std::move(t));
+  }
   std::vector<CurvePanel> panels{{"episode outcomes (last " + std::to_string(s_.stats_window) + " episodes)", {success, crash, timeout}, true},
                                  {"mean episode return", {ret}, false},
+                                 {"reward terms: mean sum per episode", terms, false},
                                  {"KL(new || behaviour)", {kl}, false},
                                  {"learning rate", {lr}, false},
                                  {"throughput", {sps}, false}};
@@ -741,7 +756,15 @@ TrainResult Trainer::run() {
   vo.first_episode = first_episode_;
   env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
   if (s_.warm_start.iterations > iteration_) {
-    select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_);
+    if (s_.warm_start.expert_camera.empty()) {
+      select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_);
+    } else {
+      config::Node cfg = config::Node::map({"train settings: warm_start.expert_camera"});
+      cfg.set("camera", config::Node::scalar(s_.warm_start.expert_camera));
+      const std::string& name = s_.warm_start.expert;
+      expert_ = req_.registry->create_as<Policy>(name.find('.') == std::string::npos ? "apnav.policy." + name : name, cfg,
+                                                 "warm_start.expert");
+    }
     expert_->configure(s_.num_envs);
     expert_actions_.assign(static_cast<std::size_t>(s_.num_envs) * kActionDim, 0.0f);
   }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,27 @@ struct TrajectorySample {
 void write_episode_png(const World& world, const EpisodeLayout& layout, const ObservationGrid* observed,
                        const std::vector<TrajectorySample>& trajectory, bool crashed, double success_radius,
                        const std::string& title, const std::filesystem::path& file);
+
+/// A video of episodes side by side at the control rate (OpenCV's writer, MPEG-4): the top-down view
+/// (obstacles, the ground-truth voxels observed so far, the trajectory, the camera's field of view),
+/// the depth image, and the local grid's slices. Frames are 1120 x 480.
+class EpisodeVideo {
+ public:
+  static constexpr int kWidth = 1120, kHeight = 480;
+  /// Throws apnav::Error naming the file when no writer opens.
+  EpisodeVideo(const std::filesystem::path& file, double fps);
+  ~EpisodeVideo();
+  EpisodeVideo(const EpisodeVideo&) = delete;
+  EpisodeVideo& operator=(const EpisodeVideo&) = delete;
+  void add(const World& world, const EpisodeLayout& layout, const Perception& perception,
+           const std::vector<TrajectorySample>& trajectory, double success_radius, const std::string& title);
+  /// Finishes the file (also done by the destructor).
+  void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// One line of a curve panel (colour as RGB).
 struct CurveSeries {

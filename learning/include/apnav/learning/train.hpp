@@ -122,6 +122,7 @@ struct WarmStartSettings {
   int replay = 6;                   ///< earlier imitation rollouts trained on again (DAgger's aggregate)
   int critic_iterations = 0;        ///< RL iterations after the imitation in which only the critic learns
   std::string imitate = "all";      ///< all outputs, or the motion only (the camera stays the student's)
+  std::string expert_camera;        ///< the expert's `camera` setting (empty: the plugin's default)
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -130,6 +131,10 @@ struct WarmStartSettings {
       "expert when it acts; the camera is always the student's own and its head has no imitation loss (a warm start "
       "that does not teach where to look)",
       one_of({"all", "motion"}));
+    a("expert_camera", expert_camera,
+      "the expert's `camera` setting: path (look along the path) or explore (look at what is not yet observed "
+      "beside it); empty: the expert plugin's default",
+      one_of({"", "path", "explore"}));
     a("learning_rate", learning_rate, "Adam learning rate of the imitation iterations", greater_than(0.0));
     a("epochs", epochs, "passes over the imitation data per iteration", between(1, 1000));
     a("replay", replay, "earlier imitation rollouts kept and trained on again (DAgger's aggregated data set)",
