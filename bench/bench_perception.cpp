@@ -3,16 +3,20 @@
 //   map integration (3 m, 0.1 m) vs OctoMap 1.9 inserting the same rays (insertPointCloud), with the
 //                                  share of touched voxels on which the two maps agree
 //   local-grid extraction 21^3  vs a per-cell lookup of the same grid
+//   the authors' map (apnav.mapping.reference_map) vs their per-pixel loop written out (101 samples,
+//                                  the index formula per sample, one byte per point), with the counts
 // Prints "<name>: <ours> vs <baseline> = <ratio>x" lines. Run: build/bin/bench_perception
 #include <embree3/rtcore.h>
 #include <octomap/octomap.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
 #include <map>
 
 #include "apnav/config/yaml.hpp"
+#include "apnav/mapping/reference_map.hpp"
 #include "apnav/mapping/voxel_map.hpp"
 #include "apnav/plugin/registry.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
@@ -225,5 +229,42 @@ int main() {
   for (int i = 0; i < apnav::LocalGrid::kCells; ++i) same += grid.cells[i] == slow_grid.cells[i];
   std::printf("local_grid_extraction: %.2f us vs %.2f us per grid = %.2fx (cells equal: %zu of %d)\n", 1e6 / fast,
               1e6 / slow, fast / slow, same, apnav::LocalGrid::kCells);
+  // ---- the authors' map vs their loop written out, one frame into a fresh map each time
+  apnav::ReferenceMap ref;
+  std::uint64_t ref_known = 0;
+  const double ref_fps = rate([&] {
+    ref.reset({});
+    ref.integrate(f, f.T_W_C);
+    ref_known = ref.known();
+  });
+  std::vector<std::uint8_t> plain(121 * 81 * 61);
+  std::uint64_t plain_known = 0;
+  const Eigen::Vector3f lo(-6, -4, -3), ext(12, 8, 6), top(120, 80, 60);
+  const Eigen::Matrix3f Rc = f.T_W_C.linear().cast<float>();
+  const Eigen::Vector3f oc = f.T_W_C.translation().cast<float>();
+  auto index = [&](const Eigen::Vector3f& q) {
+    int c[3];
+    for (int k = 0; k < 3; ++k) c[k] = static_cast<int>(std::clamp((q[k] - lo[k]) / ext[k] * top[k], 0.0f, top[k]));
+    return (static_cast<std::size_t>(c[0]) * 81 + static_cast<std::size_t>(c[1])) * 61 + static_cast<std::size_t>(c[2]);
+  };
+  const double plain_fps = rate([&] {
+    std::fill(plain.begin(), plain.end(), std::uint8_t{0});
+    for (int v = 0; v < f.height; ++v)
+      for (int u = 0; u < f.width; ++u) {
+        const float z = f.metres[static_cast<std::size_t>(v * f.width + u)];
+        if (std::isnan(z)) continue;
+        const Eigen::Vector3f ray((u + 0.5f - f.cx) / f.fx, (v + 0.5f - f.cy) / f.fy, 1.0f);
+        const Eigen::Vector3f d = Rc * ray.normalized();
+        const float range = z * ray.norm();
+        const float r = range <= 10.0f ? range : 1000.0f, r_free = std::min(r, 5.0f);
+        for (int i = 0; i <= 100; ++i) plain[index(oc + (0.01f * static_cast<float>(i)) * r_free * d)] |= 1;
+        plain[index(oc + r * d)] = 2;
+      }
+    plain_known = 0;
+    for (auto x : plain) plain_known += x != 0;
+  });
+  report("reference_map_integration", ref_fps, plain_fps, "frames/s");
+  std::printf("reference_map_agreement: %llu known points against the loop's %llu\n",
+              static_cast<unsigned long long>(ref_known), static_cast<unsigned long long>(plain_known));
   return 0;
 }

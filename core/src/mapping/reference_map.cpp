@@ -73,18 +73,11 @@ void ReferenceMap::mark_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, 
 }
 
 std::uint32_t ReferenceMap::integrate(const DepthFrame& f, const Pose& T_W_C, int stride) {
-  cache_pixel_directions(f, pixel_dirs_, pixel_norms_, pixel_key_);
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Eigen::Vector3f o = T_W_C.translation().cast<float>();
-  const int st = std::max(1, stride), off = st / 2;
-  for (int v = off; v < f.height; v += st)
-    for (int u = off; u < f.width; u += st) {
-      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
-      const float z = f.metres[i];
-      if (std::isnan(z)) continue;
-      const float range = z * pixel_norms_[i];  // planar depth -> range (inf stays inf)
-      mark_ray(o, R * pixel_dirs_[i], range, range <= s_.hit_range);
-    }
+  pixels_.for_each_range(f, stride, [&](std::size_t i, float range) {
+    mark_ray(o, R * pixels_.dirs[i], range, range <= s_.hit_range);
+  });
   return recount();
 }
 

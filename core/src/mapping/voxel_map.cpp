@@ -65,14 +65,15 @@ template <class OnFree>
 void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run, FrameStamps& stamps,
                 OnFree&& on_free) {
   const bool coherent = merge_run > 0;
+  const FrameStamps::View marks = stamps.view();  // locals in the loop (see FrameStamps::View)
   const Eigen::Vector3f o = (rays.origin - offset) * inv_res;
   for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
     const Eigen::Vector3f e = (rays.endpoints[i] - offset) * inv_res;
     if (!coherent) {
       walk(o, e, [&](int x, int y, int z, int) {
-        const std::size_t s = stamps.slot(x, y, z);
-        if (stamps.get(s) == 0) {
-          stamps.set(s, 1);
+        const std::size_t s = marks.slot(x, y, z);
+        if (marks.get(s) == 0) {
+          marks.set(s, 1);
           on_free(x, y, z);
         }
         return true;
@@ -89,8 +90,8 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
         first = false;
         return true;
       }
-      const std::size_t s = stamps.slot(x, y, z);
-      const std::uint32_t m = stamps.get(s);
+      const std::size_t s = marks.slot(x, y, z);
+      const std::uint32_t m = marks.get(s);
       if (m == 1) {
         if (++run >= merge_run) {
           stopped = true;
@@ -100,7 +101,7 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
       }
       run = 0;
       if (m == 0) {
-        stamps.set(s, 1);
+        marks.set(s, 1);
         on_free(x, y, z);
       }
       return true;
@@ -108,9 +109,9 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
     if (!stopped) {
       const Eigen::Vector3i oc = floor_cell(o);
       if (oc != floor_cell(e)) {
-        const std::size_t s = stamps.slot(oc.x(), oc.y(), oc.z());
-        if (stamps.get(s) == 0) {
-          stamps.set(s, 1);
+        const std::size_t s = marks.slot(oc.x(), oc.y(), oc.z());
+        if (marks.get(s) == 0) {
+          marks.set(s, 1);
           on_free(oc.x(), oc.y(), oc.z());
         }
       }
@@ -120,8 +121,7 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
 
 }  // namespace
 
-void cache_pixel_directions(const DepthFrame& f, std::vector<Eigen::Vector3f>& dirs, std::vector<float>& norms,
-                            std::array<float, 6>& key) {
+void PixelRays::update(const DepthFrame& f) {
   const std::array<float, 6> k{static_cast<float>(f.width), static_cast<float>(f.height), f.fx, f.fy, f.cx, f.cy};
   if (k == key && dirs.size() == f.metres.size()) return;
   key = k;
@@ -138,22 +138,15 @@ void cache_pixel_directions(const DepthFrame& f, std::vector<Eigen::Vector3f>& d
 
 void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out, int stride) {
   out.clear();
-  cache_pixel_directions(f, out.pixel_dirs, out.pixel_norms, out.pixel_key);
   out.endpoints.reserve(f.metres.size());
   out.hit.reserve(f.metres.size());
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   out.origin = T_W_C.translation().cast<float>();
-  const int st = std::max(1, stride), off = st / 2;
-  for (int v = off; v < f.height; v += st)
-  for (int u = off; u < f.width; u += st) {
-    const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(u);
-    const float z = f.metres[i];
-    if (std::isnan(z)) continue;
-    const float range = z * out.pixel_norms[i];  // planar depth -> distance along the ray (inf stays inf)
+  out.pixels.for_each_range(f, stride, [&](std::size_t i, float range) {
     const bool hit = range <= max_range;
-    out.endpoints.push_back(out.origin + (R * out.pixel_dirs[i]) * (hit ? range : max_range));
+    out.endpoints.push_back(out.origin + (R * out.pixels.dirs[i]) * (hit ? range : max_range));
     out.hit.push_back(hit ? 1 : 0);
-  }
+  });
 }
 
 std::string RayIntegrationSettings::validate() const {

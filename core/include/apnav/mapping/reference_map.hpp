@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "apnav/mapping/voxel_map.hpp"
 #include "apnav/math.hpp"
 #include "apnav/sim/perception.hpp"
 
@@ -77,10 +78,7 @@ class ReferenceMap {
   std::vector<std::uint64_t> known_bits_, occupied_bits_;
   std::uint64_t known_ = 0;
   std::vector<std::uint32_t> scratch_;  ///< one ray's sample indices
-  // Unit pixel directions in the optical frame and their length factors, cached per intrinsics.
-  std::vector<Eigen::Vector3f> pixel_dirs_;
-  std::vector<float> pixel_norms_;
-  std::array<float, 6> pixel_key_{};
+  PixelRays pixels_;
 };
 
 }  // namespace apnav

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -29,6 +30,30 @@
 
 namespace apnav {
 
+/// The rays of a depth frame's pixels (through pixel centres): unit directions in the optical frame
+/// and the length of ((u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy, 1), the factor from planar depth to
+/// range; recomputed only when the intrinsics change.
+struct PixelRays {
+  std::vector<Eigen::Vector3f> dirs;
+  std::vector<float> norms;
+  std::array<float, 6> key{};
+  void update(const DepthFrame& frame);
+  /// Calls f(pixel index, range) for every `stride`-th pixel across and down with a valid depth
+  /// (range +inf without a return); pixels without one (NaN) are skipped.
+  template <class F>
+  void for_each_range(const DepthFrame& frame, int stride, F&& f) {
+    update(frame);
+    const int st = std::max(1, stride), off = st / 2;
+    for (int v = off; v < frame.height; v += st)
+      for (int u = off; u < frame.width; u += st) {
+        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(frame.width) + static_cast<std::size_t>(u);
+        const float z = frame.metres[i];
+        if (std::isnan(z)) continue;
+        f(i, z * norms[i]);  // planar depth -> distance along the ray (inf stays inf)
+      }
+  }
+};
+
 /// Rays of one depth frame in world coordinates: a common origin, one endpoint per ray, and whether
 /// the endpoint is a surface (else free space ends there).
 struct RayBundle {
@@ -39,17 +64,8 @@ struct RayBundle {
     endpoints.clear();
     hit.clear();
   }
-  // Unit pixel directions in the optical frame and the length of (x, y, 1), cached per intrinsics.
-  std::vector<Eigen::Vector3f> pixel_dirs;
-  std::vector<float> pixel_norms;
-  std::array<float, 6> pixel_key{};
+  PixelRays pixels;
 };
-
-/// Unit pixel directions of `frame` in its optical frame (through pixel centres) and the length of
-/// ((u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy, 1), the factor from planar depth to range; recomputed
-/// only when the intrinsics (`key`) change.
-void cache_pixel_directions(const DepthFrame& frame, std::vector<Eigen::Vector3f>& dirs, std::vector<float>& norms,
-                            std::array<float, 6>& key);
 
 /// Rays of `frame` seen from camera pose `T_W_C`, truncated at `max_range` metres along each ray.
 /// Invalid pixels are skipped; no-return pixels give free space up to max_range. `stride` > 1 takes
@@ -93,6 +109,25 @@ class FrameStamps {
   void set(std::size_t slot, std::uint32_t mark) { stamp_[slot] = static_cast<std::uint8_t>((frame_ << 2) | mark); }
   [[nodiscard]] std::uint32_t get(const Eigen::Vector3i& c) const { return get(slot(c.x(), c.y(), c.z())); }
   void set(const Eigen::Vector3i& c, std::uint32_t mark) { set(slot(c.x(), c.y(), c.z()), mark); }
+
+  /// The marks of the current frame as plain values, for the traversal loop: held in locals, the
+  /// pointer, ring size and frame number are not reloaded after every byte stored (a uint8_t store
+  /// may alias any member, so through `this` the compiler must reload them).
+  struct View {
+    std::uint8_t* stamp;
+    std::uint32_t frame;
+    int log2, mask;
+    [[nodiscard]] std::size_t slot(int x, int y, int z) const {
+      return (static_cast<std::size_t>(x & mask) << (2 * log2)) | (static_cast<std::size_t>(y & mask) << log2) |
+             static_cast<std::size_t>(z & mask);
+    }
+    [[nodiscard]] std::uint32_t get(std::size_t slot) const {
+      const std::uint8_t v = stamp[slot];
+      return (v >> 2) == frame ? (v & 3u) : 0u;
+    }
+    void set(std::size_t slot, std::uint32_t mark) const { stamp[slot] = static_cast<std::uint8_t>((frame << 2) | mark); }
+  };
+  [[nodiscard]] View view() { return {stamp_.data(), frame_, log2_, mask_}; }
 
  private:
   int log2_, mask_;
