@@ -347,3 +347,44 @@ TEST(Expert, ReachesTheGoalInSeededCorridors) {
   EXPECT_EQ(success, 3);
   EXPECT_EQ(crash, 0);
 }
+
+TEST(Expert, TheExploringCameraSeesMoreOnTheSamePaths) {
+  // The same three seeded episodes flown with the camera along the path and with `camera: explore`:
+  // both reach every goal, and the exploring camera leaves more of the corridor observed (both
+  // measures) and spends more of its time looking away from the direction of flight.
+  struct Totals {
+    int success = 0;
+    double explored = 0, explored_reference = 0, off_axis = 0;
+  };
+  auto fly = [](const std::string& camera) {
+    auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/variants/active.yaml",
+                                   {"env.num_envs=3", "world.num_obstacles=20", "sensors.depth.width=120",
+                                    "sensors.depth.height=68"},
+                                   apnav::test::builtin_registry());
+    apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
+    apnav::VecEnv::Options o;
+    o.episode_limit = 3;
+    apnav::VecEnv env(s, robot, o);
+    auto expert = apnav::test::make_plugin<apnav::Policy>("apnav.policy.expert", "camera: " + camera + "\n");
+    expert->configure(env.num_envs());
+    std::vector<float> a(static_cast<std::size_t>(env.num_envs()) * 6);
+    Totals t;
+    for (int step = 0; step < 200 && !env.all_done(); ++step) {
+      expert->act(env.observations(), a);
+      env.step(a);
+      for (const auto& r : env.finished()) {
+        t.success += r.outcome == apnav::Outcome::kSuccess;
+        t.explored += r.explored_fraction;
+        t.explored_reference += r.explored_fraction_reference;
+        t.off_axis += r.camera.off_axis_share();
+      }
+    }
+    return t;
+  };
+  const Totals path = fly("path"), explore = fly("explore");
+  EXPECT_EQ(path.success, 3);
+  EXPECT_EQ(explore.success, 3);
+  EXPECT_GT(explore.explored, 1.2 * path.explored);
+  EXPECT_GT(explore.explored_reference, 1.1 * path.explored_reference);
+  EXPECT_GT(explore.off_axis, path.off_axis + 0.3);
+}
