@@ -71,7 +71,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--out", x->o.out, "output directory")->required();
   cmd->add_flag("--resume", x->o.resume, "complete an interrupted evaluation in --out");
   cmd->add_option("--pictures", x->o.pictures, "top-down pictures of the first N episodes of each cell")->check(CLI::Range(0, 1000000));
-  cmd->add_option("--world-timeout", x->o.world_timeout_s, "episode timeout in mesh worlds (s)")->check(CLI::PositiveNumber);
+  cmd->add_option("--world-timeout", x->o.world_timeout_s, "episode timeout in mesh worlds (s), at most 1e6")->check(CLI::Range(1e-3, 1e6));
   cmd->add_flag("--no-progress", x->no_progress, "no progress line on stderr");
   cmd->callback([x, &g] {
     eval::Options o = x->o;

@@ -5,11 +5,13 @@
 #   motion:  DAgger imitating the velocity and yaw-rate outputs only (the camera is the student's)
 #   explore: DAgger imitating every output of an expert whose camera looks at what it has not seen
 #   none:    no warm start, RL from the first step
-#   scripts/warm_start_study.sh [BUDGET_ENV_STEPS] [which ...]     (default 1228800: 300 iterations)
+# Each run is set up for 1,228,800 env steps (300 iterations of 4,096) and stopped after ITERATIONS
+# of them (default 200: 819,200 env steps); the snapshot of that iteration is evaluated.
+#   [ITERATIONS=200] scripts/warm_start_study.sh [which ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-budget=${1:-1228800}
-shift || true
+budget=1228800
+iterations=${ITERATIONS:-200}
 which=("$@")
 (( ${#which[@]} )) || which=(motion explore none)
 export OMP_WAIT_POLICY=PASSIVE
@@ -30,14 +32,21 @@ for w in "${which[@]}"; do
     *) echo "warm_start_study.sh: unknown variant '$w' (motion, explore or none)" >&2; exit 2 ;;
   esac
   run=runs/ws_$w
-  resume=()
-  [[ -f $run/checkpoint_latest.pt ]] && resume=(--resume)
-  echo "== $w: $run"
-  nice build/bin/apnav train "$scenario" "${common[@]}" "${extra[@]}" --out "$run" "${resume[@]}" -q
+  resume=() done=0
+  if [[ -f $run/checkpoint_latest.pt ]]; then
+    resume=(--resume)
+    done=$(tail -n 1 "$run/metrics.csv" | cut -d, -f1)
+  fi
+  echo "== $w: $run, $done of $iterations iterations done"
+  if (( done < iterations )); then
+    nice build/bin/apnav train "$scenario" "${common[@]}" "${extra[@]}" --out "$run" "${resume[@]}" \
+      --iterations $((iterations - done)) -q
+  fi
+  policy=$(printf '%s/snapshots/policy_%06d.pt' "$run" "$iterations")
   out=runs/ws_${w}_eval
   resume=()
   [[ -f $out/eval.json ]] && resume=(--resume)
   nice build/bin/apnav eval --scenarios configs/shipped/active_grid_nt_fast_reference_episode.yaml \
-    --set "policy.model=$PWD/$run/policy.pt" --obstacles 30 --episodes 1000 --seed 0 --pictures 4 --no-progress \
+    --set "policy.model=$PWD/$policy" --obstacles 30 --episodes 1000 --seed 0 --pictures 4 --no-progress \
     --out "$out" "${resume[@]}"
 done

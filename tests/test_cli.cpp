@@ -275,6 +275,21 @@ TEST(Cli, RunVideoWritesAnMpeg4FileAndReportsBothExplorationMeasures) {
   EXPECT_THAT(bad.output, HasSubstr("--video-env: env 3 does not exist"));
 }
 
+TEST(Cli, EpisodeLengthsBeyondAnyStepCountAreRefusedNotTruncated) {
+  // Converted to control steps these overflow: every episode would time out after one step.
+  for (const std::string v : {".inf", "2.2e8", ".nan"}) {
+    auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --steps 1 --envs 1 --set env.episode_timeout_s=" + v);
+    EXPECT_EQ(r.exit_code, 1) << v << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("episode_timeout_s")) << v;
+  }
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --steps 1 --envs 1 --set env.episode_timeout_s=2.2e8");
+  EXPECT_THAT(r.output, HasSubstr("more than the 100,000,000 control steps an episode may have"));
+  apnav::test::TempDir d;
+  auto e = run_apnav("eval --scenarios static --worlds station_hall --episodes 1 --world-timeout 1e300 --out " + (d.path() / "e").string());
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_THAT(e.output, HasSubstr("--world-timeout"));
+}
+
 TEST(Cli, RunTrajectoryEndsEachEpisodeWithItsOutcomeAndState) {
   // Episodes of 1 s (10 steps), 3 of them in 2 envs: the episode-end rows carry the outcome and the
   // episode's own last state, and the env left without an episode writes no rows.

@@ -3,6 +3,8 @@
 // plugin registry.
 #pragma once
 
+#include <cmath>
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -39,6 +41,18 @@ struct EnvSettings {
     a("control_rate_hz", control_rate_hz, "control, camera and mapping rate", greater_than(0.0));
     a("physics_substeps", physics_substeps, "physics steps per control step", between(1, 1000));
     a("episode_timeout_s", episode_timeout_s, "episode length before a timeout", greater_than(0.0));
+  }
+  /// An episode of at most this many control steps (a step count must fit an int, and no episode
+  /// of this task is near it).
+  static constexpr double kMaxEpisodeSteps = 1e8;
+  [[nodiscard]] std::string validate() const {
+    const double steps = episode_timeout_s * control_rate_hz;
+    if (!std::isfinite(control_rate_hz) || control_rate_hz > 1e5)
+      return "control_rate_hz = " + std::to_string(control_rate_hz) + ": expected a finite rate of at most 100000 Hz";
+    if (!std::isfinite(steps) || steps > kMaxEpisodeSteps)
+      return "episode_timeout_s = " + std::to_string(episode_timeout_s) + " at control_rate_hz = " +
+             std::to_string(control_rate_hz) + " is more than the 100,000,000 control steps an episode may have";
+    return {};
   }
 };
 
