@@ -41,7 +41,8 @@ const std::string kShipped = kSource + "/configs/shipped/active_grid_nt_fast.yam
 // The shipped scenario's perception with the base scenario's hover policy.
 const std::string kHoverScenario = kSource + "/configs/variants/active_grid_nt.yaml";
 const std::vector<std::string> kHoverSets = {"sensors.depth.width=120", "sensors.depth.height=68",
-                                             "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
+                                             "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2",
+                                             "mapping.reference_map.pixel_stride=2"};
 
 /// The lines of the child's summary (everything after its first "apnav node policy: N commands").
 std::string summary(const std::string& log) {

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -153,15 +154,34 @@ EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, 
 
 }  // namespace
 
+int run(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a bad scenario, a missing plugin: one message, not an abort
+    std::fprintf(stderr, "bench_train: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+int run(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   const fs::path src = APNAV_SOURCE_DIR;
   fs::path file = src / "configs/variants/active_grid_nt.yaml";
   bool fast_only = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--fast-only") fast_only = true;
-    else file = argv[i];
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::printf("usage: bench_train [SCENARIO] [--fast-only]\n"
+                  "  SCENARIO     scenario to measure (default configs/variants/active_grid_nt.yaml)\n"
+                  "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n");
+      return 0;
+    }
+    if (arg == "--fast-only") fast_only = true;
+    else if (!arg.empty() && arg[0] == '-') throw std::runtime_error("unknown option '" + arg + "' (see --help)");
+    else file = arg;
   }
   apnav::PluginRegistry reg(apnav::PluginRegistry::default_search_path());
   auto base = apnav::Scenario::load(file, {}, reg);
@@ -171,7 +191,8 @@ int main(int argc, char** argv) {
 
   // The fast training setup (configs/shipped/active_grid_nt_fast.yaml): half-resolution camera.
   const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
-                                              "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2"};
+                                              "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2",
+                                              "mapping.reference_map.pixel_stride=2"};
   apnav::learning::TrainSettings s;
   s.num_envs = 64;
   s.rollout = 32;
