@@ -589,7 +589,7 @@ void Trainer::append_metrics(const IterationMetrics& m) {
 /// rewrites it without the rows of iterations the checkpoint does not hold.
 std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iteration, const std::vector<std::string>& terms) {
   const auto columns = metric_columns(terms);
-  auto col = [&](const char* name) {
+  auto col = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
   };
   std::vector<IterationMetrics> rows;
@@ -616,6 +616,7 @@ std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iter
       m.episode_return = std::stod(f[col("return")]);
       m.kl = std::stod(f[col("kl")]);
       m.learning_rate = std::stod(f[col("learning_rate")]);
+      for (const auto& t : terms) m.term_returns.push_back(std::stod(f[col("return_" + t)]));  // for curves.png
     } catch (const std::exception&) {
       continue;
     }
