@@ -150,6 +150,8 @@ void add_node_command(CLI::App& app, const GlobalOptions& g) {
                                s.domain_id, s.ros_namespace.empty() ? "" : " namespace " + s.ros_namespace, s.sim.mode,
                                so->episodes);
       const auto r = node.run(g_stop);
+      if (traj.is_open() && !traj.flush())
+        throw Error(so->trajectory + ": a write failed (disk full?); the trajectory file is incomplete");
       int success = 0;
       for (const auto& e : r.episodes) success += e.outcome == Outcome::kSuccess;
       std::cout << fmt::format("apnav node sim: {} episodes, {} successes, {} steps; command latency p50 {:.2f} ms, p99 {:.2f} ms "

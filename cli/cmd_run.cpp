@@ -74,7 +74,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     if (!o->trajectory.empty()) {
       traj.open(o->trajectory);
       if (!traj) throw Error(o->trajectory + ": cannot write the trajectory file");
-      trajectory.emplace(traj);
+      trajectory.emplace(traj, o->trajectory);
     }
     VecEnv::Options opts;
     opts.num_envs = o->envs;
@@ -160,6 +160,8 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
       if (trajectory) trajectory->write_step(env);
       if (video) record_video();
     }
+    if (trajectory) trajectory->finish();
+    if (video) video->close();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double env_steps = static_cast<double>(steps_done) * n;
     std::cout << fmt::format("scenario '{}': robot '{}' ({:.3g} kg), world {}, policy {}\n", scenario.spec().name,

@@ -290,6 +290,14 @@ TEST(Cli, EpisodeLengthsBeyondAnyStepCountAreRefusedNotTruncated) {
   EXPECT_THAT(e.output, HasSubstr("--world-timeout"));
 }
 
+TEST(Cli, RunTrajectoryOnAFullDiskFailsWithTheFile) {
+  // /dev/full accepts the open and fails every write: the rows must not vanish with exit 0.
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy hover --steps 200 --envs 4 --trajectory /dev/full");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, AllOf(HasSubstr("/dev/full"), HasSubstr("disk full?")));
+}
+
 TEST(Cli, RunTrajectoryEndsEachEpisodeWithItsOutcomeAndState) {
   // Episodes of 1 s (10 steps), 3 of them in 2 envs: the episode-end rows carry the outcome and the
   // episode's own last state, and the env left without an episode writes no rows.

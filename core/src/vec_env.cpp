@@ -20,7 +20,7 @@ const char* outcome_name(Outcome o) {
   return "?";
 }
 
-TrajectoryWriter::TrajectoryWriter(std::ostream& out) : out_(&out) {
+TrajectoryWriter::TrajectoryWriter(std::ostream& out, std::string name) : out_(&out), name_(std::move(name)) {
   *out_ << "step,env,episode,x,y,z,qx,qy,qz,qw,vx,vy,vz,camera_pitch,camera_yaw,cmd_vx,cmd_vy,cmd_vz,cmd_yaw_rate,"
            "cmd_camera_pitch,cmd_camera_yaw,outcome\n";
 }
@@ -41,7 +41,19 @@ void TrajectoryWriter::write_step(const VecEnv& env) {
     if (ended_[static_cast<std::size_t>(i)] == 0 && env.env(i).active) write_row(i, env.env(i));
     ended_[static_cast<std::size_t>(i)] = 0;
   }
+  check();
   ++step_;
+}
+
+void TrajectoryWriter::check() const {
+  if (out_->fail())
+    throw Error(fmt::format("{}: a write failed at control step {} (disk full?); the rows from there on are missing",
+                            name_, step_));
+}
+
+void TrajectoryWriter::finish() {
+  out_->flush();
+  check();
 }
 
 void TrajectoryWriter::write_row(int env_index, const Env& e) {

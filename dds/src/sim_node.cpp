@@ -40,7 +40,7 @@ struct SimNode::Impl {
   }
 
   static std::unique_ptr<TrajectoryWriter> make_trajectory(const Options& o) {
-    return o.trajectory == nullptr ? nullptr : std::make_unique<TrajectoryWriter>(*o.trajectory);
+    return o.trajectory == nullptr ? nullptr : std::make_unique<TrajectoryWriter>(*o.trajectory, "the simulator node's trajectory");
   }
 
   static VecEnv::Options env_options(const Options& o, const std::unique_ptr<TrajectoryWriter>& trajectory) {

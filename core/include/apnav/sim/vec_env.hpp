@@ -219,20 +219,26 @@ class VecEnv {
 /// a crash) and its outcome, not the first state of the episode it was reset to.
 class TrajectoryWriter {
  public:
-  /// Writes the header.
-  explicit TrajectoryWriter(std::ostream& out);
+  /// Writes the header. `name` (the file) is what a failed write's error names.
+  explicit TrajectoryWriter(std::ostream& out, std::string name = "the trajectory file");
   TrajectoryWriter(const TrajectoryWriter&) = delete;  // the episode-end hook holds its address
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
   /// Chains the writer into `options.on_episode_end`; call before the VecEnv is built from them.
   /// The writer must outlive that VecEnv.
   void attach(VecEnv::Options& options);
-  /// After each step(): the rows of the active envs whose episode did not end in it.
+  /// After each step(): the rows of the active envs whose episode did not end in it. Throws
+  /// apnav::Error naming the file once a write has failed (a full disk): no row is lost silently.
   void write_step(const VecEnv& env);
+  /// Flushes; throws like write_step() if that fails.
+  void finish();
 
  private:
   void write_row(int env_index, const Env& env);
 
+  void check() const;
+
   std::ostream* out_;
+  std::string name_;
   int step_ = 0;
   std::vector<char> ended_;  ///< per env: its row of this step was written at its episode's end
 };
