@@ -3,6 +3,7 @@
 
 #include <iostream>
 
+#include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
 #include "apnav/mesh_world.hpp"
 #include "apnav/robot_model.hpp"
@@ -25,10 +26,22 @@ void check_scenario(const std::string& file, const std::vector<std::string>& set
   Scenario s = Scenario::load(file, sets, *registry);
   int enabled = 0;
   for (const auto& p : s.plugins()) enabled += p.enabled ? 1 : 0;
+  if (const config::Node own = config::load_yaml_file(file); own.is_null() || (own.is_map() && own.entries().empty()))
+    throw ConfigError(file + ": the scenario is empty (expected at least `extends:`, `robot:` or a plugin slot such "
+                             "as `world:`)");
   std::cout << fmt::format("{}: ok: scenario '{}', {} plugins ({} enabled), composed from {} file(s)\n", file,
                            s.spec().name, s.plugins().size(), enabled, s.files().size());
   for (const auto& p : s.plugins())
     std::cout << fmt::format("  {:<28} {:<32} {}\n", p.key_path, p.info->name, p.enabled ? "" : "(disabled)");
+  // What `apnav run` needs that this file leaves to a scenario extending it.
+  std::string missing;
+  if (s.spec().robot.empty()) missing += " robot,";
+  for (const char* slot : {"world", "dynamics", "controller"})
+    if (s.find(slot) == nullptr) missing += fmt::format(" {},", slot);
+  if (!missing.empty()) {
+    missing.pop_back();
+    std::cout << fmt::format("  not runnable on its own: no{} (a fragment for `extends:`)\n", missing);
+  }
   if (!s.spec().robot.empty()) {
     RobotModel robot = RobotModel::load(s.spec().robot);
     std::cout << fmt::format("  robot {}: ok ({}, {:.3g} kg)\n", s.spec().robot.string(), robot.name(), robot.mass());

@@ -290,6 +290,21 @@ TEST(Cli, EpisodeLengthsBeyondAnyStepCountAreRefusedNotTruncated) {
   EXPECT_THAT(e.output, HasSubstr("--world-timeout"));
 }
 
+TEST(Cli, CheckRefusesAnEmptyScenarioAndSaysWhatAFragmentLacks) {
+  apnav::test::TempDir d;
+  d.write("empty.yaml", "");
+  auto empty = run_apnav("check " + (d.path() / "empty.yaml").string());
+  EXPECT_EQ(empty.exit_code, 1) << empty.output;
+  EXPECT_THAT(empty.output, HasSubstr("the scenario is empty"));
+  d.write("fragment.yaml", "observation:\n  grid: true\nencoder: {plugin: apnav.encoder.pooled_depth}\n");
+  auto fragment = run_apnav("check " + (d.path() / "fragment.yaml").string());
+  EXPECT_EQ(fragment.exit_code, 0) << fragment.output;
+  EXPECT_THAT(fragment.output, HasSubstr("not runnable on its own: no robot, world, dynamics, controller"));
+  auto base = run_apnav("check " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml");
+  EXPECT_EQ(base.exit_code, 0) << base.output;
+  EXPECT_THAT(base.output, Not(HasSubstr("not runnable")));
+}
+
 TEST(Cli, RunTrajectoryOnAFullDiskFailsWithTheFile) {
   // /dev/full accepts the open and fails every write: the rows must not vanish with exit 0.
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
