@@ -140,6 +140,10 @@ TEST(RobotModel, BadRobotsAreNamed) {
   EXPECT_THAT(model_error(kMinimalHead + R"(<link name="base_link"><collision><geometry><box size="1 1 1"/></geometry></collision>
       <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="1"/></inertial></link></robot>)"),
               HasSubstr("inertia is not physical"));
+  // A box with a negative side (its largest side positive): refused with the link and dimension.
+  EXPECT_THAT(model_error(kMinimalHead + R"(<link name="base_link"><collision><geometry><box size="0.5 -0.5 0.5"/></geometry></collision>
+      <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link></robot>)"),
+              AllOf(HasSubstr("link 'base_link': collision box has size -0.5 in dimension 1"), HasSubstr("positive length")));
   // No collision geometry.
   EXPECT_THAT(model_error(kMinimalHead + R"(<link name="base_link">
       <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link></robot>)"),

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <cmath>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -188,8 +189,17 @@ RobotModel RobotModel::parse(const std::string& xml, const std::string& source) 
                                        "box, sphere or cylinder",
                                        source, name));
       }
-      if (!(s.size.maxCoeff() > 0.0))
-        throw ModelError(fmt::format("{}: link '{}': collision geometry has zero size", source, name));
+      // Every dimension the shape uses must be a positive, finite length (NaN fails the test too).
+      const int dims = s.type == CollisionShape::Type::kBox ? 3 : s.type == CollisionShape::Type::kCylinder ? 2 : 1;
+      for (int k = 0; k < dims; ++k)
+        if (!(s.size[k] > 0.0) || !std::isfinite(s.size[k]))
+          throw ModelError(fmt::format("{}: link '{}': collision {} has size {} in dimension {}; expected a positive "
+                                       "length in metres",
+                                       source, name,
+                                       s.type == CollisionShape::Type::kBox        ? "box"
+                                       : s.type == CollisionShape::Type::kCylinder ? "cylinder (radius, length)"
+                                                                                   : "sphere (radius)",
+                                       s.size[k], k));
       r.collision_.push_back(s);
     }
   }
