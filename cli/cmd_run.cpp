@@ -151,9 +151,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         sum_return += r.episode_return;
         sum_explored += r.explored_fraction;
         sum_explored_reference += r.explored_fraction_reference;
-        camera.steps += r.camera.steps;
-        camera.off_axis_steps += r.camera.off_axis_steps;
-        camera.sum_deg += r.camera.sum_deg;
+        camera.merge(r.camera);
         for (std::size_t k = 0; k < sum_terms.size(); ++k) sum_terms[k] += r.term_sums[k];
         policy->reset(r.env, env.policy_seed(r.env));
       }

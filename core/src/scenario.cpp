@@ -131,10 +131,10 @@ void Scenario::save_resolved(const fs::path& path) const {
 }
 
 Policy& select_policy(const Scenario& scenario, const PluginRegistry& registry, const std::string& name,
-                      PluginPtr<Policy>& owned) {
+                      PluginPtr<Policy>& owned, const config::Node& config) {
   if (!name.empty()) {
     const std::string full = name.find('.') == std::string::npos ? "apnav.policy." + name : name;
-    owned = registry.create_as<Policy>(full, config::Node::map(), "--policy");
+    owned = registry.create_as<Policy>(full, config, "--policy");
     return *owned;
   }
   auto* p = dynamic_cast<Policy*>(scenario.find("policy"));

@@ -178,6 +178,13 @@ void CameraAxisStats::add(const Vec3& axis, const Vec3& velocity) {
   ++hist[static_cast<std::size_t>(std::clamp(static_cast<int>(deg / kBinDeg), 0, kBins - 1))];
 }
 
+void CameraAxisStats::merge(const CameraAxisStats& o) {
+  for (std::size_t b = 0; b < hist.size(); ++b) hist[b] += o.hist[b];
+  steps += o.steps;
+  off_axis_steps += o.off_axis_steps;
+  sum_deg += o.sum_deg;
+}
+
 void VecEnv::reset_env(Env& e, std::uint64_t episode, bool active) {
   e.episode = episode;
   e.step = 0;

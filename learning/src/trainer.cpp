@@ -757,15 +757,9 @@ TrainResult Trainer::run() {
   vo.first_episode = first_episode_;
   env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
   if (s_.warm_start.iterations > iteration_) {
-    if (s_.warm_start.expert_camera.empty()) {
-      select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_);
-    } else {
-      config::Node cfg = config::Node::map({"train settings: warm_start.expert_camera"});
-      cfg.set("camera", config::Node::scalar(s_.warm_start.expert_camera));
-      const std::string& name = s_.warm_start.expert;
-      expert_ = req_.registry->create_as<Policy>(name.find('.') == std::string::npos ? "apnav.policy." + name : name, cfg,
-                                                 "warm_start.expert");
-    }
+    config::Node cfg = config::Node::map({"train settings: warm_start"});
+    if (!s_.warm_start.expert_camera.empty()) cfg.set("camera", config::Node::scalar(s_.warm_start.expert_camera));
+    select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_, cfg);
     expert_->configure(s_.num_envs);
     expert_actions_.assign(static_cast<std::size_t>(s_.num_envs) * kActionDim, 0.0f);
   }

@@ -168,9 +168,9 @@ class Scenario {
 class Policy;
 
 /// The policy to run: plugin `name` (a bare name such as "expert" means apnav.policy.expert)
-/// created into `owned`, or, when `name` is empty, the scenario's `policy` slot. Throws when
-/// neither gives a policy.
+/// created into `owned` with `config` (its settings; none: the plugin's defaults), or, when `name`
+/// is empty, the scenario's `policy` slot. Throws when neither gives a policy.
 Policy& select_policy(const Scenario& scenario, const PluginRegistry& registry, const std::string& name,
-                      PluginPtr<Policy>& owned);
+                      PluginPtr<Policy>& owned, const config::Node& config = config::Node::map());
 
 }  // namespace apnav

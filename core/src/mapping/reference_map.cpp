@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "apnav/mapping/voxel_map.hpp"
-
 namespace apnav {
 
 void ReferenceMap::reset(const ReferenceMapSettings& s) {
@@ -37,11 +35,6 @@ std::uint32_t ReferenceMap::recount() {
   const auto fresh = static_cast<std::uint32_t>(sum - known_);
   known_ = sum;
   return fresh;
-}
-
-std::uint32_t ReferenceMap::integrate_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float range, bool hit) {
-  mark_ray(o, d, range, hit);
-  return recount();
 }
 
 void ReferenceMap::mark_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float range, bool hit) {

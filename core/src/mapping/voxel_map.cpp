@@ -61,11 +61,10 @@ Eigen::Vector3i floor_cell(const Eigen::Vector3f& g) {
 // The free-space cells of every ray of `rays` (coordinates scaled by inv_res relative to `offset`),
 // exact (origin -> endpoint) or coherent (endpoint -> origin, stopping at a cell marked free this
 // frame). `on_free(cell)` is called for cells not yet marked this frame and must mark them.
-template <class OnFree>
-void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run, FrameStamps& stamps,
-                OnFree&& on_free) {
+template <class Marks, class OnFree>
+void free_space_with(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run,
+                     const Marks& marks, OnFree&& on_free) {
   const bool coherent = merge_run > 0;
-  const FrameStamps::View marks = stamps.view();  // locals in the loop (see FrameStamps::View)
   const Eigen::Vector3f o = (rays.origin - offset) * inv_res;
   for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
     const Eigen::Vector3f e = (rays.endpoints[i] - offset) * inv_res;
@@ -119,6 +118,25 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
   }
 }
 
+
+// The default 64^3 ring with its size as constants: the hottest loop shifts by immediates
+// (bench_perception, merge_run 8: 468 frames/s against 445 with the ring size in registers).
+struct DefaultRing {
+  FrameStamps::View v;
+  [[nodiscard]] std::size_t slot(int x, int y, int z) const { return FrameStamps::slot(x, y, z, 6, 63); }
+  [[nodiscard]] std::uint32_t get(std::size_t s) const { return v.get(s); }
+  void set(std::size_t s, std::uint32_t mark) const { v.set(s, mark); }
+};
+
+template <class OnFree>
+void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run, FrameStamps& stamps,
+                OnFree&& on_free) {
+  const FrameStamps::View marks = stamps.view();  // locals in the loop (see FrameStamps::View)
+  if (marks.log2 == 6)
+    free_space_with(rays, offset, inv_res, merge_run, DefaultRing{marks}, on_free);
+  else
+    free_space_with(rays, offset, inv_res, merge_run, marks, on_free);
+}
 }  // namespace
 
 void PixelRays::update(const DepthFrame& f) {

@@ -44,20 +44,16 @@ class ReferenceMap {
   /// Integrates one depth frame taken from camera pose `T_W_C` (every `stride`-th pixel across and
   /// down); returns the number of points that became known.
   std::uint32_t integrate(const DepthFrame& frame, const Pose& T_W_C, int stride = 1);
-  /// Integrates one ray: unit direction `dir` from `origin`, `range` metres to a hit, or no hit.
-  /// Returns the number of points that became known.
-  std::uint32_t integrate_ray(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float range, bool hit);
 
   [[nodiscard]] std::uint64_t known() const { return known_; }
   [[nodiscard]] std::uint64_t total() const { return static_cast<std::uint64_t>(s_.points.cast<std::int64_t>().prod()); }
   [[nodiscard]] double known_fraction() const { return total() == 0 ? 0.0 : static_cast<double>(known_) / static_cast<double>(total()); }
   /// kUnknown, kFree or kOccupied of grid point (i, j, k).
   [[nodiscard]] std::uint8_t state(int i, int j, int k) const;
-  /// The grid point whose cell (truncation) holds `p`, clamped into the box.
-  [[nodiscard]] Eigen::Vector3i index_of(const Eigen::Vector3f& p) const;
-  [[nodiscard]] const ReferenceMapSettings& settings() const { return s_; }
 
  private:
+  /// The grid point whose cell (truncation) holds `p`, clamped into the box.
+  [[nodiscard]] Eigen::Vector3i index_of(const Eigen::Vector3f& p) const;
   [[nodiscard]] std::size_t linear(const Eigen::Vector3i& c) const {
     return (static_cast<std::size_t>(c.x()) * static_cast<std::size_t>(s_.points.y()) + static_cast<std::size_t>(c.y())) *
                static_cast<std::size_t>(s_.points.z()) +

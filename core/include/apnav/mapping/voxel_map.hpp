@@ -88,8 +88,6 @@ class FrameStamps {
   }
   explicit FrameStamps(int log2 = 6)
       : log2_(log2), mask_((1 << log2) - 1), stamp_(std::size_t{1} << (3 * log2), 0) {}
-  /// Longest ray (in cells) this ring dedups without aliasing.
-  [[nodiscard]] int max_ray_cells() const { return (1 << log2_) / 2 - 1; }
   /// Starts a frame; earlier marks no longer count.
   void next_frame() {
     if (++frame_ == 64) {  // the frame number wrapped: forget every old mark
@@ -97,10 +95,12 @@ class FrameStamps {
       frame_ = 1;
     }
   }
-  [[nodiscard]] std::size_t slot(int x, int y, int z) const {
-    return (static_cast<std::size_t>(x & mask_) << (2 * log2_)) | (static_cast<std::size_t>(y & mask_) << log2_) |
-           static_cast<std::size_t>(z & mask_);
+  /// The ring slot of global cell (x, y, z) in a ring of 2^log2 per side.
+  [[nodiscard]] static std::size_t slot(int x, int y, int z, int log2, int mask) {
+    return (static_cast<std::size_t>(x & mask) << (2 * log2)) | (static_cast<std::size_t>(y & mask) << log2) |
+           static_cast<std::size_t>(z & mask);
   }
+  [[nodiscard]] std::size_t slot(int x, int y, int z) const { return slot(x, y, z, log2_, mask_); }
   /// 0 if unmarked this frame, else the mark (1 free, 2 occupied) set for it.
   [[nodiscard]] std::uint32_t get(std::size_t slot) const {
     const std::uint8_t v = stamp_[slot];
@@ -117,10 +117,7 @@ class FrameStamps {
     std::uint8_t* stamp;
     std::uint32_t frame;
     int log2, mask;
-    [[nodiscard]] std::size_t slot(int x, int y, int z) const {
-      return (static_cast<std::size_t>(x & mask) << (2 * log2)) | (static_cast<std::size_t>(y & mask) << log2) |
-             static_cast<std::size_t>(z & mask);
-    }
+    [[nodiscard]] std::size_t slot(int x, int y, int z) const { return FrameStamps::slot(x, y, z, log2, mask); }
     [[nodiscard]] std::uint32_t get(std::size_t slot) const {
       const std::uint8_t v = stamp[slot];
       return (v >> 2) == frame ? (v & 3u) : 0u;

@@ -47,6 +47,8 @@ struct CameraAxisStats {
   void clear() { *this = CameraAxisStats{}; }
   /// Adds one step; `axis` is the optical axis, `velocity` the world velocity.
   void add(const Vec3& axis, const Vec3& velocity);
+  /// Adds another episode's steps.
+  void merge(const CameraAxisStats& other);
   [[nodiscard]] double mean_deg() const { return steps == 0 ? 0.0 : sum_deg / steps; }
   [[nodiscard]] double off_axis_share() const { return steps == 0 ? 0.0 : static_cast<double>(off_axis_steps) / steps; }
 };
