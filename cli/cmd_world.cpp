@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 #include "apnav/mesh_world.hpp"
 #include "apnav/world.hpp"
 #include "cli.hpp"
@@ -117,7 +118,7 @@ ShippedWorld station_hall() {
 }
 
 void write_world(const ShippedWorld& w, const std::filesystem::path& dir) {
-  std::filesystem::create_directories(dir);
+  apnav::make_directories(dir);
   const auto mesh_file = dir / (w.name + ".obj");
   export_mesh(w.mesh, mesh_file);
   const auto yaml = dir / (w.name + ".yaml");

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 
 #include "apnav/error.hpp"
@@ -45,6 +46,10 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const apnav::Error& e) {
     std::cerr << "apnav: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A file-system failure is the machine's state, not a bug: name the path and the reason.
+    std::cerr << "apnav: error: " << e.path1().string() << ": " << e.code().message() << "\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "apnav: internal error: " << e.what() << "\n";

@@ -1,5 +1,6 @@
 add_library(apnav_core SHARED
   src/error.cpp
+  src/files.cpp
   src/config/node.cpp
   src/config/yaml.cpp
   src/config/archive.cpp
@@ -36,7 +37,7 @@ target_compile_features(apnav_core PUBLIC cxx_std_20)
 target_compile_options(apnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict)
 target_link_libraries(apnav_core
   PUBLIC Threads::Threads Eigen3::Eigen fmt::fmt
-  PRIVATE OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp fcl embree ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
+  PRIVATE OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model apnav_tinyxml assimp::assimp fcl embree ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
 
 install(TARGETS apnav_core EXPORT apnavTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

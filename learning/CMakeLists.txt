@@ -1,8 +1,9 @@
 # apnav_learning: everything that needs LibTorch, kept in one library so that no other translation
 # unit includes its headers.
-add_library(apnav_learning SHARED src/dce_train.cpp src/dce_encoder.cpp src/actor_critic.cpp src/trainer.cpp src/caching_cpu_allocator.cpp)
+add_library(apnav_learning SHARED src/dce_train.cpp src/dce_encoder.cpp src/actor_critic.cpp src/trainer.cpp src/caching_cpu_allocator.cpp
+  src/archive_check.cpp)
 add_library(apnav::learning ALIAS apnav_learning)
 target_include_directories(apnav_learning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(apnav_learning PUBLIC apnav::core PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(apnav_learning PUBLIC apnav::core PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt PkgConfig::minizip)
 target_compile_options(apnav_learning PRIVATE ${TORCH_CXX_FLAGS})
 install(TARGETS apnav_learning LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
-  libeigen3-dev libfcl-dev libccd-dev liburdfdom-dev liburdfdom-headers-dev libassimp-dev
+  libeigen3-dev libfcl-dev libccd-dev liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev libminizip-dev libassimp-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev

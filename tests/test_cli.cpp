@@ -107,7 +107,7 @@ TEST(Cli, BadScenariosFailWithFileLineAndKey) {
   EXPECT_THAT(cycle.output, HasSubstr("cycle"));
   auto missing = run_apnav("check " + kData + "/scenarios/nope.yaml");
   EXPECT_EQ(missing.exit_code, 1);
-  EXPECT_THAT(missing.output, HasSubstr("nope.yaml: file not found"));
+  EXPECT_THAT(missing.output, HasSubstr("nope.yaml: YAML file not found"));
   auto set = run_apnav("config show " + kData + "/scenarios/ok.yaml --set policy.scale=high");
   EXPECT_EQ(set.exit_code, 1);
   EXPECT_THAT(set.output, AllOf(HasSubstr("--set policy.scale=high"), HasSubstr("expected a number")));

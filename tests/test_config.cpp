@@ -1,11 +1,18 @@
 // Config tree, YAML, strict typed parsing, overlays and overrides.
 #include <gmock/gmock.h>
+#include <signal.h>
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <gtest/gtest.h>
 
 #include "apnav/config/archive.hpp"
 #include "apnav/config/compose.hpp"
 #include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 #include "plugins/sample_config.hpp"
 #include "test_support.hpp"
 
@@ -61,8 +68,38 @@ TEST(Yaml, MissingFileIsNamed) {
     apnav::config::load_yaml_file("/nonexistent/dir/scenario.yaml");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/dir/scenario.yaml: file not found"));
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/dir/scenario.yaml: YAML file not found"));
   }
+}
+
+// Hostile inputs end in a message naming the file and the limit, in bounded memory and time.
+TEST(Yaml, AnAliasBombIsRefusedWithTheLimit) {
+  // Nine levels of ten aliases each: a billion leaves if expanded.
+  std::string yaml = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 9; ++i) {
+    yaml += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) yaml += (k ? ", *l" : "*l") + std::to_string(i - 1);
+    yaml += "]\n";
+  }
+  EXPECT_THAT([&] { apnav::config::parse_yaml(yaml, "bomb.yaml"); },
+              ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("bomb.yaml:"), HasSubstr("more than 200000 nodes"),
+                                                          HasSubstr("aliases"))));
+  // Aliases within the limit are ordinary YAML and still expand.
+  Node n = apnav::config::parse_yaml("a: &v {x: 1}\nb: *v\n", "ok.yaml");
+  EXPECT_EQ(n.find("b")->find("x")->value(), "1");
+}
+
+TEST(Yaml, DevicesAndOversizedFilesAreRefusedBeforeReading) {
+  EXPECT_THAT([] { apnav::config::load_yaml_file("/dev/zero"); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("/dev/zero: not a regular file")));
+  apnav::test::TempDir d;
+  auto big = d.write("big.yaml", "a: 1\n");
+  std::filesystem::resize_file(big, (4u << 20) + 1);  // sparse: no 4 MiB written
+  EXPECT_THAT([&] { apnav::config::load_yaml_file(big); },
+              ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("big.yaml: YAML file is 4.0 MiB"),
+                                                          HasSubstr("at most 4.0 MiB"))));
+  EXPECT_THAT([&] { apnav::config::load_yaml_file(d.path()); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("is a directory")));
 }
 
 TEST(Yaml, EmitThenParseIsIdentity) {
@@ -199,6 +236,30 @@ TEST(Compose, CycleIsAnErrorShowingTheChain) {
   }
 }
 
+TEST(Compose, ExtendsChainsAreBoundedInDepthAndInFiles) {
+  apnav::test::TempDir d;
+  // A chain 40 deep: refused at the 32nd with the limit and the file it started from.
+  for (int i = 0; i < 40; ++i) d.write("c" + std::to_string(i) + ".yaml", "extends: c" + std::to_string(i + 1) + ".yaml\n");
+  d.write("c40.yaml", "name: end\n");
+  EXPECT_THAT([&] { apnav::config::load_composed(d.path() / "c0.yaml"); },
+              ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("nested more than 32 files deep"),
+                                                          HasSubstr("c0.yaml"))));
+  // 32 files deep is fine.
+  EXPECT_EQ(apnav::config::load_composed(d.path() / "c9.yaml").find("name")->value(), "end");
+  // A diamond of lists: each level extends the next four times (4^5 loads).
+  for (int i = 0; i < 5; ++i) {
+    const std::string next = "m" + std::to_string(i + 1) + ".yaml";
+    d.write("m" + std::to_string(i) + ".yaml", "extends: [" + next + ", " + next + ", " + next + ", " + next + "]\n");
+  }
+  d.write("m5.yaml", "name: leaf\n");
+  EXPECT_THAT([&] { apnav::config::load_composed(d.path() / "m0.yaml"); },
+              ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("m0.yaml: the scenario extends more than 256 files"))));
+  // A device as a base.
+  auto dev = d.write("dev.yaml", "extends: /dev/zero\n");
+  EXPECT_THAT([&] { apnav::config::load_composed(dev); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("/dev/zero: not a regular file")));
+}
+
 TEST(Compose, MissingBaseNamesTheExtendingFile) {
   apnav::test::TempDir d;
   auto t = d.write("t.yaml", "name: x\nextends: nothere.yaml\n");
@@ -254,4 +315,41 @@ TEST(Compose, OverrideErrorsSurfaceWithTheirOrigin) {
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), AllOf(HasSubstr("--set weight=2"), HasSubstr("in [0, 1]")));
   }
+}
+
+// ------------------------------------------------------------------ files
+namespace {
+// A file-size limit makes a write fail as a full disk would; run in a child so the limit stays there.
+[[noreturn]] void write_under_a_file_size_limit(const std::filesystem::path& file) {
+  ::signal(SIGXFSZ, SIG_IGN);
+  const rlimit lim{16, 16};
+  ::setrlimit(RLIMIT_FSIZE, &lim);
+  try {
+    apnav::write_file_atomically(file, std::string(4096, 'x'));
+  } catch (const apnav::Error& e) {
+    // Its exit code tells: stderr is a file that the limit cuts short too.
+    const std::string what = e.what();
+    std::exit(what.find("checkpoint.pt: cannot write (File too large); the previous file, if any, is left as it was") !=
+                      std::string::npos
+                  ? 0
+                  : 2);
+  }
+  std::exit(1);
+}
+}  // namespace
+
+TEST(Files, AFailedWriteNamesTheFileAndLeavesThePreviousOneWhole) {
+  apnav::test::TempDir d;
+  const auto file = d.path() / "checkpoint.pt";
+  apnav::write_file_atomically(file, "old contents");
+  EXPECT_EXIT(write_under_a_file_size_limit(file), ::testing::ExitedWithCode(0), "");
+  std::ifstream in(file);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "old contents");
+  EXPECT_FALSE(std::filesystem::exists(d.path() / "checkpoint.pt.tmp"));
+  // A directory that cannot be made: a file stands in its way.
+  EXPECT_THAT([&] { apnav::make_directories(file / "run"); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("checkpoint.pt/run: cannot create the directory"),
+                                                           HasSubstr("Not a directory"))));
+  EXPECT_THAT([&] { apnav::write_file_atomically(file / "x.txt", "x"); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("x.txt: cannot write (Not a directory")));
 }

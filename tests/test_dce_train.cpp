@@ -109,7 +109,7 @@ TEST(DceTrain, BadDatasetsAreNamed) {
     apnav::learning::DceEncoder enc(bogus, false, 0, 1);
     FAIL();
   } catch (const apnav::Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("bogus.pt: not weights of apnav's collision-encoding VAE"));
+    EXPECT_THAT(e.what(), HasSubstr("bogus.pt: not a DCE weights file (not a zip archive"));
   }
   EXPECT_THROW(apnav::learning::DceEncoder(d.path() / "missing.pt", false, 0, 1), apnav::Error);
 }

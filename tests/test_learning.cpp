@@ -308,6 +308,56 @@ TEST(ActorCritic, MismatchedObservationsAndBadFilesGetClearErrors) {
   EXPECT_THROW(L::ActorCriticModel x(d.path() / "cut.pt", 1), apnav::Error);
 }
 
+TEST(ActorCritic, AGridTheNetworkWouldIgnoreIsRefused) {
+  apnav::test::TempDir d;
+  L::ActorCriticNet net(tiny_shape());  // trained without the grid
+  L::ActorCriticModel m(save_policy(net, d.path() / "nogrid.pt"), 1);
+  m.configure(1);
+  const float state[5] = {};
+  std::vector<std::uint8_t> grid(9261, 1);
+  apnav::ObservationBatch obs;
+  obs.num_envs = 1;
+  obs.state_dim = 5;
+  obs.state = state;
+  obs.grid = grid.data();
+  obs.grid_cells = 9261;
+  std::vector<float> a(6);
+  EXPECT_THAT([&] { m.act(obs, a, false); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("nogrid.pt: the network takes no local grid"),
+                                                           HasSubstr("observes the 9261-cell grid"))));
+  obs.grid = nullptr;
+  obs.grid_cells = 0;
+  m.act(obs, a, false);  // the scenario it was trained for
+}
+
+TEST(ActorCritic, APolicyFileChangedOnDiskIsRefusedNotFlown) {
+  apnav::test::TempDir d;
+  L::ActorCriticNet net(tiny_shape(21));
+  const auto file = save_policy(net, d.path() / "policy.pt");
+  std::string bytes;
+  {
+    std::ifstream in(file, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // Find the largest weight tensor's first 64 bytes in the file and flip them: a change inside a
+  // tensor that LibTorch alone would load.
+  torch::Tensor largest;
+  for (const auto& p : net->parameters())
+    if (!largest.defined() || p.numel() > largest.numel()) largest = p;
+  const auto w = largest.contiguous();
+  const std::string pattern(reinterpret_cast<const char*>(w.data_ptr<float>()), 64);
+  const auto at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  for (std::size_t i = 0; i < 64; ++i) bytes[at + i] = static_cast<char>(bytes[at + i] ^ 0x5a);
+  const auto flipped = d.path() / "flipped.pt";
+  std::ofstream(flipped, std::ios::binary) << bytes;
+  EXPECT_THAT([&] { L::ActorCriticModel x(flipped, 1); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("flipped.pt: policy or checkpoint file is damaged: entry '"),
+                                                           HasSubstr("fails its CRC-32 check"))));
+  L::ActorCriticModel intact(file, 1);  // the original still loads
+  EXPECT_EQ(intact.grid_cells(), 9261);
+}
+
 TEST(ActorCritic, AveragedPolicyHoldsTheMeansOfTheFiles) {
   apnav::test::TempDir d;
   torch::manual_seed(1);

@@ -156,6 +156,66 @@ TEST(RobotModel, BadRobotsAreNamed) {
   }
 }
 
+TEST(RobotModel, NonFiniteNumbersAreNamedWithTheirLinkAndLine) {
+  const std::string inertia = R"(<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>)";
+  const std::string box = R"(<collision><geometry><box size="1 1 1"/></geometry></collision>)";
+  // NaN or infinite mass (urdfdom alone reads these as mass 0).
+  for (const char* mass : {"nan", "inf", "-inf", "1e999"})
+    EXPECT_THAT(model_error(kMinimalHead + "<link name=\"base_link\">" + box + "<inertial><mass value=\"" + mass +
+                            "\"/>" + inertia + "</inertial></link></robot>"),
+                AllOf(HasSubstr("link 'base_link' (line 1): <mass value=\"" + std::string(mass) + "\">"),
+                      HasSubstr("expected finite numbers")))
+        << mass;
+  // NaN inertia on a second link, on its own line.
+  EXPECT_THAT(model_error(kMinimalHead + kGoodBase + R"(
+      <link name="arm"><inertial><mass value="1"/><inertia ixx="nan" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <joint name="j" type="fixed"><parent link="base_link"/><child link="arm"/></joint></robot>)"),
+              HasSubstr("link 'arm' (line 3): <inertia ixx=\"nan\">"));
+  // A joint origin with text where a number belongs.
+  EXPECT_THAT(model_error(kMinimalHead + kGoodBase + R"(<link name="arm"/>
+      <joint name="j" type="fixed"><origin xyz="0 zero 0"/><parent link="base_link"/><child link="arm"/></joint></robot>)"),
+              HasSubstr("joint 'j' (line 3): <origin xyz=\"0 zero 0\">"));
+}
+
+TEST(RobotModel, DeepNestingAndTooManyLinksAreRefusedWithTheLimit) {
+  // 50,000 nested elements crash a recursive XML parser; the nesting is checked first.
+  std::string deep = kMinimalHead;
+  for (int i = 0; i < 50000; ++i) deep += "<a>";
+  EXPECT_THAT(model_error(deep), AllOf(HasSubstr("bad.urdf: line 1: elements nested 65 deep"), HasSubstr("at most 64")));
+  std::string many = kMinimalHead + kGoodBase;
+  for (int i = 0; i <= 10000; ++i) many += "<link name=\"l" + std::to_string(i) + "\"/>";
+  EXPECT_THAT(model_error(many + "</robot>"), HasSubstr("bad.urdf: more than 10000 links; apnav reads robots of at most 10000"));
+}
+
+TEST(RobotModel, ALongChainOfLinksSumsItsMasses) {
+  // 5,000 links in one chain, each 1 kg and 1 cm further along x: the composite mass and centre of
+  // mass come from each link's pose (computed once per link, not once per link and ancestor).
+  const int n = 5000;
+  std::string xml = kMinimalHead + kGoodBase;
+  const std::string inertia = R"(<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>)";
+  for (int i = 1; i <= n; ++i) {
+    const std::string parent = i == 1 ? "base_link" : "l" + std::to_string(i - 1);
+    xml += "<link name=\"l" + std::to_string(i) + "\"><inertial><mass value=\"1\"/>" + inertia + "</inertial></link>";
+    xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"fixed\"><origin xyz=\"0.01 0 0\"/><parent link=\"" + parent +
+           "\"/><child link=\"l" + std::to_string(i) + "\"/></joint>";
+  }
+  const RobotModel m = RobotModel::parse(xml + "</robot>", "chain.urdf");
+  EXPECT_NEAR(m.mass(), 1.0 + n, 1e-9);
+  // Link i sits at 0.01 i m: sum of 0.01 i over i = 1..n, divided by the total mass.
+  EXPECT_NEAR(m.center_of_mass().x(), 0.01 * n * (n + 1) / 2.0 / (1.0 + n), 1e-9);
+  EXPECT_NEAR(m.link_pose("l" + std::to_string(n)).translation().x(), 0.01 * n, 1e-9);
+}
+
+TEST(RobotModel, DevicesAndOversizedRobotFilesAreRefused) {
+  EXPECT_THAT([] { (void)RobotModel::load("/dev/zero"); },
+              ::testing::ThrowsMessage<ModelError>(HasSubstr("/dev/zero: not a regular file; a robot file must be a file")));
+  apnav::test::TempDir d;
+  auto big = d.write("big.urdf", kMinimalHead);
+  std::filesystem::resize_file(big, (16u << 20) + 1);
+  EXPECT_THAT([&] { (void)RobotModel::load(big); },
+              ::testing::ThrowsMessage<ModelError>(HasSubstr("big.urdf: robot file is 16.0 MiB; apnav reads robot files of at most 16.0 MiB")));
+}
+
 // ------------------------------------------------------------------ meshes
 TEST(Meshes, ExportAndLoadBackInEveryFormat) {
   apnav::test::TempDir d;

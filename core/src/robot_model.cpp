@@ -3,14 +3,18 @@
 #include <console_bridge/console.h>
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstdlib>
+#include <locale>
 #include <mutex>
 #include <sstream>
 
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 
 namespace apnav {
 namespace {
@@ -43,19 +47,90 @@ std::string joint_type(int t) {
   }
 }
 
+// The numeric attributes apnav uses, by element. urdfdom reads "nan" and "inf" as numbers (or as 0),
+// so each is checked here to be a list of finite numbers before urdfdom sees the file.
+const std::vector<const char*>* numeric_attributes(std::string_view element) {
+  static const std::vector<const char*> mass{"value"}, inertia{"ixx", "ixy", "ixz", "iyy", "iyz", "izz"},
+      origin{"xyz", "rpy"}, box{"size"}, radius{"radius"}, cylinder{"radius", "length"}, axis{"xyz"},
+      limit{"lower", "upper", "effort", "velocity"};
+  if (element == "mass") return &mass;
+  if (element == "inertia") return &inertia;
+  if (element == "origin") return &origin;
+  if (element == "box") return &box;
+  if (element == "sphere") return &radius;
+  if (element == "cylinder") return &cylinder;
+  if (element == "axis") return &axis;
+  if (element == "limit") return &limit;
+  return nullptr;
+}
+
+bool finite_numbers(const std::string& text) {
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
+  std::string token;
+  bool any = false;
+  while (in >> token) {
+    char* end = nullptr;
+    const double v = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size() || !std::isfinite(v)) return false;
+    any = true;
+  }
+  return any;
+}
+
+// Where the element sits, for messages: "link 'arm'", "joint 'j1'" or the element's own name.
+std::string owner_of(const TiXmlElement* e) {
+  for (const TiXmlNode* n = e; n != nullptr; n = n->Parent()) {
+    const TiXmlElement* el = n->ToElement();
+    if (el == nullptr) continue;
+    const std::string v = el->ValueStr();
+    if ((v == "link" || v == "joint") && el->Attribute("name") != nullptr)
+      return fmt::format("{} '{}'", v, el->Attribute("name"));
+  }
+  return "robot";
+}
+
+// Bounds and numbers checked on the raw XML, before urdfdom: nesting (its parser recurses per
+// level), the number of links, and every numeric attribute that apnav uses.
+void check_robot_xml(const std::string& xml, const std::string& source) {
+  if (std::string why = xml_nesting_problem(xml, limits::kXmlDepth); !why.empty())
+    throw ModelError(source + ": " + why);
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    throw ModelError(fmt::format("{}: not a valid URDF: XML error at line {}: {}", source, doc.ErrorRow(),
+                                 doc.ErrorDesc()));
+  const TiXmlElement* robot = doc.RootElement();
+  if (robot == nullptr || robot->ValueStr() != "robot")
+    throw ModelError(source + ": not a valid URDF: the top element must be <robot>");
+  int links = 0;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l != nullptr; l = l->NextSiblingElement("link"))
+    if (++links > limits::kRobotLinks)
+      throw ModelError(fmt::format("{}: more than {} links; apnav reads robots of at most {}", source,
+                                   limits::kRobotLinks, limits::kRobotLinks));
+  // Depth-first over every element, without recursion.
+  std::vector<const TiXmlElement*> todo{robot};
+  while (!todo.empty()) {
+    const TiXmlElement* e = todo.back();
+    todo.pop_back();
+    if (const auto* attrs = numeric_attributes(e->ValueStr()))
+      for (const char* a : *attrs)
+        if (const char* v = e->Attribute(a); v != nullptr && !finite_numbers(v))
+          throw ModelError(fmt::format("{}: {} (line {}): <{} {}=\"{}\">: expected finite numbers", source,
+                                       owner_of(e), e->Row(), e->ValueStr(), a, v));
+    for (const TiXmlElement* c = e->FirstChildElement(); c != nullptr; c = c->NextSiblingElement()) todo.push_back(c);
+  }
+}
+
 }  // namespace
 
 RobotModel RobotModel::load(const std::filesystem::path& urdf) {
-  std::error_code ec;
-  if (!std::filesystem::exists(urdf, ec)) throw ModelError(urdf.string() + ": robot file not found");
-  std::ifstream in(urdf);
-  if (!in) throw ModelError(urdf.string() + ": robot file cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), urdf.string());
+  return parse(read_whole_file_or_throw<ModelError>(urdf, limits::kRobotFileBytes, "robot file"),
+               urdf.string());
 }
 
 RobotModel RobotModel::parse(const std::string& xml, const std::string& source) {
+  check_robot_xml(xml, source);
   urdf::ModelInterfaceSharedPtr model;
   {
     static std::mutex m;  // console_bridge's handler is global
@@ -134,21 +209,46 @@ RobotModel RobotModel::parse(const std::string& xml, const std::string& source) 
     throw ModelError(fmt::format("{}: root link '{}' has mass {}; expected a positive mass in kg", source,
                                  r.base_link_, base.mass));
 
+  // Every link's pose in the base frame (joints at zero) and whether only fixed joints lead to it,
+  // each computed once from its parent's: walking every link's chain would be quadratic in a long one.
+  const std::size_t n_links = r.links_.size();
+  std::vector<Pose> link_T(n_links, Pose::Identity());
+  std::vector<char> link_rigid(n_links, 1), known(n_links, 0);
+  auto index_of = [&](const std::string& name) { return static_cast<std::size_t>(&r.link(name) - r.links_.data()); };
+  std::vector<std::size_t> walk;
+  for (std::size_t i = 0; i < n_links; ++i) {
+    std::size_t cur = i;
+    while (!known[cur] && r.links_[cur].name != r.base_link_ && !r.links_[cur].parent_joint.empty()) {
+      walk.push_back(cur);
+      cur = index_of(r.joint(r.links_[cur].parent_joint).parent);
+    }
+    known[cur] = 1;
+    for (; !walk.empty(); walk.pop_back()) {
+      const std::size_t k = walk.back();
+      const JointInfo& j = r.joint(r.links_[k].parent_joint);
+      link_T[k] = link_T[cur] * j.T_parent_joint;
+      link_rigid[k] = static_cast<char>(link_rigid[cur] && j.type == "fixed");
+      known[k] = 1;
+      cur = k;
+    }
+  }
+
   // Composite mass properties, joints at zero.
   double m = 0;
   Vec3 mc = Vec3::Zero();
-  for (const auto& l : r.links_) {
+  for (std::size_t i = 0; i < n_links; ++i) {
+    const LinkInfo& l = r.links_[i];
     if (!l.has_inertial) continue;
-    const Pose T = r.link_pose(l.name);
     m += l.mass;
-    mc += l.mass * (T * l.com);
+    mc += l.mass * (link_T[i] * l.com);
   }
   r.mass_ = m;
   r.com_ = mc / m;
   r.inertia_.setZero();
-  for (const auto& l : r.links_) {
+  for (std::size_t i = 0; i < n_links; ++i) {
+    const LinkInfo& l = r.links_[i];
     if (!l.has_inertial) continue;
-    const Pose T = r.link_pose(l.name);
+    const Pose& T = link_T[i];
     const Mat3 R = T.linear();
     const Vec3 d = T * l.com - r.com_;
     r.inertia_ += R * l.inertia * R.transpose() + l.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
@@ -156,10 +256,9 @@ RobotModel RobotModel::parse(const std::string& xml, const std::string& source) 
 
   // Collision shapes of links rigidly attached to the base.
   for (const auto& [name, l] : model->links_) {
-    bool rigid = true;
-    for (const JointInfo* j : r.chain_to(name)) rigid = rigid && j->type == "fixed";
-    if (!rigid) continue;
-    const Pose T_B_L = r.link_pose(name);
+    const std::size_t li = index_of(name);
+    if (!link_rigid[li]) continue;
+    const Pose T_B_L = link_T[li];
     for (const auto& c : l->collision_array) {
       if (!c || !c->geometry) continue;
       CollisionShape s;
@@ -219,28 +318,31 @@ RobotModel RobotModel::parse(const std::string& xml, const std::string& source) 
   return r;
 }
 
+namespace {
+// joints_ and links_ are sorted by name (parse), so lookups are binary searches.
+template <class Info>
+const Info* find_by_name(const std::vector<Info>& v, std::string_view name) {
+  auto it = std::lower_bound(v.begin(), v.end(), name, [](const Info& a, std::string_view n) { return a.name < n; });
+  return it != v.end() && it->name == name ? &*it : nullptr;
+}
+}  // namespace
+
 const JointInfo& RobotModel::joint(std::string_view name) const {
-  for (const auto& j : joints_)
-    if (j.name == name) return j;
+  if (const JointInfo* j = find_by_name(joints_, name)) return *j;
   std::string list;
   for (const auto& j : joints_) list += (list.empty() ? "" : ", ") + j.name;
   throw ModelError(fmt::format("{}: no joint named '{}' (joints: {})", source_, name, list.empty() ? "none" : list));
 }
 
 const LinkInfo& RobotModel::link(std::string_view name) const {
-  for (const auto& l : links_)
-    if (l.name == name) return l;
+  if (const LinkInfo* l = find_by_name(links_, name)) return *l;
   std::string list;
   for (const auto& l : links_) list += (list.empty() ? "" : ", ") + l.name;
   throw ModelError(fmt::format("{}: no link named '{}' (links: {})", source_, name, list));
 }
 
-bool RobotModel::has_link(std::string_view name) const {
-  return std::any_of(links_.begin(), links_.end(), [&](const LinkInfo& l) { return l.name == name; });
-}
-bool RobotModel::has_joint(std::string_view name) const {
-  return std::any_of(joints_.begin(), joints_.end(), [&](const JointInfo& j) { return j.name == name; });
-}
+bool RobotModel::has_link(std::string_view name) const { return find_by_name(links_, name) != nullptr; }
+bool RobotModel::has_joint(std::string_view name) const { return find_by_name(joints_, name) != nullptr; }
 
 std::vector<const JointInfo*> RobotModel::chain_to(std::string_view link_name) const {
   std::vector<const JointInfo*> chain;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 #include "apnav/rng.hpp"
 #include "compute_threads.hpp"
 #include "policy_file.hpp"
@@ -57,6 +58,11 @@ void ActorCriticModel::act(const ObservationBatch& obs, std::span<float> actions
   if (wants_grid && (obs.grid == nullptr || obs.grid_cells != grid_cells()))
     throw Error(fmt::format("{}: the network takes the {}-cell local grid; the scenario {}", m.file.string(), grid_cells(),
                             obs.grid ? fmt::format("gives {} cells", obs.grid_cells) : std::string("observes no grid (observation.grid: false)")));
+  // The reverse too: a grid the network would silently ignore is a scenario it was not trained for.
+  if (!wants_grid && obs.grid != nullptr)
+    throw Error(fmt::format("{}: the network takes no local grid (trained with observation.grid: false); the scenario "
+                            "observes the {}-cell grid: set observation.grid: false or use a policy trained with the grid",
+                            m.file.string(), obs.grid_cells));
   torch::NoGradGuard ng;
   auto state = torch::from_blob(const_cast<float*>(obs.state), {obs.num_envs, obs.state_dim});
   torch::Tensor grid;
@@ -104,7 +110,7 @@ void average_policies(const std::vector<std::filesystem::path>& files, const std
   torch::serialize::OutputArchive ar;
   write_format(ar, false);
   write_network(ar, sum);
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  if (out.has_parent_path()) make_directories(out.parent_path());
   save_atomically(ar, out);
 }
 

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 #include "apnav/pictures.hpp"
 #include "compute_threads.hpp"
 #include "dce_vae.hpp"
@@ -113,7 +114,7 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
     auto [mu, logvar] = vae->encode(eval_x);
     return torch::mse_loss(vae->decode(mu), eval_y).item<double>();
   };
-  fs::create_directories(o.out);
+  make_directories(o.out);
   std::ofstream metrics(o.out / "metrics.csv");
   metrics << "epoch,train_loss,held_out_mse\n";
   DceTrainResult r;

@@ -4,6 +4,8 @@
 
 #include <torch/torch.h>
 
+#include "archive_check.hpp"
+
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -143,6 +145,7 @@ inline void save_vae(VaeNet& vae, const std::filesystem::path& file) {
 
 /// Builds the network a weights file records and loads it; c10::Error on a file that is not one.
 inline std::shared_ptr<VaeNet> load_vae(const std::filesystem::path& file) {
+  verify_archive(file, "DCE weights file");
   torch::serialize::InputArchive ar;
   ar.load_from(file.string());
   torch::Tensor arch, latent;

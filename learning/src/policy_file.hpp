@@ -6,10 +6,13 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include "actor_critic_net.hpp"
+#include "archive_check.hpp"
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 
 namespace apnav::learning {
 
@@ -20,17 +23,19 @@ inline void write_format(torch::serialize::OutputArchive& ar, bool checkpoint) {
   ar.write("apnav_format", torch::tensor(std::vector<std::int64_t>{kPolicyFileMagic, kPolicyFileVersion, checkpoint ? 1 : 0}, torch::kLong), true);
 }
 
-/// Writes `ar` to a temporary file beside `file`, then renames it: `file` is always whole.
+/// Writes `ar` whole or not at all. The archive is serialised in memory first: LibTorch's file writer
+/// finishes the zip in its destructor, and a full disk there would throw out of a destructor.
 inline void save_atomically(torch::serialize::OutputArchive& ar, const std::filesystem::path& file) {
-  const auto tmp = file.string() + ".tmp";
-  ar.save_to(tmp);
-  std::filesystem::rename(tmp, file);
+  std::ostringstream bytes;
+  ar.save_to(bytes);
+  write_file_atomically(file, bytes.view());
 }
 
 /// Opens an apnav policy or checkpoint file; `checkpoint` says which it is. Throws apnav::Error.
 inline torch::serialize::InputArchive open_policy_archive(const std::filesystem::path& file, bool* checkpoint = nullptr) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) throw Error(file.string() + ": policy file not found");
+  verify_archive(file, "policy or checkpoint file");
   torch::serialize::InputArchive ar;
   try {
     ar.load_from(file.string());

@@ -15,6 +15,7 @@
 
 #include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 #include "apnav/learning/train.hpp"
 #include "apnav/pictures.hpp"
 #include "apnav/plugin/registry.hpp"
@@ -143,16 +144,6 @@ std::string read_text(const fs::path& f) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-void write_text_atomically(const fs::path& f, const std::string& text) {
-  const auto tmp = f.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw Error(tmp + ": cannot write");
-  }
-  fs::rename(tmp, f);
 }
 
 /// The first line where two texts differ, for messages.
@@ -473,7 +464,7 @@ void Trainer::save_policy(const fs::path& file) {
 }
 
 void Trainer::save_snapshot(const fs::path& out) {
-  fs::create_directories(out / "snapshots");
+  make_directories(out / "snapshots");
   save_policy(out / "snapshots" / fmt::format("policy_{:06d}.pt", iteration_));
 }
 
@@ -524,7 +515,7 @@ void Trainer::init_network(const fs::path& file) {
       std::cerr << "apnav train: --init " << file.string()
                 << ": the file's critic takes other inputs, the run's starts fresh; consider -t warm_start.critic_iterations=N\n";
   }
-  write_text_atomically(req_.out / "init.txt", fmt::format("{}\n{}\n", fs::absolute(file).string(), origin));
+  write_file_atomically(req_.out / "init.txt", fmt::format("{}\n{}\n", fs::absolute(file).string(), origin));
 }
 
 void Trainer::load_checkpoint(const fs::path& file) {
@@ -573,7 +564,8 @@ void Trainer::write_metrics_header() {
   std::ofstream out(req_.out / "metrics.csv");
   const auto cols = metric_columns(term_names_);
   for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
-  out << "\n";
+  out << "\n" << std::flush;
+  if (!out) throw Error((req_.out / "metrics.csv").string() + ": cannot write (disk full?)");
 }
 
 void Trainer::append_metrics(const IterationMetrics& m) {
@@ -583,6 +575,8 @@ void Trainer::append_metrics(const IterationMetrics& m) {
   for (double v : m.term_returns) out << fmt::format(",{:.4f}", v);
   out << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.2f},{:.3f},{:.3f}\n", m.policy_loss, m.value_loss,
                      m.kl, m.entropy, m.imitation_loss, m.learning_rate, m.policy_lag, m.collect_s, m.learn_s);
+  out << std::flush;
+  if (!out) throw Error((req_.out / "metrics.csv").string() + ": cannot write (disk full?); --resume continues from the last checkpoint");
 }
 
 /// Reads metrics.csv back (for curves of a resumed run), keeping rows up to `last_iteration`, and
@@ -624,7 +618,7 @@ std::vector<IterationMetrics> reload_metrics(const fs::path& file, int last_iter
     kept += line + "\n";
   }
   in.close();
-  write_text_atomically(file, kept);
+  write_file_atomically(file, kept);
   return rows;
 }
 
@@ -697,7 +691,7 @@ TrainResult Trainer::run() {
 
   const fs::path out = req_.out;
   const fs::path latest = out / "checkpoint_latest.pt";
-  fs::create_directories(out);
+  make_directories(out);
   const std::string scenario_text = config::to_yaml(req_.scenario->resolved());
   const std::string train_text = config::to_yaml(config::Writer::write(s_));
   if (req_.resume) {
@@ -711,8 +705,8 @@ TrainResult Trainer::run() {
     }
   } else {
     if (fs::exists(latest)) throw Error(latest.string() + " exists: resume the run with --resume, or choose another --out");
-    write_text_atomically(out / "scenario.yaml", scenario_text);
-    write_text_atomically(out / "train.yaml", train_text);
+    write_file_atomically(out / "scenario.yaml", scenario_text);
+    write_file_atomically(out / "train.yaml", train_text);
   }
 
   torch::manual_seed(s_.seed);

@@ -1,16 +1,27 @@
 #include "apnav/config/compose.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "apnav/config/archive.hpp"
 #include "apnav/config/yaml.hpp"
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 
 namespace apnav::config {
 namespace fs = std::filesystem;
 namespace {
 
-Node load_rec(const fs::path& file, std::vector<fs::path>& stack, std::vector<std::string>* files) {
+Node load_rec(const fs::path& file, std::vector<fs::path>& stack, int& loaded, std::vector<std::string>* files) {
+  // Bounded so that a long chain cannot exhaust the stack and a diamond of lists cannot multiply.
+  if (stack.size() >= static_cast<std::size_t>(limits::kExtendsDepth))
+    throw ConfigError(fmt::format("{}: 'extends' nested more than {} files deep (from {}); apnav follows at most {}",
+                                  file.string(), limits::kExtendsDepth, stack.front().string(), limits::kExtendsDepth));
+  if (++loaded > limits::kExtendsFiles)
+    throw ConfigError(fmt::format("{}: the scenario extends more than {} files in all (a file extended twice counts "
+                                  "twice); apnav reads at most {}",
+                                  stack.front().string(), limits::kExtendsFiles, limits::kExtendsFiles));
   std::error_code ec;
   fs::path canon = fs::weakly_canonical(file, ec);
   if (ec) canon = file;
@@ -42,7 +53,7 @@ Node load_rec(const fs::path& file, std::vector<fs::path>& stack, std::vector<st
     std::error_code e2;
     if (!fs::exists(path, e2))
       throw_at(node->origin(), "extends", "base scenario '" + path.string() + "' not found");
-    merge_into(result, load_rec(path, stack, files));
+    merge_into(result, load_rec(path, stack, loaded, files));
   }
   stack.pop_back();
   self.erase("extends");
@@ -55,7 +66,8 @@ Node load_rec(const fs::path& file, std::vector<fs::path>& stack, std::vector<st
 
 Node load_composed(const fs::path& file, std::vector<std::string>* files) {
   std::vector<fs::path> stack;
-  return load_rec(file, stack, files);
+  int loaded = 0;
+  return load_rec(file, stack, loaded, files);
 }
 
 void apply_override(Node& root, std::string_view assignment, std::string_view option) {

@@ -2,11 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
-#include <sstream>
+#include <fmt/format.h>
 
 #include "apnav/config/archive.hpp"
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 
 namespace apnav::config {
 namespace {
@@ -16,7 +16,21 @@ Origin origin_of(const YAML::Mark& mark, const std::string& source) {
   return {source, mark.line + 1, mark.column + 1};
 }
 
-Node convert(const YAML::Node& y, const std::string& source) {
+// Counts the nodes a document expands to: an alias is a reference in yaml-cpp's tree but a copy in
+// ours, so a few lines of nested aliases ("billion laughs") would otherwise expand without bound.
+struct Budget {
+  const std::string& source;
+  std::size_t nodes = 0;
+  void take(const YAML::Node& y) {
+    if (++nodes <= limits::kYamlNodes) return;
+    throw ConfigError(fmt::format("{}: the YAML expands to more than {} nodes (aliases count at every use); "
+                                  "apnav reads documents of at most that many",
+                                  origin_of(y.Mark(), source).str(), limits::kYamlNodes));
+  }
+};
+
+Node convert(const YAML::Node& y, const std::string& source, Budget& budget) {
+  budget.take(y);
   Origin origin = origin_of(y.Mark(), source);
   switch (y.Type()) {
     case YAML::NodeType::Undefined:
@@ -27,7 +41,7 @@ Node convert(const YAML::Node& y, const std::string& source) {
       return Node::scalar(y.Scalar(), origin, y.Tag() == "!");
     case YAML::NodeType::Sequence: {
       Node n = Node::sequence(origin);
-      for (const auto& item : y) n.push_back(convert(item, source));
+      for (const auto& item : y) n.push_back(convert(item, source, budget));
       return n;
     }
     case YAML::NodeType::Map: {
@@ -38,7 +52,7 @@ Node convert(const YAML::Node& y, const std::string& source) {
         const std::string key = kv.first.Scalar();
         if (n.find(key) != nullptr)
           throw ConfigError(origin_of(kv.first.Mark(), source).str() + ": duplicate key '" + key + "'");
-        Node value = convert(kv.second, source);
+        Node value = convert(kv.second, source, budget);
         // A null value has no useful mark of its own; point at its key instead.
         if (value.is_null()) value.set_origin(origin_of(kv.first.Mark(), source));
         n.set(key, std::move(value));
@@ -120,23 +134,16 @@ Node parse_yaml_value(std::string_view text, const std::string& source) {
     if (docs.empty()) return Node::null(Origin{source, 1, 1});
     if (docs.size() > 1)
       throw ConfigError(source + ": expected one YAML document, found " + std::to_string(docs.size()));
-    return convert(docs.front(), source);
+    Budget budget{source};
+    return convert(docs.front(), source, budget);
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin_of(e.mark, source).str() + ": YAML syntax error: " + e.msg);
   }
 }
 
 Node load_yaml_file(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw ConfigError(path.string() + ": file not found");
-  if (std::filesystem::is_directory(path, ec))
-    throw ConfigError(path.string() + ": is a directory, expected a YAML file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string() + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_yaml(ss.str(), path.string());
+  return parse_yaml(read_whole_file_or_throw<ConfigError>(path, limits::kScenarioFileBytes, "YAML file"),
+                    path.string());
 }
 
 std::string to_yaml(const Node& node) {

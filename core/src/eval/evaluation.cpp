@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
 #include "apnav/mapping/voxel_map.hpp"
 #include "apnav/mesh_world.hpp"
 #include "apnav/pictures.hpp"
@@ -201,9 +202,7 @@ std::vector<Cell> make_cells(const std::vector<fs::path>& scenarios, const std::
 
 void prepare(const Options& o) {
   const fs::path params = o.out / "eval.json";
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) throw Error(o.out.string() + ": cannot create the output directory: " + ec.message());
+  make_directories(o.out);
   const Json want = params_json(o);
   if (fs::exists(params)) {
     if (!o.resume)

@@ -1,0 +1,5 @@
+# Active+FOV in the fast training setup (fragments/fast_setup.yaml). Train it:
+#   apnav train configs/fast/active_fov.yaml --config configs/train/active_grid_nt_fast_large_batch.yaml --out runs/active_fov
+extends: [../variants/active_fov.yaml, ../fragments/fast_setup.yaml]
+name: active_fov_fast
+description: "Active+FOV, fast training setup (half-resolution camera)"
