@@ -84,6 +84,10 @@ TEST(Yaml, AnAliasBombIsRefusedWithTheLimit) {
   EXPECT_THAT([&] { apnav::config::parse_yaml(yaml, "bomb.yaml"); },
               ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("bomb.yaml:"), HasSubstr("more than 200000 nodes"),
                                                           HasSubstr("aliases"))));
+  // Collections nested 50,000 deep stop at yaml-cpp's depth guard, with what happened.
+  const std::string deep = "a: " + std::string(50000, '[') + std::string(50000, ']');
+  EXPECT_THAT([&] { apnav::config::parse_yaml(deep, "deep.yaml"); },
+              ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("deep.yaml:1:"), HasSubstr("levels deep; apnav reads documents nested less deep"))));
   // Aliases within the limit are ordinary YAML and still expand.
   Node n = apnav::config::parse_yaml("a: &v {x: 1}\nb: *v\n", "ok.yaml");
   EXPECT_EQ(n.find("b")->find("x")->value(), "1");

@@ -1,5 +1,6 @@
 #include "apnav/config/yaml.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <fmt/format.h>
@@ -136,6 +137,10 @@ Node parse_yaml_value(std::string_view text, const std::string& source) {
       throw ConfigError(source + ": expected one YAML document, found " + std::to_string(docs.size()));
     Budget budget{source};
     return convert(docs.front(), source, budget);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's guard against stack exhaustion; its own message reads "bad file".
+    throw ConfigError(fmt::format("{}: YAML nested {} levels deep; apnav reads documents nested less deep",
+                                  origin_of(e.mark, source).str(), e.depth()));
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin_of(e.mark, source).str() + ": YAML syntax error: " + e.msg);
   }
