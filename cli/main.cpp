@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
     // A file-system failure is the machine's state, not a bug: name the path and the reason.
     std::cerr << "apnav: error: " << e.path1().string() << ": " << e.code().message() << "\n";
     return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "apnav: error: out of memory; lower --envs, the world's size or the maps' resolution "
+                 "(docs/LIMITS.md: the memory a run needs)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "apnav: internal error: " << e.what() << "\n";
     return 3;

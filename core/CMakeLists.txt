@@ -1,6 +1,7 @@
 add_library(apnav_core SHARED
   src/error.cpp
   src/files.cpp
+  src/memory.cpp
   src/config/node.cpp
   src/config/yaml.cpp
   src/config/archive.cpp

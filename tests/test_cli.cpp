@@ -290,6 +290,29 @@ TEST(Cli, EpisodeLengthsBeyondAnyStepCountAreRefusedNotTruncated) {
   EXPECT_THAT(e.output, HasSubstr("--world-timeout"));
 }
 
+TEST(Cli, RunsTheMachineCannotHoldAreRefusedAtTheStart) {
+  apnav::test::TempDir d;
+  // A mesh world whose automatic bounds are 601 x 601 x 80 m: its observed-voxel grid at 0.1 m would
+  // have 2.9e10 cells. `apnav check` builds the simulation, so it says so too.
+  d.write("huge.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 600 600 0\nv 601 600 0\nv 600 601 80\nf 1 2 3\nf 4 5 6\n");
+  d.write("huge.yaml", "name: huge\nmeshes:\n  - {file: huge.obj}\nstart: [1.0, 1.0, 1.0]\ngoal: [5.0, 5.0, 1.0]\n");
+  const auto scenario = d.write("scenario.yaml", "extends: " + std::string(APNAV_SOURCE_DIR) +
+                                                     "/configs/base.yaml\nname: huge\nworld:\n  plugin: apnav.world.mesh\n  world: huge.yaml\n");
+  for (const char* cmd : {"check ", "run --envs 1 --steps 1 "}) {
+    auto r = run_apnav(cmd + scenario.string());
+    EXPECT_EQ(r.exit_code, 1) << cmd << r.output;
+    EXPECT_THAT(r.output, AllOf(HasSubstr("601 x 601 x 80 m: 6010 x 6010 x 800 = 2.89e+10 cells"),
+                                HasSubstr("at most 2^31 cells"), HasSubstr("smaller bounds")))
+        << cmd;
+  }
+  // 65,536 envs under a 4 GB address-space limit: refused at once, projected from the first env.
+  auto e = apnav::test::run_command("ulimit -v 4000000; " + std::string(APNAV_CLI) + " run " + APNAV_SOURCE_DIR +
+                                    "/configs/base.yaml --envs 65536 --steps 1");
+  EXPECT_EQ(e.exit_code, 1) << e.output;
+  EXPECT_THAT(e.output, AllOf(HasSubstr("65536 envs of scenario 'base' (measured on the first) needs"),
+                              HasSubstr("this process can allocate"), HasSubstr("lower --envs")));
+}
+
 TEST(Cli, CheckRefusesAnEmptyScenarioAndSaysWhatAFragmentLacks) {
   apnav::test::TempDir d;
   d.write("empty.yaml", "");

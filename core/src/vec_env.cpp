@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "apnav/error.hpp"
+#include "apnav/memory.hpp"
 
 namespace apnav {
 
@@ -132,7 +133,17 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   rewards_.assign(static_cast<std::size_t>(n), 0.0f);
   privileged_.resize(static_cast<std::size_t>(n));
   obs_rng_.resize(static_cast<std::size_t>(n));
-  for (auto& e : envs_) {
+  // The first env's states are measured and the rest projected from it, so that a count the machine
+  // cannot hold is refused at once rather than by std::bad_alloc after minutes of allocating.
+  const std::uint64_t resident_before = resident_bytes();
+  for (std::size_t i = 0; i < envs_.size(); ++i) {
+    Env& e = envs_[i];
+    if (i == 1) {
+      const std::uint64_t rest = (resident_bytes() - std::min(resident_before, resident_bytes())) *
+                                 static_cast<std::uint64_t>(n - 1);
+      require_memory(rest, fmt::format("{} envs of scenario '{}' (measured on the first)", n, scenario.spec().name),
+                     "lower --envs or env.num_envs");
+    }
     e.dynamics_state = dynamics_->make_state();
     e.controller_state = controller_->make_state();
     e.collider = std::make_unique<RobotCollider>(robot);

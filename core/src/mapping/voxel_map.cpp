@@ -1,5 +1,9 @@
 #include "apnav/mapping/voxel_map.hpp"
 
+#include <fmt/format.h>
+
+#include "apnav/memory.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -319,8 +323,17 @@ void RollingVoxelMap::extract_rotated(const Vec3& p, const Mat3& R, LocalGrid& o
 void ObservationGrid::reset(const Eigen::AlignedBox3d& bounds, double resolution) {
   res_ = resolution;
   origin_ = bounds.min();
-  for (int k = 0; k < 3; ++k) dims_[k] = std::max(1, static_cast<int>(std::floor(bounds.sizes()[k] / res_ + 0.5)));
-  bits_.assign((static_cast<std::size_t>(dims_.prod()) + 63) / 64, 0);
+  const Eigen::Vector3i dims = grid_dims((bounds.sizes() / res_ + Vec3::Constant(0.5)).array().floor(), "observed-voxel grid");
+  const std::uint64_t cells = static_cast<std::uint64_t>(dims.x()) * static_cast<std::uint64_t>(dims.y()) *
+                              static_cast<std::uint64_t>(dims.z());
+  // Checked only when the grid grows: resets of the same world reuse the bits without a look at /proc.
+  if ((cells + 63) / 64 > bits_.capacity())
+    checked_grid_cells(dims, 1.0 / 8.0,
+                       fmt::format("the observed-voxel grid of one env at {} m over {:.4g} x {:.4g} x {:.4g} m", res_,
+                                   bounds.sizes().x(), bounds.sizes().y(), bounds.sizes().z()),
+                       "give the world smaller bounds or map it at a coarser resolution");
+  dims_ = dims;
+  bits_.assign(static_cast<std::size_t>((cells + 63) / 64), 0);
   observed_ = 0;
 }
 

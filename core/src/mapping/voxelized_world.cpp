@@ -1,5 +1,9 @@
 #include "apnav/mapping/voxelized_world.hpp"
 
+#include <fmt/format.h>
+
+#include "apnav/memory.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <queue>
@@ -22,8 +26,12 @@ std::size_t VoxelizedWorld::occupied_count() const {
 void VoxelizedWorld::build(const World& world, const Eigen::AlignedBox3d& region, double resolution, double max_clearance) {
   res_ = resolution;
   origin_ = region.min();
-  for (int k = 0; k < 3; ++k) dims_[k] = std::max(1, static_cast<int>(std::ceil(region.sizes()[k] / res_ - 1e-9)));
-  const std::size_t n = static_cast<std::size_t>(dims_.prod());
+  const std::string what = fmt::format("the world voxelized at {} m over {:.4g} x {:.4g} x {:.4g} m", res_,
+                                       region.sizes().x(), region.sizes().y(), region.sizes().z());
+  dims_ = grid_dims((region.sizes() / res_ - Vec3::Constant(1e-9)).array().ceil(), what);
+  // Per cell: the occupancy byte, the clearance float and, at worst, one queue entry of 8 bytes.
+  const auto n = static_cast<std::size_t>(
+      checked_grid_cells(dims_, 13.0, what, "give the world smaller bounds or map it at a coarser resolution"));
   occupied_.assign(n, 0);
   auto clamp_cell = [&](const Eigen::Vector3i& c) {
     return Eigen::Vector3i(std::clamp(c.x(), 0, dims_.x() - 1), std::clamp(c.y(), 0, dims_.y() - 1),
