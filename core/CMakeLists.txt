@@ -2,6 +2,7 @@ add_library(apnav_core SHARED
   src/error.cpp
   src/files.cpp
   src/memory.cpp
+  src/isolated.cpp
   src/config/node.cpp
   src/config/yaml.cpp
   src/config/archive.cpp

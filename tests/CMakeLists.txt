@@ -29,6 +29,7 @@ function(apnav_test name)
 endfunction()
 
 apnav_test(test_config test_config.cpp)
+apnav_test(test_fuzz_findings test_fuzz_findings.cpp)
 apnav_test(test_plugins test_plugins.cpp)
 apnav_test(test_cli test_cli.cpp)
 if(TARGET apnav_learning)

@@ -15,6 +15,7 @@
 
 #include <c10/core/CPUAllocator.h>
 
+#include "../fuzz/policy_input.hpp"
 #include "../learning/src/caching_cpu_allocator.hpp"
 #include "../learning/src/policy_file.hpp"
 #include "../learning/src/ppo_loss.hpp"
@@ -356,6 +357,23 @@ TEST(ActorCritic, APolicyFileChangedOnDiskIsRefusedNotFlown) {
                                                            HasSubstr("fails its CRC-32 check"))));
   L::ActorCriticModel intact(file, 1);  // the original still loads
   EXPECT_EQ(intact.grid_cells(), 9261);
+}
+
+TEST(ActorCritic, AFileThatAbortsLibTorchsReaderIsRefusedAndTheProcessGoesOn) {
+  // Found by fuzzing (tests/data/fuzz/README.md): its CRCs hold, its TorchScript type names do not.
+  // In the fuzz build LibTorch aborted on it; here its reader throws, in the child process either way.
+  const auto file = fs::path(APNAV_TEST_DATA) / "fuzz/policy/unpickler_abort.pt";
+  EXPECT_THAT([&] { L::ActorCriticModel x(file, 1); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("unpickler_abort.pt: not a policy or checkpoint written by apnav train"),
+                                                           HasSubstr("Unknown type name"))));
+  for (const auto& e : fs::directory_iterator(fs::path(APNAV_TEST_DATA) / "fuzz/policy")) {
+    std::ifstream in(e.path(), std::ios::binary);
+    apnav::fuzz::policy_input(std::string(std::istreambuf_iterator<char>(in), {}));
+  }
+  apnav::test::TempDir d;
+  L::ActorCriticNet net(tiny_shape());
+  L::ActorCriticModel good(save_policy(net, d.path() / "good.pt"), 1);  // and a good one loads after it
+  EXPECT_EQ(good.state_dim(), 5);
 }
 
 TEST(ActorCritic, AveragedPolicyHoldsTheMeansOfTheFiles) {

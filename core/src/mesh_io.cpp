@@ -5,7 +5,12 @@
 #include <assimp/scene.h>
 #include <fmt/format.h>
 
+#include <cstdint>
+#include <cstring>
+
 #include "apnav/error.hpp"
+#include "apnav/files.hpp"
+#include "apnav/isolated.hpp"
 #include "apnav/world.hpp"
 
 namespace apnav {
@@ -48,16 +53,46 @@ std::shared_ptr<const TriangleMesh> load_mesh(const std::filesystem::path& file,
   if (up_axis != "auto" && up_axis != "y" && up_axis != "z")
     throw ModelError(name + ": up_axis must be auto, y or z, got '" + up_axis + "'");
 
-  Assimp::Importer importer;
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene =
-      importer.ReadFile(name, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-  if (scene == nullptr || scene->mRootNode == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0)
-    throw ModelError(fmt::format("{}: cannot read mesh: {}", name, importer.GetErrorString()));
-
+  // assimp's importers hang or crash on some damaged files (found by fuzzing, docs/LIMITS.md): the
+  // import runs in a child process, which sends the triangles back.
+  const IsolatedLimits limits{limits::kMeshImportSeconds, limits::kMeshImportBytes};
+  const IsolatedResult r = run_isolated(
+      [&] {
+        Assimp::Importer importer;
+        importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+        const aiScene* scene =
+            importer.ReadFile(name, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+        if (scene == nullptr || scene->mRootNode == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0)
+          throw ModelError(fmt::format("{}: cannot read mesh: {}", name, importer.GetErrorString()));
+        TriangleMesh m;
+        collect(scene, scene->mRootNode, aiMatrix4x4(), m);
+        const std::uint64_t counts[2] = {m.vertices.size(), m.triangles.size()};
+        std::string out(reinterpret_cast<const char*>(counts), sizeof counts);
+        out.append(reinterpret_cast<const char*>(m.vertices.data()), m.vertices.size() * sizeof(Eigen::Vector3f));
+        out.append(reinterpret_cast<const char*>(m.triangles.data()), m.triangles.size() * sizeof(Eigen::Vector3i));
+        return out;
+      },
+      limits);
+  if (r.status == IsolatedResult::Status::kError) throw ModelError(r.payload);
+  if (r.status != IsolatedResult::Status::kOk)
+    throw ModelError(fmt::format("{}: cannot read mesh: the importer (assimp) {}; the file is damaged or not a mesh "
+                                 "assimp reads",
+                                 name, r.describe(limits)));
   auto mesh = std::make_shared<TriangleMesh>();
   mesh->source = name;
-  collect(scene, scene->mRootNode, aiMatrix4x4(), *mesh);
+  std::uint64_t counts[2] = {};
+  if (r.payload.size() >= sizeof counts) std::memcpy(counts, r.payload.data(), sizeof counts);
+  if (r.payload.size() != sizeof counts + counts[0] * sizeof(Eigen::Vector3f) + counts[1] * sizeof(Eigen::Vector3i))
+    throw ModelError(name + ": cannot read mesh: the importer's child process sent a malformed reply");
+  mesh->vertices.resize(counts[0]);
+  mesh->triangles.resize(counts[1]);
+  std::memcpy(mesh->vertices.data(), r.payload.data() + sizeof counts, counts[0] * sizeof(Eigen::Vector3f));
+  std::memcpy(mesh->triangles.data(), r.payload.data() + sizeof counts + counts[0] * sizeof(Eigen::Vector3f),
+              counts[1] * sizeof(Eigen::Vector3i));
+  const int nv = static_cast<int>(counts[0]);
+  for (const auto& t : mesh->triangles)
+    if ((t.array() < 0).any() || (t.array() >= nv).any())
+      throw ModelError(fmt::format("{}: a triangle refers to vertex {} of {}", name, t.maxCoeff(), nv));
   if (mesh->triangles.empty())
     throw ModelError(name + ": the mesh scene holds no triangles (empty scene, or only points and lines)");
 

@@ -13,6 +13,7 @@
 #include "archive_check.hpp"
 #include "apnav/error.hpp"
 #include "apnav/files.hpp"
+#include "apnav/isolated.hpp"
 
 namespace apnav::learning {
 
@@ -28,7 +29,7 @@ inline void write_format(torch::serialize::OutputArchive& ar, bool checkpoint) {
 inline void save_atomically(torch::serialize::OutputArchive& ar, const std::filesystem::path& file) {
   std::ostringstream bytes;
   ar.save_to(bytes);
-  write_file_atomically(file, bytes.view());
+  write_file_atomically(file, bytes.str());
 }
 
 /// Opens an apnav policy or checkpoint file; `checkpoint` says which it is. Throws apnav::Error.
@@ -36,6 +37,26 @@ inline torch::serialize::InputArchive open_policy_archive(const std::filesystem:
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) throw Error(file.string() + ": policy file not found");
   verify_archive(file, "policy or checkpoint file");
+  // LibTorch's unpickler aborts the process on some damaged archives whose CRCs hold (an exception
+  // through a noexcept frame; found by fuzzing): it reads the file in a child process first.
+  const IsolatedLimits limits{60.0, 8ull << 30};
+  const IsolatedResult probe = run_isolated(
+      [&] {
+        torch::serialize::InputArchive probe_ar;
+        try {
+          probe_ar.load_from(file.string());
+        } catch (const c10::Error& e) {
+          throw Error(std::string(e.what_without_backtrace()).substr(0, 160));
+        }
+        return std::string();
+      },
+      limits);
+  if (probe.status == IsolatedResult::Status::kError)
+    throw Error(file.string() + ": not a policy or checkpoint written by apnav train (unreadable archive: " +
+                probe.payload + ")");
+  if (probe.status != IsolatedResult::Status::kOk)
+    throw Error(file.string() + ": not a policy or checkpoint written by apnav train: LibTorch's reader " +
+                probe.describe(limits) + " on it");
   torch::serialize::InputArchive ar;
   try {
     ar.load_from(file.string());

@@ -24,6 +24,10 @@ inline constexpr std::uintmax_t kRobotFileBytes = 16u << 20;
 inline constexpr int kXmlDepth = 64;
 /// Links of one robot.
 inline constexpr int kRobotLinks = 10'000;
+/// One mesh import (assimp, in a child process): its time and address space. A 36 MB OBJ of 800,000
+/// triangles takes 1.6 s on the project's machine (docs/LIMITS.md).
+inline constexpr double kMeshImportSeconds = 8.0;
+inline constexpr std::uint64_t kMeshImportBytes = 3ull << 30;
 
 }  // namespace apnav::limits
 

@@ -1,9 +1,12 @@
 #include "apnav/config/yaml.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <fmt/format.h>
+
+#include <sstream>
 
 #include "apnav/config/archive.hpp"
 #include "apnav/error.hpp"
@@ -16,6 +19,19 @@ Origin origin_of(const YAML::Mark& mark, const std::string& source) {
   if (mark.is_null()) return {source, 0, 0};
   return {source, mark.line + 1, mark.column + 1};
 }
+
+// A parse that only checks the syntax and counts documents.
+struct IgnoreEvents final : YAML::EventHandler {
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 
 // Counts the nodes a document expands to: an alias is a reference in yaml-cpp's tree but a copy in
 // ours, so a few lines of nested aliases ("billion laughs") would otherwise expand without bound.
@@ -131,12 +147,21 @@ Node parse_yaml(std::string_view text, const std::string& source) {
 
 Node parse_yaml_value(std::string_view text, const std::string& source) {
   try {
-    std::vector<YAML::Node> docs = YAML::LoadAll(std::string(text));
-    if (docs.empty()) return Node::null(Origin{source, 1, 1});
-    if (docs.size() > 1)
-      throw ConfigError(source + ": expected one YAML document, found " + std::to_string(docs.size()));
+    // Not YAML::LoadAll: in yaml-cpp 0.7 it loops without end, allocating, on input such as ","
+    // (jbeder/yaml-cpp#1040, fixed upstream by #1319). The documents are counted by a parse that
+    // stops at the second, and the first is loaded on its own.
+    std::string owned(text);
+    {
+      std::istringstream in(owned);
+      YAML::Parser parser(in);
+      IgnoreEvents ignore;
+      int documents = 0;
+      while (documents < 2 && parser.HandleNextDocument(ignore)) ++documents;
+      if (documents == 0) return Node::null(Origin{source, 1, 1});
+      if (documents > 1) throw ConfigError(source + ": expected one YAML document, found more");
+    }
     Budget budget{source};
-    return convert(docs.front(), source, budget);
+    return convert(YAML::Load(owned), source, budget);
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp's guard against stack exhaustion; its own message reads "bad file".
     throw ConfigError(fmt::format("{}: YAML nested {} levels deep; apnav reads documents nested less deep",
