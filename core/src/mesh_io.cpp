@@ -44,7 +44,7 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
 }  // namespace
 
 std::shared_ptr<const TriangleMesh> load_mesh(const std::filesystem::path& file, double scale,
-                                              const std::string& up_axis) {
+                                              const std::string& up_axis, double import_seconds) {
   const std::string name = file.string();
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) throw ModelError(name + ": mesh file not found");
@@ -55,7 +55,7 @@ std::shared_ptr<const TriangleMesh> load_mesh(const std::filesystem::path& file,
 
   // assimp's importers hang or crash on some damaged files (found by fuzzing, docs/LIMITS.md): the
   // import runs in a child process, which sends the triangles back.
-  const IsolatedLimits limits{limits::kMeshImportSeconds, limits::kMeshImportBytes};
+  const IsolatedLimits limits{import_seconds > 0 ? import_seconds : limits::kMeshImportSeconds, limits::kMeshImportBytes};
   const IsolatedResult r = run_isolated(
       [&] {
         Assimp::Importer importer;
@@ -86,9 +86,12 @@ std::shared_ptr<const TriangleMesh> load_mesh(const std::filesystem::path& file,
     throw ModelError(name + ": cannot read mesh: the importer's child process sent a malformed reply");
   mesh->vertices.resize(counts[0]);
   mesh->triangles.resize(counts[1]);
-  std::memcpy(mesh->vertices.data(), r.payload.data() + sizeof counts, counts[0] * sizeof(Eigen::Vector3f));
-  std::memcpy(mesh->triangles.data(), r.payload.data() + sizeof counts + counts[0] * sizeof(Eigen::Vector3f),
-              counts[1] * sizeof(Eigen::Vector3i));
+  // (memcpy of an empty vector's null data() is undefined even for 0 bytes: found by fuzzing.)
+  if (counts[0] > 0)
+    std::memcpy(mesh->vertices.data(), r.payload.data() + sizeof counts, counts[0] * sizeof(Eigen::Vector3f));
+  if (counts[1] > 0)
+    std::memcpy(mesh->triangles.data(), r.payload.data() + sizeof counts + counts[0] * sizeof(Eigen::Vector3f),
+                counts[1] * sizeof(Eigen::Vector3i));
   const int nv = static_cast<int>(counts[0]);
   for (const auto& t : mesh->triangles)
     if ((t.array() < 0).any() || (t.array() >= nv).any())

@@ -92,9 +92,10 @@ class RobotCollider {
 /// Reads a mesh file with assimp (OBJ, STL, DAE, glTF/GLB, PLY...), triangulated, all nodes'
 /// transforms applied, converted to z-up metres. `up_axis` is "z", "y" or "auto" (glTF and DAE are
 /// y-up after import, everything else taken as z-up). Throws ModelError naming the file when it is
-/// missing, unreadable, corrupt or holds no triangles.
+/// missing, unreadable, corrupt or holds no triangles. assimp runs in a child process that may take
+/// `import_seconds` (limits::kMeshImportSeconds, 8 s, by default; the fuzz harness gives it less).
 std::shared_ptr<const TriangleMesh> load_mesh(const std::filesystem::path& file, double scale = 1.0,
-                                              const std::string& up_axis = "auto");
+                                              const std::string& up_axis = "auto", double import_seconds = 0.0);
 
 /// Writes meshes with assimp (format from the extension: .obj, .stl, .ply, .glb ...).
 void export_mesh(const TriangleMesh& mesh, const std::filesystem::path& file);
