@@ -214,17 +214,120 @@ Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
   return r;
 }
 
+/// The watchdog over the wire: the child (shipped policy, trigger timer) flies on inputs at 20 Hz;
+/// the odometry stops; measured: the last odometry written -> the first zero-velocity command
+/// received. `runs` times, the odometry restarted between them.
+std::vector<double> measure_watchdog(int runs, std::string& child_summary) {
+  D::NodeSettings s;
+  s.ros_namespace = "/bench_watchdog" + std::to_string(getpid());
+  Child child(kShipped, {}, s.ros_namespace, "timer", "/tmp/bench_node_watchdog.log");
+  D::Domain domain(s.domain_id, s.dds_config);
+  D::Writer<nav_msgs_msg_dds__Odometry_> odom(domain, s.topic(s.topics.odometry), {true, 1, false});
+  D::Writer<sensor_msgs_msg_dds__Image_> depth(domain, s.topic(s.topics.depth), {true, 1, false});
+  D::Writer<sensor_msgs_msg_dds__JointState_> joints(domain, s.topic(s.topics.camera_joint_states), {true, 1, false});
+  D::Writer<geometry_msgs_msg_dds__PoseStamped_> goal(domain, s.topic(s.topics.goal), {true, 1, true});
+  D::Reader<geometry_msgs_msg_dds__TwistStamped_> velocity(domain, s.topic(s.topics.velocity_setpoint), {true, 100, false});
+  DepthFrame frame;
+  frame.width = 120;
+  frame.height = 68;
+  frame.metres.assign(120 * 68, 6.0f);
+  VehicleState v;
+  v.position = Vec3(0, 0, 1.5);
+  std::atomic<bool> feeding{true}, odometry_on{true};
+  std::atomic<Clock::rep> last_odometry{0};
+  std::thread feeder([&] {
+    D::OdometryMessage om;
+    D::JointStateMessage jm;
+    D::ImageMessage im;
+    D::PoseStampedMessage gm;
+    D::to_pose_stamped(Vec3(50, 0, 1.5), Quat::Identity(), 1.0, "odom", gm);
+    for (int k = 0; feeding; ++k) {
+      const double t = 1.0 + 0.05 * k;
+      goal.write(gm.msg);
+      if (odometry_on) {
+        D::to_odometry(v, t, "odom", "base_link", om);
+        odom.write(om.msg);
+        last_odometry = Clock::now().time_since_epoch().count();
+      }
+      D::to_joint_state(s.camera_joints, {0.0, 0.0}, t, jm);
+      joints.write(jm.msg);
+      D::to_image(frame, t, "camera", D::DepthEncoding::k32FC1, im);
+      depth.write(im.msg);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  // Waits up to `seconds` for a command whose velocity is (zero) or (not zero); its arrival time.
+  auto wait_for = [&](bool zero, double seconds) -> Clock::time_point {
+    for (auto t0 = Clock::now(); std::chrono::duration<double>(Clock::now() - t0).count() < seconds;) {
+      velocity.wait(0.01);
+      Clock::time_point got{};
+      velocity.take_all([&](const geometry_msgs_msg_dds__TwistStamped_& m) {
+        const bool is_zero = m.twist.linear.x == 0 && m.twist.linear.y == 0 && m.twist.linear.z == 0 && m.twist.angular.z == 0;
+        if (is_zero == zero && got == Clock::time_point{}) got = Clock::now();
+      });
+      if (got != Clock::time_point{}) return got;
+    }
+    return {};
+  };
+  std::vector<double> delays;
+  for (int r = 0; r < runs; ++r) {
+    odometry_on = true;
+    if (wait_for(false, 30) == Clock::time_point{}) break;  // flying again
+    // Stop at a random phase of the node's 10 Hz tick.
+    std::this_thread::sleep_for(std::chrono::milliseconds(200 + 37 * r));
+    odometry_on = false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));  // the feeder's current step is done
+    const Clock::time_point last(Clock::duration(last_odometry.load()));
+    const Clock::time_point zero = wait_for(true, 5);
+    if (zero == Clock::time_point{}) break;
+    delays.push_back(std::chrono::duration<double>(zero - last).count());
+  }
+  feeding = false;
+  feeder.join();
+  child_summary = child.stop();
+  return delays;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   g_self = std::filesystem::canonical("/proc/self/exe").string();
   if (argc == 3 && std::string(argv[1]) == "--echo") return run_echo(argv[2]);
-  int episodes = 3;
+  int episodes = 3, watchdog_runs = 10;
   double seconds = 10;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool watchdog_only = false;
+  for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
-    if (k == "--episodes") episodes = std::atoi(argv[i + 1]);
-    else if (k == "--seconds") seconds = std::atof(argv[i + 1]);
+    const bool has_value = i + 1 < argc;
+    if (k == "--help" || k == "-h") {
+      std::cout << "usage: bench_node [--episodes N] [--seconds S] [--watchdog-runs N] [--watchdog-only]\n"
+                   "  latency (N episodes per setup), command rate under a flood (S seconds each), and the\n"
+                   "  watchdog: the last odometry -> the first zero-velocity command, over the wire\n";
+      return 0;
+    } else if (k == "--watchdog-only") {
+      watchdog_only = true;
+    } else if (has_value && (k == "--episodes" || k == "--seconds" || k == "--watchdog-runs")) {
+      const std::string v = argv[++i];
+      if (k == "--episodes") episodes = std::atoi(v.c_str());
+      else if (k == "--seconds") seconds = std::atof(v.c_str());
+      else watchdog_runs = std::atoi(v.c_str());
+    } else {
+      std::cerr << "bench_node: unknown or incomplete option '" << k << "' (--help)\n";
+      return 2;
+    }
+  }
+  auto watchdog = [&] {
+    std::string log;
+    const auto d = measure_watchdog(watchdog_runs, log);
+    std::cout << "watchdog: the last odometry written -> the first zero-velocity command received (shipped policy, "
+                 "trigger timer at 10 Hz, max_input_age_s 0.25)\n  "
+              << d.size() << " runs:";
+    for (double x : d) std::cout << fmt::format(" {:.0f}", 1e3 * x);
+    std::cout << fmt::format(" ms; max {:.0f} ms\n", 1e3 * D::percentile(d, 100));
+  };
+  if (watchdog_only) {
+    watchdog();
+    return 0;
   }
   std::string base_log, shipped_log, calm_log, flood_log;
   // Warm-up (not reported): the first run in a process pays for first-touch pages and caches.
@@ -256,5 +359,6 @@ int main(int argc, char** argv) {
   std::cout << "policy node command rate, trigger timer at 10 Hz, inputs at 20 Hz\n"
             << rate("  baseline (no flood)", calm) << rate("  flood on the odometry topic", flood)
             << "  policy node (flooded): " << flood_log;
+  watchdog();
   return 0;
 }

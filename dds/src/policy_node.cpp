@@ -71,13 +71,34 @@ struct PolicyNode::Impl {
     stats.last_drop_reason = reason;
   }
 
+  /// When a reader's newest sample arrived: its listener's stamp, not the time it is taken.
+  template <class R>
+  static Clock::time_point arrival(const R& reader, Clock::time_point now) {
+    const Clock::time_point t = reader.last_arrival();
+    return t == Clock::time_point{} || t > now ? now : t;
+  }
+
+  /// When the first input the node acts on goes stale (the watchdog's deadline); max() when none can.
+  Clock::time_point stale_at() const {
+    const auto age = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s.policy.max_input_age_s));
+    Clock::time_point t = Clock::time_point::max();
+    auto consider = [&](const auto& in) {
+      if (in.have) t = std::min(t, in.received + age);
+    };
+    consider(odom_in);
+    if (pipeline.needs_depth()) consider(depth_in);
+    if (pipeline.has_camera_actuator()) consider(joints_in);
+    if (local_map) consider(map_in);
+    return t;
+  }
+
   void drain(Clock::time_point now) {
     std::lock_guard lock(mutex);
     odom.take_all([&](const nav_msgs_msg_dds__Odometry_& m) {
       ++stats.odometry.received;
       VehicleState v;
       if (auto err = from_odometry(m, v); !err.empty()) return drop(stats.odometry, false, "odometry: " + err);
-      odom_in = {true, v, m.header.stamp, now};
+      odom_in = {true, v, m.header.stamp, arrival(odom, now)};
     });
     depth.take_all([&](const sensor_msgs_msg_dds__Image_& m) {
       ++stats.depth.received;
@@ -96,13 +117,13 @@ struct PolicyNode::Impl {
       }
       depth_in.have = true;
       depth_in.stamp = m.header.stamp;
-      depth_in.received = now;
+      depth_in.received = arrival(depth, now);
     });
     joints.take_all([&](const sensor_msgs_msg_dds__JointState_& m) {
       ++stats.joints.received;
       if (auto err = from_joint_state(m, s.camera_joints, joint_positions); !err.empty())
         return drop(stats.joints, false, "camera joint states: " + err);
-      joints_in = {true, GimbalState{joint_positions[0], joint_positions[1]}, m.header.stamp, now};
+      joints_in = {true, GimbalState{joint_positions[0], joint_positions[1]}, m.header.stamp, arrival(joints, now)};
     });
     goal.take_all([&](const geometry_msgs_msg_dds__PoseStamped_& m) {
       ++stats.goal.received;
@@ -119,7 +140,7 @@ struct PolicyNode::Impl {
         const auto enc = s.policy.local_map_encoding == "apnav" ? GridEncoding::kApnav : GridEncoding::kReference;
         if (auto err = from_local_map(m, enc, map_in.value); !err.empty()) return drop(stats.local_map, false, "local map: " + err);
         map_in.have = true;
-        map_in.received = now;
+        map_in.received = arrival(*local_map, now);
       });
   }
 
@@ -129,7 +150,7 @@ struct PolicyNode::Impl {
     auto check = [&](const auto& in, const char* name) -> std::string {
       if (!in.have) return fmt::format("no {} yet", name);
       const double age = since(in.received, now);
-      return age > max_age ? fmt::format("{} stale ({:.2f} s old)", name, age) : std::string();
+      return age >= max_age ? fmt::format("{} stale ({:.2f} s old)", name, age) : std::string();
     };
     if (auto r = check(odom_in, "odometry"); !r.empty()) return r;
     if (pipeline.needs_depth())
@@ -174,6 +195,7 @@ struct PolicyNode::Impl {
       ++stats.holds;
     }
     set_status(why == "arrived" ? why : "hold: " + why);
+    commanding = false;
   }
 
   void act(Clock::time_point now) {
@@ -203,6 +225,7 @@ struct PolicyNode::Impl {
     }
     acted_stamp = odom_in.stamp;
     acted_once = true;
+    commanding = true;
     set_status("active");
   }
 
@@ -223,16 +246,22 @@ struct PolicyNode::Impl {
     auto next_tick = start + period;
     last_publish = start;
     while (!stop.load() && since(start, Clock::now()) < duration_s) {
+      // Wake at the next tick, when a commanded motion's inputs go stale (the watchdog acts then,
+      // not at the next tick), and at least every 50 ms to watch the stop flag.
+      const auto wake = std::min({next_tick, Clock::now() + std::chrono::milliseconds(50),
+                                  commanding ? stale_at() : Clock::time_point::max()});
       if (synchronized) {
-        // Wake on data, but at least every 50 ms to watch the stop flag and the watchdog.
-        const double wait = std::min(0.05, std::max(0.0, since(Clock::now(), next_tick)));
-        waitset.wait(wait);
+        waitset.wait(std::max(0.0, since(Clock::now(), wake)));
       } else {
         // A timer node reads its inputs once per tick: a flood of input messages costs it nothing.
-        std::this_thread::sleep_until(std::min(next_tick, Clock::now() + std::chrono::milliseconds(50)));
+        std::this_thread::sleep_until(wake);
       }
       auto now = Clock::now();
       drain(now);
+      if (commanding && now >= stale_at()) {
+        // Watchdog: the last command moves the robot on inputs that are now too old.
+        if (auto why = not_ready(now); !why.empty()) hold(why, now);
+      }
       if (synchronized) {
         if (synchronized_set_ready()) {
           drain(now);  // a goal published just before this step's sensors
@@ -272,6 +301,7 @@ struct PolicyNode::Impl {
   bool new_goal = false;
   Stamp acted_stamp{};
   bool acted_once = false;
+  bool commanding = false;  // the last command was a motion (not a hold): the watchdog watches it
   std::array<double, 2> last_camera{};
   Clock::time_point last_publish{};
   DepthFrame frame;                     // conversion buffer

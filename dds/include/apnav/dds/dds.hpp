@@ -7,6 +7,8 @@
 
 #include <dds/dds.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -116,7 +118,12 @@ class Reader {
   Reader(const Domain& d, const std::string& ros_topic, const QosSettings& q = {}) : topic_name_(ros_topic) {
     const dds_entity_t topic = make_topic(d, MessageType<T>::descriptor(), ros_topic);
     dds_qos_t* qos = make_qos(q);
-    reader_ = dds_create_reader(d.participant(), topic, qos, nullptr);
+    // A listener stamps each arrival on Cyclone's receive thread, so that a node that takes its
+    // inputs later (at its next tick) still knows how old they are.
+    dds_listener_t* listener = dds_create_listener(this);
+    dds_lset_data_available(listener, &Reader::on_data_available);
+    reader_ = dds_create_reader(d.participant(), topic, qos, listener);
+    dds_delete_listener(listener);
     dds_delete_qos(qos);
     check(reader_, "reader on " + ros_topic);
     waitset_ = check(dds_create_waitset(d.participant()), "waitset");
@@ -161,10 +168,19 @@ class Reader {
     dds_get_subscription_matched_status(reader_, &st);
     return static_cast<int>(st.current_count);
   }
+  /// When the last sample arrived (steady clock); the epoch before the first.
+  [[nodiscard]] std::chrono::steady_clock::time_point last_arrival() const {
+    return std::chrono::steady_clock::time_point(std::chrono::steady_clock::duration(arrival_.load(std::memory_order_acquire)));
+  }
 
  private:
+  static void on_data_available(dds_entity_t /*reader*/, void* self) {
+    static_cast<Reader*>(self)->arrival_.store(std::chrono::steady_clock::now().time_since_epoch().count(),
+                                               std::memory_order_release);
+  }
   std::string topic_name_;
   dds_entity_t reader_ = 0, waitset_ = 0, condition_ = 0;
+  std::atomic<std::chrono::steady_clock::rep> arrival_{0};
 };
 
 /// Waits on several readers at once (a node's inputs).

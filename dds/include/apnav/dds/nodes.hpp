@@ -58,7 +58,9 @@ struct NodeQos {
 struct PolicyNodeSettings {
   double rate_hz = 10.0;
   std::string trigger = "timer";
-  double max_input_age_s = 0.3;
+  // Stale inputs stop the robot within 0.3 s of the last one: the age at which the watchdog acts
+  // (at the input's deadline, not the next tick), 5 odometry periods at 20 Hz, plus a margin.
+  double max_input_age_s = 0.25;
   std::uint64_t max_image_bytes = 16u << 20;
   bool resize_depth = true;
   std::string local_map_encoding = "reference";
@@ -71,7 +73,7 @@ struct PolicyNodeSettings {
       "timer: act at rate_hz on the latest inputs (a robot); synchronized: act once per depth frame whose odometry and "
       "joint states carry the same stamp (a simulator, lockstep)",
       one_of({"timer", "synchronized"}));
-    a("max_input_age_s", max_input_age_s, "inputs received longer ago are stale: zero velocity, camera held", greater_than(0.0));
+    a("max_input_age_s", max_input_age_s, "inputs that arrived this long ago are stale: zero velocity at that moment, camera held", greater_than(0.0));
     a("max_image_bytes", max_image_bytes, "larger depth images are dropped and counted as oversized", at_least(1.0));
     a("resize_depth", resize_depth, "resample depth images of another size to the scenario camera's (nearest); false: drop them");
     a("local_map_encoding", local_map_encoding, "cell codes of the external local map: reference (0 unknown, 1 occupied, 2 free) or apnav (0, 1 free, 2 occupied)",
