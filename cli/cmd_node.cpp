@@ -2,10 +2,12 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
 #include "apnav/config/compose.hpp"
 #include "apnav/config/yaml.hpp"
@@ -113,12 +115,15 @@ void add_node_command(CLI::App& app, const GlobalOptions& g) {
       std::uint64_t first_episode = 0;
       std::string trajectory;
       bool lockstep = false, realtime = false;
+      double duration = 0.0;
     };
     auto so = std::make_shared<SimOpts>();
     add_node_options(cmd, *o);
     cmd->add_option("--episodes", so->episodes, "episodes to fly, then exit")->check(CLI::Range(std::int64_t{1}, std::int64_t{100000000}));
     cmd->add_option("--first-episode", so->first_episode, "index of the first episode (episode k always has the same world)");
     cmd->add_option("--trajectory", so->trajectory, "write the state at every step to this CSV (apnav run --trajectory's format)");
+    cmd->add_option("--duration", so->duration, "stop after this many seconds even if episodes remain (default: run them all)")
+        ->check(CLI::PositiveNumber);
     auto* ls = cmd->add_flag("--lockstep", so->lockstep, "one control step per command (same as -n sim.mode=lockstep)");
     cmd->add_flag("--realtime", so->realtime, "a control step every control period of wall time (-n sim.mode=realtime)")->excludes(ls);
     cmd->callback([o, so, &g] {
@@ -149,7 +154,18 @@ void add_node_command(CLI::App& app, const GlobalOptions& g) {
       std::cerr << fmt::format("apnav node sim: '{}' on domain {}{}, {} mode, {} episode(s)\n", scenario.spec().name,
                                s.domain_id, s.ros_namespace.empty() ? "" : " namespace " + s.ros_namespace, s.sim.mode,
                                so->episodes);
+      // --duration: the same stop flag a signal sets, raised by a timer.
+      std::atomic<bool> finished{false};
+      std::thread timer;
+      if (so->duration > 0)
+        timer = std::thread([&] {
+          const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(so->duration);
+          while (!finished && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          if (!finished) g_stop = true;
+        });
       const auto r = node.run(g_stop);
+      finished = true;
+      if (timer.joinable()) timer.join();
       if (traj.is_open() && !traj.flush())
         throw Error(so->trajectory + ": a write failed (disk full?); the trajectory file is incomplete");
       int success = 0;

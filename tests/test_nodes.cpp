@@ -193,6 +193,12 @@ TEST(PolicyNode, WatchdogHoldsWhenOdometryStopsAndReleasesWhenItReturns) {
     EXPECT_EQ(robot.last_velocity, Vec3::Zero());
     EXPECT_DOUBLE_EQ(robot.last_camera[0], FakeRobot::kPitch);
     EXPECT_DOUBLE_EQ(robot.last_camera[1], FakeRobot::kYaw);
+    // The status says it once while the hold lasts (its age in the text changes every tick).
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    robot.read_commands();
+    int stale_statuses = 0;
+    for (const auto& st : robot.statuses) stale_statuses += st.rfind("hold: odometry stale", 0) == 0;
+    EXPECT_EQ(stale_statuses, 1);
 
     feed.odometry_on = true;
     ASSERT_TRUE(eventually([&] { return n.status() == "active"; })) << "last status: " << n.status();
@@ -360,3 +366,11 @@ TEST(NodeIntegration, SimAndPolicyProcessesReachTheGoalAndMatchTheInProcessRun) 
   }
 }
 #endif
+
+TEST(NodeCli, SimStopsAfterItsDuration) {
+  auto r = apnav::test::run_apnav("node sim " + std::string(APNAV_SOURCE_DIR) +
+                                  "/configs/base.yaml --realtime --episodes 100 --duration 1 -n namespace=/duration" +
+                                  std::to_string(::getpid()));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("apnav node sim: 0 episodes"));
+}

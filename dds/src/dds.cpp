@@ -75,6 +75,8 @@ dds_qos_t* make_qos(const QosSettings& q) {
   dds_qset_reliability(qos, q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
   dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  // As rmw_cyclonedds: a writer going away does not dispose its instances (writers only; readers ignore it).
+  dds_qset_writer_data_lifecycle(qos, false);
   return qos;
 }
 

@@ -174,9 +174,12 @@ struct PolicyNode::Impl {
   }
 
   void set_status(const std::string& text) {
+    // Published when the state changes, not when only its detail does: "hold: odometry stale (0.31 s
+    // old)" and "(0.41 s old)" are one state, else a holding node would republish at its tick rate.
+    auto state = [](const std::string& t) { return t.substr(0, t.find(" (")); };
     {
       std::lock_guard lock(mutex);
-      if (text == stats.status) return;
+      if (state(text) == state(stats.status)) return;
       stats.status = text;
     }
     to_string_message(text, status_msg);

@@ -46,7 +46,7 @@ struct TopicNames {
 struct NodeQos {
   QosSettings sensors{false, 1, false};  ///< best effort matches any writer (ROS 2's sensor-data profile)
   QosSettings goal{true, 1, false};
-  QosSettings commands{true, 1, false};
+  QosSettings commands{true, 10, false};  ///< rmw's default profile: reliable, keep-last 10, volatile
   template <class A>
   void describe(A& a) {
     a("sensors", sensors, "odometry, depth, joint states, local map");
