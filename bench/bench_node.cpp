@@ -75,9 +75,9 @@ int run_echo(const std::string& ns) {
     joints.take_all([](const auto&) {});
     depth.take_all([&](const sensor_msgs_msg_dds__Image_& m) {
       D::to_twist(Vec3::Zero(), 0.0, 0.0, "base_link", tm);
-      tm.msg.header.stamp = m.header.stamp;
+      tm.msg.header_.stamp_ = m.header_.stamp_;
       D::to_joint_state(s.camera_joints, {0.0, 0.0}, 0.0, jm);
-      jm.msg.header.stamp = m.header.stamp;
+      jm.msg.header_.stamp_ = m.header_.stamp_;
       velocity.write(tm.msg);
       camera.write(jm.msg);
     });
@@ -262,7 +262,7 @@ std::vector<double> measure_watchdog(int runs, std::string& child_summary) {
       velocity.wait(0.01);
       Clock::time_point got{};
       velocity.take_all([&](const geometry_msgs_msg_dds__TwistStamped_& m) {
-        const bool is_zero = m.twist.linear.x == 0 && m.twist.linear.y == 0 && m.twist.linear.z == 0 && m.twist.angular.z == 0;
+        const bool is_zero = m.twist_.linear_.x_ == 0 && m.twist_.linear_.y_ == 0 && m.twist_.linear_.z_ == 0 && m.twist_.angular_.z_ == 0;
         if (is_zero == zero && got == Clock::time_point{}) got = Clock::now();
       });
       if (got != Clock::time_point{}) return got;

@@ -47,16 +47,16 @@ char* cstr(const std::string& s) { return const_cast<char*>(s.c_str()); }
 
 std_msgs_msg_dds__Header_ header(const std::string& frame) {
   std_msgs_msg_dds__Header_ h{};
-  h.stamp.sec = 1700000000;
-  h.stamp.nanosec = 123456789;
-  h.frame_id = cstr(frame);
+  h.stamp_.sec_ = 1700000000;
+  h.stamp_.nanosec_ = 123456789;
+  h.frame_id_ = cstr(frame);
   return h;
 }
 
 void expect_header(const std_msgs_msg_dds__Header_& h, const std::string& frame) {
-  EXPECT_EQ(h.stamp.sec, 1700000000);
-  EXPECT_EQ(h.stamp.nanosec, 123456789u);
-  EXPECT_STREQ(h.frame_id, frame.c_str());
+  EXPECT_EQ(h.stamp_.sec_, 1700000000);
+  EXPECT_EQ(h.stamp_.nanosec_, 123456789u);
+  EXPECT_STREQ(h.frame_id_, frame.c_str());
 }
 
 }  // namespace
@@ -87,22 +87,22 @@ TEST(DdsMessages, ImageRoundTrips) {
   const std::string frame = "camera_depth_optical_frame", enc = "32FC1";
   std::vector<float> depth = {0.5f, 1.0f, 2.5f, -1.0f, 9.75f, 3.0f};
   sensor_msgs_msg_dds__Image_ m{};
-  m.header = header(frame);
-  m.height = 2;
-  m.width = 3;
-  m.encoding = cstr(enc);
-  m.is_bigendian = 0;
-  m.step = 3 * 4;
-  m.data._length = m.data._maximum = static_cast<std::uint32_t>(depth.size() * 4);
-  m.data._buffer = reinterpret_cast<std::uint8_t*>(depth.data());
+  m.header_ = header(frame);
+  m.height_ = 2;
+  m.width_ = 3;
+  m.encoding_ = cstr(enc);
+  m.is_bigendian_ = 0;
+  m.step_ = 3 * 4;
+  m.data_._length = m.data_._maximum = static_cast<std::uint32_t>(depth.size() * 4);
+  m.data_._buffer = reinterpret_cast<std::uint8_t*>(depth.data());
   round_trip("/camera/depth", m, [&](const sensor_msgs_msg_dds__Image_& s) {
-    expect_header(s.header, frame);
-    EXPECT_EQ(s.height, 2u);
-    EXPECT_EQ(s.width, 3u);
-    EXPECT_STREQ(s.encoding, "32FC1");
-    EXPECT_EQ(s.step, 12u);
-    ASSERT_EQ(s.data._length, 24u);
-    EXPECT_EQ(std::memcmp(s.data._buffer, depth.data(), 24), 0);
+    expect_header(s.header_, frame);
+    EXPECT_EQ(s.height_, 2u);
+    EXPECT_EQ(s.width_, 3u);
+    EXPECT_STREQ(s.encoding_, "32FC1");
+    EXPECT_EQ(s.step_, 12u);
+    ASSERT_EQ(s.data_._length, 24u);
+    EXPECT_EQ(std::memcmp(s.data_._buffer, depth.data(), 24), 0);
   });
 }
 
@@ -111,68 +111,68 @@ TEST(DdsMessages, JointStateRoundTrips) {
   char* names[] = {cstr(pitch), cstr(yaw)};
   double pos[] = {0.25, -0.5}, vel[] = {0.1, 0.2};
   sensor_msgs_msg_dds__JointState_ m{};
-  m.header = header(frame);
-  m.name._length = m.name._maximum = 2;
-  m.name._buffer = names;
-  m.position._length = m.position._maximum = 2;
-  m.position._buffer = pos;
-  m.velocity._length = m.velocity._maximum = 2;
-  m.velocity._buffer = vel;
+  m.header_ = header(frame);
+  m.name_._length = m.name_._maximum = 2;
+  m.name_._buffer = names;
+  m.position_._length = m.position_._maximum = 2;
+  m.position_._buffer = pos;
+  m.velocity_._length = m.velocity_._maximum = 2;
+  m.velocity_._buffer = vel;
   round_trip("/camera_joint_states", m, [&](const sensor_msgs_msg_dds__JointState_& s) {
-    expect_header(s.header, frame);
-    ASSERT_EQ(s.name._length, 2u);
-    EXPECT_STREQ(s.name._buffer[0], "camera_pitch_joint");
-    EXPECT_STREQ(s.name._buffer[1], "camera_yaw_joint");
-    ASSERT_EQ(s.position._length, 2u);
-    EXPECT_DOUBLE_EQ(s.position._buffer[1], -0.5);
-    ASSERT_EQ(s.velocity._length, 2u);
-    EXPECT_DOUBLE_EQ(s.velocity._buffer[0], 0.1);
-    EXPECT_EQ(s.effort._length, 0u);
+    expect_header(s.header_, frame);
+    ASSERT_EQ(s.name_._length, 2u);
+    EXPECT_STREQ(s.name_._buffer[0], "camera_pitch_joint");
+    EXPECT_STREQ(s.name_._buffer[1], "camera_yaw_joint");
+    ASSERT_EQ(s.position_._length, 2u);
+    EXPECT_DOUBLE_EQ(s.position_._buffer[1], -0.5);
+    ASSERT_EQ(s.velocity_._length, 2u);
+    EXPECT_DOUBLE_EQ(s.velocity_._buffer[0], 0.1);
+    EXPECT_EQ(s.effort_._length, 0u);
   });
 }
 
 TEST(DdsMessages, OdometryRoundTrips) {
   const std::string frame = "odom", child = "base_link";
   nav_msgs_msg_dds__Odometry_ m{};
-  m.header = header(frame);
-  m.child_frame_id = cstr(child);
-  m.pose.pose.position = {1.0, 2.0, 3.0};
-  m.pose.pose.orientation = {0.0, 0.0, 0.70710678, 0.70710678};
-  for (int i = 0; i < 36; ++i) m.pose.covariance[i] = i;
-  m.twist.twist.linear = {0.5, -0.25, 0.125};
-  m.twist.twist.angular = {0.0, 0.0, 0.3};
-  m.twist.covariance[35] = 9.0;
+  m.header_ = header(frame);
+  m.child_frame_id_ = cstr(child);
+  m.pose_.pose_.position_ = {1.0, 2.0, 3.0};
+  m.pose_.pose_.orientation_ = {0.0, 0.0, 0.70710678, 0.70710678};
+  for (int i = 0; i < 36; ++i) m.pose_.covariance_[i] = i;
+  m.twist_.twist_.linear_ = {0.5, -0.25, 0.125};
+  m.twist_.twist_.angular_ = {0.0, 0.0, 0.3};
+  m.twist_.covariance_[35] = 9.0;
   round_trip("/odom", m, [&](const nav_msgs_msg_dds__Odometry_& s) {
-    expect_header(s.header, frame);
-    EXPECT_STREQ(s.child_frame_id, "base_link");
-    EXPECT_DOUBLE_EQ(s.pose.pose.position.z, 3.0);
-    EXPECT_DOUBLE_EQ(s.pose.pose.orientation.w, 0.70710678);
-    for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(s.pose.covariance[i], i);
-    EXPECT_DOUBLE_EQ(s.twist.twist.linear.y, -0.25);
-    EXPECT_DOUBLE_EQ(s.twist.twist.angular.z, 0.3);
-    EXPECT_DOUBLE_EQ(s.twist.covariance[35], 9.0);
+    expect_header(s.header_, frame);
+    EXPECT_STREQ(s.child_frame_id_, "base_link");
+    EXPECT_DOUBLE_EQ(s.pose_.pose_.position_.z_, 3.0);
+    EXPECT_DOUBLE_EQ(s.pose_.pose_.orientation_.w_, 0.70710678);
+    for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(s.pose_.covariance_[i], i);
+    EXPECT_DOUBLE_EQ(s.twist_.twist_.linear_.y_, -0.25);
+    EXPECT_DOUBLE_EQ(s.twist_.twist_.angular_.z_, 0.3);
+    EXPECT_DOUBLE_EQ(s.twist_.covariance_[35], 9.0);
   });
 }
 
 TEST(DdsMessages, PoseAndTwistStampedRoundTrip) {
   const std::string frame = "world";
   geometry_msgs_msg_dds__PoseStamped_ p{};
-  p.header = header(frame);
-  p.pose.position = {10.0, -2.0, 1.5};
-  p.pose.orientation = {0, 0, 0, 1};
+  p.header_ = header(frame);
+  p.pose_.position_ = {10.0, -2.0, 1.5};
+  p.pose_.orientation_ = {0, 0, 0, 1};
   round_trip("/target", p, [&](const geometry_msgs_msg_dds__PoseStamped_& s) {
-    expect_header(s.header, frame);
-    EXPECT_DOUBLE_EQ(s.pose.position.x, 10.0);
-    EXPECT_DOUBLE_EQ(s.pose.orientation.w, 1.0);
+    expect_header(s.header_, frame);
+    EXPECT_DOUBLE_EQ(s.pose_.position_.x_, 10.0);
+    EXPECT_DOUBLE_EQ(s.pose_.orientation_.w_, 1.0);
   });
   geometry_msgs_msg_dds__TwistStamped_ t{};
-  t.header = header(frame);
-  t.twist.linear = {1, 0, -0.5};
-  t.twist.angular = {0, 0, -0.2};
+  t.header_ = header(frame);
+  t.twist_.linear_ = {1, 0, -0.5};
+  t.twist_.angular_ = {0, 0, -0.2};
   round_trip("/cmd_vel", t, [&](const geometry_msgs_msg_dds__TwistStamped_& s) {
-    expect_header(s.header, frame);
-    EXPECT_DOUBLE_EQ(s.twist.linear.z, -0.5);
-    EXPECT_DOUBLE_EQ(s.twist.angular.z, -0.2);
+    expect_header(s.header_, frame);
+    EXPECT_DOUBLE_EQ(s.twist_.linear_.z_, -0.5);
+    EXPECT_DOUBLE_EQ(s.twist_.angular_.z_, -0.2);
   });
 }
 
@@ -182,25 +182,25 @@ TEST(DdsMessages, MultiArrayAndFloat64RoundTrip) {
   for (std::size_t i = 0; i < cells.size(); ++i) cells[i] = static_cast<std::uint8_t>(i % 3);
   std_msgs_msg_dds__MultiArrayDimension_ dims[3] = {{cstr(label), 21, 9261}, {cstr(label), 21, 441}, {cstr(label), 21, 21}};
   std_msgs_msg_dds__UInt8MultiArray_ m{};
-  m.layout.dim._length = m.layout.dim._maximum = 3;
-  m.layout.dim._buffer = dims;
-  m.layout.data_offset = 0;
-  m.data._length = m.data._maximum = static_cast<std::uint32_t>(cells.size());
-  m.data._buffer = cells.data();
+  m.layout_.dim_._length = m.layout_.dim_._maximum = 3;
+  m.layout_.dim_._buffer = dims;
+  m.layout_.data_offset_ = 0;
+  m.data_._length = m.data_._maximum = static_cast<std::uint32_t>(cells.size());
+  m.data_._buffer = cells.data();
   round_trip("/local_map", m, [&](const std_msgs_msg_dds__UInt8MultiArray_& s) {
-    ASSERT_EQ(s.layout.dim._length, 3u);
-    EXPECT_EQ(s.layout.dim._buffer[1].stride, 441u);
-    EXPECT_STREQ(s.layout.dim._buffer[2].label, "x");
-    ASSERT_EQ(s.data._length, cells.size());
-    EXPECT_EQ(std::memcmp(s.data._buffer, cells.data(), cells.size()), 0);
+    ASSERT_EQ(s.layout_.dim_._length, 3u);
+    EXPECT_EQ(s.layout_.dim_._buffer[1].stride_, 441u);
+    EXPECT_STREQ(s.layout_.dim_._buffer[2].label_, "x");
+    ASSERT_EQ(s.data_._length, cells.size());
+    EXPECT_EQ(std::memcmp(s.data_._buffer, cells.data(), cells.size()), 0);
   });
   std_msgs_msg_dds__Float64_ f{};
-  f.data = -12.5;
-  round_trip("/servo_pitch_target", f, [&](const std_msgs_msg_dds__Float64_& s) { EXPECT_DOUBLE_EQ(s.data, -12.5); });
+  f.data_ = -12.5;
+  round_trip("/servo_pitch_target", f, [&](const std_msgs_msg_dds__Float64_& s) { EXPECT_DOUBLE_EQ(s.data_, -12.5); });
   D::StringMessage text;
   D::to_string_message("hold: odometry stale (0.42 s old)", text);
   round_trip("/apnav/status", text.msg, [&](const std_msgs_msg_dds__String_& s) {
-    EXPECT_STREQ(s.data, "hold: odometry stale (0.42 s old)");
+    EXPECT_STREQ(s.data_, "hold: odometry stale (0.42 s old)");
   });
   EXPECT_STREQ(D::MessageType<std_msgs_msg_dds__String_>::descriptor()->m_typename, "std_msgs::msg::dds_::String_");
 }
@@ -212,8 +212,8 @@ TEST(RosConvert, ExternalLocalMapsAreRemappedAndChecked) {
   cells[5] = 1;
   cells[6] = 2;
   std_msgs_msg_dds__UInt8MultiArray_ m{};
-  m.data._length = m.data._maximum = static_cast<std::uint32_t>(cells.size());
-  m.data._buffer = cells.data();
+  m.data_._length = m.data_._maximum = static_cast<std::uint32_t>(cells.size());
+  m.data_._buffer = cells.data();
   apnav::LocalGrid g;
   ASSERT_EQ(D::from_local_map(m, D::GridEncoding::kReference, g), "");
   EXPECT_EQ(g.cells[5], apnav::LocalGrid::kOccupied);
@@ -223,7 +223,7 @@ TEST(RosConvert, ExternalLocalMapsAreRemappedAndChecked) {
   EXPECT_EQ(g.cells[5], apnav::LocalGrid::kFree);
   cells[9] = 7;
   EXPECT_THAT(D::from_local_map(m, D::GridEncoding::kApnav, g), HasSubstr("code 7"));
-  m.data._length = 100;
+  m.data_._length = 100;
   EXPECT_THAT(D::from_local_map(m, D::GridEncoding::kApnav, g), HasSubstr("expected 21^3"));
 }
 
@@ -247,10 +247,10 @@ TEST(DdsLoopback, WriterChild) {
   D::Writer<nav_msgs_msg_dds__Odometry_> w(d, "/apnav_test/odom", {true, 1, false});
   const std::string frame = "odom", child = "base_link";
   nav_msgs_msg_dds__Odometry_ m{};
-  m.header = header(frame);
-  m.child_frame_id = cstr(child);
+  m.header_ = header(frame);
+  m.child_frame_id_ = cstr(child);
   for (int i = 0; i < 200; ++i) {  // 10 s at 20 Hz at most; the parent kills it once it has a sample
-    m.pose.pose.position.x = i;
+    m.pose_.pose_.position_.x_ = i;
     w.write(m);
     usleep(50000);
   }
@@ -270,7 +270,7 @@ TEST(DdsLoopback, ReachesAnotherProcess) {
   std::string child_frame;
   for (int i = 0; i < 100 && got == 0; ++i) {
     r.wait(0.1);
-    got += r.take_all([&](const nav_msgs_msg_dds__Odometry_& s) { child_frame = s.child_frame_id; });
+    got += r.take_all([&](const nav_msgs_msg_dds__Odometry_& s) { child_frame = s.child_frame_id_; });
   }
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
@@ -288,17 +288,17 @@ TEST(RosConvert, DepthImagesKeepTheirValuesInBothEncodings) {
   f.metres = {0.5f, 1.2345f, nan, inf, 9.999f, 3.0f};
   D::ImageMessage m;
   D::to_image(f, 12.25, "camera_optical_frame", D::DepthEncoding::k32FC1, m);
-  EXPECT_STREQ(m.msg.encoding, "32FC1");
-  EXPECT_EQ(m.msg.step, 12u);
-  EXPECT_EQ(m.msg.header.stamp.sec, 12);
-  EXPECT_EQ(m.msg.header.stamp.nanosec, 250000000u);
+  EXPECT_STREQ(m.msg.encoding_, "32FC1");
+  EXPECT_EQ(m.msg.step_, 12u);
+  EXPECT_EQ(m.msg.header_.stamp_.sec_, 12);
+  EXPECT_EQ(m.msg.header_.stamp_.nanosec_, 250000000u);
   apnav::DepthFrame back;
   ASSERT_EQ(D::from_image(m.msg, 3, 2, back), "");
   EXPECT_FLOAT_EQ(back.metres[1], 1.2345f);
   EXPECT_TRUE(std::isnan(back.metres[2]));
   EXPECT_TRUE(std::isinf(back.metres[3]));  // beyond range stays "no return"
   D::to_image(f, 0.0, "camera_optical_frame", D::DepthEncoding::k16UC1, m);
-  EXPECT_STREQ(m.msg.encoding, "16UC1");
+  EXPECT_STREQ(m.msg.encoding_, "16UC1");
   ASSERT_EQ(D::from_image(m.msg, 3, 2, back), "");
   EXPECT_FLOAT_EQ(back.metres[1], 1.235f);   // millimetres
   EXPECT_TRUE(std::isnan(back.metres[2]));   // 0 = no measurement
@@ -316,17 +316,17 @@ TEST(RosConvert, MalformedImagesAreRefusedWithTheirReason) {
   apnav::DepthFrame out;
   EXPECT_THAT(D::from_image(m.msg, 240, 135, out), HasSubstr("size 4 x 2, expected 240 x 135"));
   auto bad = m.msg;
-  bad.data._length = 31;
+  bad.data_._length = 31;
   EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("data has 31 bytes, step x height is 32"));
   bad = m.msg;
   std::string rgb = "rgb8";
-  bad.encoding = rgb.data();
+  bad.encoding_ = rgb.data();
   EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("encoding 'rgb8'"));
   bad = m.msg;
-  bad.step = 8;
+  bad.step_ = 8;
   EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("shorter than a row"));
   bad = m.msg;
-  bad.is_bigendian = 1;
+  bad.is_bigendian_ = 1;
   EXPECT_THAT(D::from_image(bad, 0, 0, out), HasSubstr("big-endian"));
   EXPECT_TRUE(out.metres.empty());  // nothing written by a refused message
 }
@@ -339,18 +339,18 @@ TEST(RosConvert, OdometryFollowsRep105) {
   s.body_rates = apnav::Vec3(0, 0, 0.3);
   D::OdometryMessage m;
   D::to_odometry(s, 1.5, "odom", "base_link", m);
-  EXPECT_NEAR(m.msg.twist.twist.linear.x, 1.0, 1e-12);  // twist in base_link
-  EXPECT_NEAR(m.msg.twist.twist.linear.y, 0.0, 1e-12);
-  EXPECT_STREQ(m.msg.child_frame_id, "base_link");
+  EXPECT_NEAR(m.msg.twist_.twist_.linear_.x_, 1.0, 1e-12);  // twist in base_link
+  EXPECT_NEAR(m.msg.twist_.twist_.linear_.y_, 0.0, 1e-12);
+  EXPECT_STREQ(m.msg.child_frame_id_, "base_link");
   apnav::VehicleState back;
   ASSERT_EQ(D::from_odometry(m.msg, back), "");
   EXPECT_TRUE(back.velocity.isApprox(s.velocity, 1e-12));
   EXPECT_TRUE(back.position.isApprox(s.position));
   auto bad = m.msg;
-  bad.pose.pose.position.x = std::numeric_limits<double>::quiet_NaN();
+  bad.pose_.pose_.position_.x_ = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(D::from_odometry(bad, back), HasSubstr("non-finite"));
   bad = m.msg;
-  bad.pose.pose.orientation.w = 3.0;
+  bad.pose_.pose_.orientation_.w_ = 3.0;
   EXPECT_THAT(D::from_odometry(bad, back), HasSubstr("norm"));
 }
 
@@ -362,6 +362,6 @@ TEST(RosConvert, JointStatesAreReadByName) {
   EXPECT_EQ(pos, (std::vector<double>{-0.4, 0.2}));
   EXPECT_THAT(D::from_joint_state(m.msg, {"gimbal"}, pos), HasSubstr("no joint named 'gimbal'"));
   auto bad = m.msg;
-  bad.position._length = 1;
+  bad.position_._length = 1;
   EXPECT_THAT(D::from_joint_state(bad, {"camera_yaw_joint"}, pos), HasSubstr("2 names but 1 positions"));
 }

@@ -81,13 +81,13 @@ struct FakeRobot {
   /// The latest velocity setpoint and camera setpoint received so far.
   void read_commands() {
     velocity.take_all([&](const geometry_msgs_msg_dds__TwistStamped_& m) {
-      last_velocity = Vec3(m.twist.linear.x, m.twist.linear.y, m.twist.linear.z);
+      last_velocity = Vec3(m.twist_.linear_.x_, m.twist_.linear_.y_, m.twist_.linear_.z_);
       ++velocity_count;
     });
     camera.take_all([&](const sensor_msgs_msg_dds__JointState_& m) {
-      if (m.position._length == 2) last_camera = {m.position._buffer[0], m.position._buffer[1]};
+      if (m.position_._length == 2) last_camera = {m.position_._buffer[0], m.position_._buffer[1]};
     });
-    status.take_all([&](const std_msgs_msg_dds__String_& m) { statuses.emplace_back(m.data); });
+    status.take_all([&](const std_msgs_msg_dds__String_& m) { statuses.emplace_back(m.data_); });
   }
   static constexpr double kPitch = 0.1, kYaw = -0.2;
   D::NodeSettings s;
@@ -225,19 +225,19 @@ TEST(PolicyNode, MalformedAndOversizedMessagesAreCountedAndDropped) {
     // Odometry with a NaN, and with a quaternion that is not a rotation.
     D::OdometryMessage m;
     D::to_odometry(robot.vehicle, 1.0, "odom", "base_link", m);
-    m.msg.pose.pose.position.y = std::numeric_limits<double>::quiet_NaN();
+    m.msg.pose_.pose_.position_.y_ = std::numeric_limits<double>::quiet_NaN();
     robot.odom.write(m.msg);
     D::to_odometry(robot.vehicle, 1.0, "odom", "base_link", m);
-    m.msg.pose.pose.orientation.w = 3.0;
+    m.msg.pose_.pose_.orientation_.w_ = 3.0;
     robot.odom.write(m.msg);
     // A colour image, an image whose buffer is shorter than step x height, one over the size limit.
     D::ImageMessage im;
     D::to_image(robot.frame, 1.0, "camera", D::DepthEncoding::k32FC1, im);
     std::string rgb = "rgb8";
-    im.msg.encoding = rgb.data();
+    im.msg.encoding_ = rgb.data();
     robot.depth.write(im.msg);
     D::to_image(robot.frame, 1.0, "camera", D::DepthEncoding::k32FC1, im);
-    im.msg.data._length -= 4;
+    im.msg.data_._length -= 4;
     robot.depth.write(im.msg);
     DepthFrame big;
     big.width = big.height = 1000;

@@ -98,12 +98,12 @@ struct PolicyNode::Impl {
       ++stats.odometry.received;
       VehicleState v;
       if (auto err = from_odometry(m, v); !err.empty()) return drop(stats.odometry, false, "odometry: " + err);
-      odom_in = {true, v, m.header.stamp, arrival(odom, now)};
+      odom_in = {true, v, m.header_.stamp_, arrival(odom, now)};
     });
     depth.take_all([&](const sensor_msgs_msg_dds__Image_& m) {
       ++stats.depth.received;
-      if (m.data._length > s.policy.max_image_bytes)
-        return drop(stats.depth, true, fmt::format("depth: {} bytes exceed policy.max_image_bytes ({})", m.data._length,
+      if (m.data_._length > s.policy.max_image_bytes)
+        return drop(stats.depth, true, fmt::format("depth: {} bytes exceed policy.max_image_bytes ({})", m.data_._length,
                                                    s.policy.max_image_bytes));
       if (auto err = from_image(m, 0, 0, frame); !err.empty()) return drop(stats.depth, false, "depth: " + err);
       const int w = pipeline.depth_width(), h = pipeline.depth_height();
@@ -116,14 +116,14 @@ struct PolicyNode::Impl {
         depth_in.value.swap(frame.metres);
       }
       depth_in.have = true;
-      depth_in.stamp = m.header.stamp;
+      depth_in.stamp = m.header_.stamp_;
       depth_in.received = arrival(depth, now);
     });
     joints.take_all([&](const sensor_msgs_msg_dds__JointState_& m) {
       ++stats.joints.received;
       if (auto err = from_joint_state(m, s.camera_joints, joint_positions); !err.empty())
         return drop(stats.joints, false, "camera joint states: " + err);
-      joints_in = {true, GimbalState{joint_positions[0], joint_positions[1]}, m.header.stamp, arrival(joints, now)};
+      joints_in = {true, GimbalState{joint_positions[0], joint_positions[1]}, m.header_.stamp_, arrival(joints, now)};
     });
     goal.take_all([&](const geometry_msgs_msg_dds__PoseStamped_& m) {
       ++stats.goal.received;
@@ -131,8 +131,8 @@ struct PolicyNode::Impl {
       if (auto err = from_pose_stamped(m, p); !err.empty()) return drop(stats.goal, false, "goal: " + err);
       // A goal that differs in place or stamp starts a new episode (the reference resets on every
       // /target message; a simulator republishing the same goal must not reset the memory).
-      if (!goal_in.have || (p - goal_in.value).norm() > 1e-6 || !same(m.header.stamp, goal_in.stamp)) new_goal = true;
-      goal_in = {true, p, m.header.stamp, now};
+      if (!goal_in.have || (p - goal_in.value).norm() > 1e-6 || !same(m.header_.stamp_, goal_in.stamp)) new_goal = true;
+      goal_in = {true, p, m.header_.stamp_, now};
     });
     if (local_map)
       local_map->take_all([&](const std_msgs_msg_dds__UInt8MultiArray_& m) {
@@ -165,9 +165,9 @@ struct PolicyNode::Impl {
 
   void publish(const Vec3& v, double yaw_rate, double pitch, double yaw, const Stamp& stamp) {
     to_twist(v, yaw_rate, 0.0, s.policy.velocity_frame, twist_msg);
-    twist_msg.msg.header.stamp = stamp;
+    twist_msg.msg.header_.stamp_ = stamp;
     to_joint_state(s.camera_joints, {pitch, yaw}, 0.0, joint_msg);
-    joint_msg.msg.header.stamp = stamp;
+    joint_msg.msg.header_.stamp_ = stamp;
     velocity.write(twist_msg.msg);
     camera.write(joint_msg.msg);
     last_publish = Clock::now();

@@ -58,17 +58,17 @@ struct SimNode::Impl {
     if (e.step == 0) episode_stamp = stamp;
     // The goal first: a policy node acting on this step's sensors already holds it.
     to_pose_stamped(e.layout.goal, Quat::Identity(), 0.0, s.sim.odom_frame, goal_msg);
-    goal_msg.msg.header.stamp = episode_stamp;
+    goal_msg.msg.header_.stamp_ = episode_stamp;
     goal.write(goal_msg.msg);
     to_odometry(e.vehicle, 0.0, s.sim.odom_frame, s.sim.base_frame, odom_msg);
-    odom_msg.msg.header.stamp = stamp;
+    odom_msg.msg.header_.stamp_ = stamp;
     to_joint_state(s.camera_joints, {e.perception.gimbal.pitch, e.perception.gimbal.yaw}, 0.0, joint_msg);
-    joint_msg.msg.header.stamp = stamp;
+    joint_msg.msg.header_.stamp_ = stamp;
     odom.write(odom_msg.msg);
     joints.write(joint_msg.msg);
     if (has_depth) {
       to_image(e.perception.depth, 0.0, s.sim.camera_frame, encoding, image_msg);
-      image_msg.msg.header.stamp = stamp;
+      image_msg.msg.header_.stamp_ = stamp;
       depth.write(image_msg.msg);
     }
     published.emplace_back(stamp, Clock::now());
@@ -81,16 +81,16 @@ struct SimNode::Impl {
       Vec3 v;
       double yaw_rate = 0;
       if (!from_twist(m, v, yaw_rate).empty()) return;  // not a command this simulator can fly
-      twist_in = {true, m.header.stamp, now, v, yaw_rate};
+      twist_in = {true, m.header_.stamp_, now, v, yaw_rate};
       for (auto& [stamp, sent] : published)
-        if (same(stamp, m.header.stamp) && sent != Clock::time_point{}) {
+        if (same(stamp, m.header_.stamp_) && sent != Clock::time_point{}) {
           result.latencies_s.push_back(since(sent, now));
           sent = Clock::time_point{};  // counted
         }
     });
     camera.take_all([&](const sensor_msgs_msg_dds__JointState_& m) {
       if (!from_joint_state(m, s.camera_joints, joint_positions).empty()) return;
-      camera_in = {true, m.header.stamp, now, Vec3(joint_positions[0], joint_positions[1], 0.0), 0.0};
+      camera_in = {true, m.header_.stamp_, now, Vec3(joint_positions[0], joint_positions[1], 0.0), 0.0};
     });
   }
 
