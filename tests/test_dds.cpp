@@ -9,6 +9,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <cstdlib>
 #include <limits>
 #include <cstring>
@@ -364,4 +367,93 @@ TEST(RosConvert, JointStatesAreReadByName) {
   auto bad = m.msg;
   bad.position_._length = 1;
   EXPECT_THAT(D::from_joint_state(bad, {"camera_yaw_joint"}, pos), HasSubstr("2 names but 1 positions"));
+}
+
+// ---------------------------------------------------------------- types against an independent peer
+namespace {
+/// Runs `program ARGS...` with apnav's loopback configuration, its stdout into `out`; returns its pid.
+pid_t spawn_peer(const char* program, const std::vector<std::string>& args, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string uri = "file://" + D::Domain::default_config_file();
+    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    FILE* f = std::freopen(out.c_str(), "w", stdout);
+    (void)f;
+    std::vector<char*> argv{const_cast<char*>(program)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(program, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string finish_peer(pid_t pid, const std::string& out) {
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  std::ifstream in(out);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+}  // namespace
+
+TEST(DdsTypes, APeerBuiltFromRosidlsIdlWithTypeInformationMatchesBothWays) {
+  // The peer's type: std_msgs/String from an IDL written as rosidl_generator_dds_idl writes it
+  // (tests/dds_peer/rosidl_string.idl), with idlc's type information; apnav's from dds/idl/.
+  D::Domain d(38);
+  const std::string out = "/tmp/apnav_dds_peer_" + std::to_string(getpid());
+  {  // the peer writes, apnav reads
+    D::Reader<std_msgs_msg_dds__String_> r(d, "/apnav_types/to_apnav", {true, 1, false});
+    const pid_t pid = spawn_peer(APNAV_DDS_PEER_ROSIDL, {"writer", "38", "rt/apnav_types/to_apnav"}, out + "_w");
+    std::string text;
+    for (int i = 0; i < 100 && text.empty(); ++i) {
+      r.wait(0.1);
+      r.take_all([&](const std_msgs_msg_dds__String_& m) { text = m.data_; });
+    }
+    const std::string said = finish_peer(pid, out + "_w");
+    EXPECT_THAT(text, HasSubstr("peer ")) << "apnav's reader got nothing from the peer's writer";
+    EXPECT_THAT(said, HasSubstr("matched"));
+  }
+  {  // apnav writes, the peer reads
+    D::Writer<std_msgs_msg_dds__String_> w(d, "/apnav_types/to_peer", {true, 1, false});
+    const pid_t pid = spawn_peer(APNAV_DDS_PEER_ROSIDL, {"reader", "38", "rt/apnav_types/to_peer"}, out + "_r");
+    std::string text = "from apnav";
+    std_msgs_msg_dds__String_ m{};
+    m.data_ = text.data();
+    int status = 0;
+    bool exited = false;
+    for (int i = 0; i < 100 && !exited; ++i) {
+      w.write(m);
+      usleep(100000);
+      exited = waitpid(pid, &status, WNOHANG) == pid;
+    }
+    const std::string said = exited ? [&] {
+      std::ifstream in(out + "_r");
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    }()
+                                    : finish_peer(pid, out + "_r");
+    EXPECT_THAT(said, HasSubstr("matched"));
+    EXPECT_THAT(said, HasSubstr("got from apnav"));
+  }
+  std::remove((out + "_w").c_str());
+  std::remove((out + "_r").c_str());
+}
+
+TEST(DdsTypes, APeerWhoseMemberIsNamedOtherwiseDoesNotMatch) {
+  // The control: the same type with "data" for "data_" (tests/dds_peer/renamed_string.idl). Type
+  // information is compared, so this peer must stay unmatched (as apnav's types did before they took
+  // rosidl's member names).
+  D::Domain d(38);
+  const std::string out = "/tmp/apnav_dds_peer_renamed_" + std::to_string(getpid());
+  D::Reader<std_msgs_msg_dds__String_> r(d, "/apnav_types/renamed", {true, 1, false});
+  const pid_t pid = spawn_peer(APNAV_DDS_PEER_RENAMED, {"writer", "38", "rt/apnav_types/renamed"}, out);
+  int got = 0;
+  for (int i = 0; i < 30; ++i) {  // 3 s: discovery on loopback matches in well under one
+    r.wait(0.1);
+    got += r.take_all([](const auto&) {});
+  }
+  const std::string said = finish_peer(pid, out);
+  EXPECT_EQ(got, 0);
+  EXPECT_EQ(r.matched(), 0);
+  EXPECT_THAT(said, ::testing::Not(HasSubstr("matched")));
+  std::remove(out.c_str());
 }
