@@ -142,149 +142,152 @@ struct Rate {
   double seconds = 0;
 };
 
-Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
-  D::NodeSettings s;
-  s.ros_namespace = std::string("/bench_rate") + (flood ? "_flood" : "") + std::to_string(getpid());
-  Child child(kShipped, {}, s.ros_namespace, "timer", std::string("/tmp/bench_node_rate") + (flood ? "_flood" : "") + ".log");
-  D::Domain domain(s.domain_id, s.dds_config);
-  D::Writer<nav_msgs_msg_dds__Odometry_> odom(domain, s.topic(s.topics.odometry), {true, 1, false});
-  D::Writer<sensor_msgs_msg_dds__Image_> depth(domain, s.topic(s.topics.depth), {true, 1, false});
-  D::Writer<sensor_msgs_msg_dds__JointState_> joints(domain, s.topic(s.topics.camera_joint_states), {true, 1, false});
-  D::Writer<geometry_msgs_msg_dds__PoseStamped_> goal(domain, s.topic(s.topics.goal), {true, 1, true});
-  D::Reader<geometry_msgs_msg_dds__TwistStamped_> velocity(domain, s.topic(s.topics.velocity_setpoint), {true, 100, false});
-  DepthFrame frame;
-  frame.width = 120;  // the shipped scenario's camera
-  frame.height = 68;
-  frame.metres.assign(120 * 68, 6.0f);
-  VehicleState v;
-  v.position = Vec3(0, 0, 1.5);
-  std::atomic<bool> feeding{true}, flooding{false};
-  std::atomic<std::uint64_t> flooded{0};
-  std::thread feeder([&] {
-    D::OdometryMessage om;
-    D::JointStateMessage jm;
-    D::ImageMessage im;
-    D::PoseStampedMessage gm;
-    D::to_pose_stamped(Vec3(50, 0, 1.5), Quat::Identity(), 1.0, "odom", gm);
-    for (int k = 0; feeding; ++k) {
-      const double t = 1.0 + 0.05 * k;
-      goal.write(gm.msg);
-      D::to_odometry(v, t, "odom", "base_link", om);
-      odom.write(om.msg);
-      D::to_joint_state(s.camera_joints, {0.0, 0.0}, t, jm);
-      joints.write(jm.msg);
-      D::to_image(frame, t, "camera", D::DepthEncoding::k32FC1, im);
-      depth.write(im.msg);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+/// A robot's inputs for a policy node in a child process (shipped policy, trigger timer): goal,
+/// odometry (while `odometry_on`), joint states and a 120 x 68 depth image at 20 Hz, and the node's
+/// velocity setpoints read back.
+struct FedNode {
+  explicit FedNode(const std::string& name)
+      : ns("/bench_" + name + std::to_string(getpid())),
+        child(kShipped, {}, ns, "timer", "/tmp/bench_node_" + name + ".log"),
+        domain(s().domain_id, s().dds_config),
+        odom(domain, topic(s().topics.odometry), {true, 1, false}),
+        depth(domain, topic(s().topics.depth), {true, 1, false}),
+        joints(domain, topic(s().topics.camera_joint_states), {true, 1, false}),
+        goal(domain, topic(s().topics.goal), {true, 1, true}),
+        velocity(domain, topic(s().topics.velocity_setpoint), {true, 100, false}) {
+    frame.width = 120;  // the shipped scenario's camera
+    frame.height = 68;
+    frame.metres.assign(120 * 68, 6.0f);
+    vehicle.position = Vec3(0, 0, 1.5);
+    feeder = std::thread([this] {
+      D::OdometryMessage om;
+      D::JointStateMessage jm;
+      D::ImageMessage im;
+      D::PoseStampedMessage gm;
+      D::to_pose_stamped(Vec3(50, 0, 1.5), Quat::Identity(), 1.0, "odom", gm);
+      for (int k = 0; feeding; ++k) {
+        const double t = 1.0 + 0.05 * k;
+        goal.write(gm.msg);
+        if (odometry_on) {
+          D::to_odometry(vehicle, t, "odom", "base_link", om);
+          odom.write(om.msg);
+          last_odometry = Clock::now().time_since_epoch().count();
+        }
+        D::to_joint_state(s().camera_joints, {0.0, 0.0}, t, jm);
+        joints.write(jm.msg);
+        D::to_image(frame, t, "camera", D::DepthEncoding::k32FC1, im);
+        depth.write(im.msg);
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
+  }
+  /// Stops feeding; the child's summary.
+  std::string stop() {
+    feeding = false;
+    if (feeder.joinable()) feeder.join();
+    return child.stop();
+  }
+  ~FedNode() {
+    feeding = false;
+    if (feeder.joinable()) feeder.join();
+  }
+  static const D::NodeSettings& s() {
+    static const D::NodeSettings settings;
+    return settings;
+  }
+  std::string topic(const std::string& name) const {
+    D::NodeSettings t;
+    t.ros_namespace = ns;
+    return t.topic(name);
+  }
+  /// Waits up to `seconds` for a command whose velocity is (zero) or (not zero); when it arrived.
+  Clock::time_point wait_for(bool zero, double seconds) {
+    for (auto t0 = Clock::now(); std::chrono::duration<double>(Clock::now() - t0).count() < seconds;) {
+      velocity.wait(0.01);
+      Clock::time_point got{};
+      velocity.take_all([&](const geometry_msgs_msg_dds__TwistStamped_& m) {
+        const auto& l = m.twist_.linear_;
+        const bool is_zero = l.x_ == 0 && l.y_ == 0 && l.z_ == 0 && m.twist_.angular_.z_ == 0;
+        if (is_zero == zero && got == Clock::time_point{}) got = Clock::now();
+      });
+      if (got != Clock::time_point{}) return got;
     }
-  });
+    return {};
+  }
+
+  std::string ns;
+  Child child;
+  D::Domain domain;
+  D::Writer<nav_msgs_msg_dds__Odometry_> odom;
+  D::Writer<sensor_msgs_msg_dds__Image_> depth;
+  D::Writer<sensor_msgs_msg_dds__JointState_> joints;
+  D::Writer<geometry_msgs_msg_dds__PoseStamped_> goal;
+  D::Reader<geometry_msgs_msg_dds__TwistStamped_> velocity;
+  DepthFrame frame;
+  VehicleState vehicle;
+  std::atomic<bool> feeding{true}, odometry_on{true};
+  std::atomic<Clock::rep> last_odometry{0};
+  std::thread feeder;
+};
+
+Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
+  FedNode n(flood ? "rate_flood" : "rate");
+  std::atomic<bool> flooding{false};
+  std::atomic<std::uint64_t> flooded{0};
   std::thread flooder([&] {
-    D::Writer<nav_msgs_msg_dds__Odometry_> w(domain, s.topic(s.topics.odometry), {true, 1, false});
+    D::Writer<nav_msgs_msg_dds__Odometry_> w(n.domain, n.topic(FedNode::s().topics.odometry), {true, 1, false});
     D::OdometryMessage om;
-    while (!flooding && feeding) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (!flooding && n.feeding) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     for (std::uint64_t i = 0; flooding; ++i) {
-      D::to_odometry(v, 1e6 + 1e-6 * static_cast<double>(i), "odom", "base_link", om);
+      D::to_odometry(n.vehicle, 1e6 + 1e-6 * static_cast<double>(i), "odom", "base_link", om);
       w.write(om.msg);
       ++flooded;
     }
   });
   // Wait until the node flies (its first commands), then measure.
   for (auto t0 = Clock::now(); std::chrono::duration<double>(Clock::now() - t0).count() < 30;) {
-    if (velocity.take_all([](const auto&) {}) > 3) break;
-    velocity.wait(0.1);
+    if (n.velocity.take_all([](const auto&) {}) > 3) break;
+    n.velocity.wait(0.1);
   }
   flooding = flood;
   Rate r;
   const auto t0 = Clock::now();
   Clock::time_point last{};
   while ((r.seconds = std::chrono::duration<double>(Clock::now() - t0).count()) < seconds) {
-    velocity.wait(0.05);
+    n.velocity.wait(0.05);
     const auto now = Clock::now();
-    velocity.take_all([&](const auto&) {
+    n.velocity.take_all([&](const auto&) {
       if (last != Clock::time_point{}) r.intervals_s.push_back(std::chrono::duration<double>(now - last).count());
       last = now;
     });
   }
   flooding = false;
-  feeding = false;
-  feeder.join();
+  n.feeding = false;
   flooder.join();
   r.flood_messages = flooded;
-  child_summary = child.stop();
+  child_summary = n.stop();
   return r;
 }
 
-/// The watchdog over the wire: the child (shipped policy, trigger timer) flies on inputs at 20 Hz;
-/// the odometry stops; measured: the last odometry written -> the first zero-velocity command
-/// received. `runs` times, the odometry restarted between them.
+/// The watchdog over the wire: the node flies on inputs at 20 Hz; the odometry stops; measured: the
+/// last odometry written -> the first zero-velocity command received. `runs` times, the odometry
+/// restarted between them.
 std::vector<double> measure_watchdog(int runs, std::string& child_summary) {
-  D::NodeSettings s;
-  s.ros_namespace = "/bench_watchdog" + std::to_string(getpid());
-  Child child(kShipped, {}, s.ros_namespace, "timer", "/tmp/bench_node_watchdog.log");
-  D::Domain domain(s.domain_id, s.dds_config);
-  D::Writer<nav_msgs_msg_dds__Odometry_> odom(domain, s.topic(s.topics.odometry), {true, 1, false});
-  D::Writer<sensor_msgs_msg_dds__Image_> depth(domain, s.topic(s.topics.depth), {true, 1, false});
-  D::Writer<sensor_msgs_msg_dds__JointState_> joints(domain, s.topic(s.topics.camera_joint_states), {true, 1, false});
-  D::Writer<geometry_msgs_msg_dds__PoseStamped_> goal(domain, s.topic(s.topics.goal), {true, 1, true});
-  D::Reader<geometry_msgs_msg_dds__TwistStamped_> velocity(domain, s.topic(s.topics.velocity_setpoint), {true, 100, false});
-  DepthFrame frame;
-  frame.width = 120;
-  frame.height = 68;
-  frame.metres.assign(120 * 68, 6.0f);
-  VehicleState v;
-  v.position = Vec3(0, 0, 1.5);
-  std::atomic<bool> feeding{true}, odometry_on{true};
-  std::atomic<Clock::rep> last_odometry{0};
-  std::thread feeder([&] {
-    D::OdometryMessage om;
-    D::JointStateMessage jm;
-    D::ImageMessage im;
-    D::PoseStampedMessage gm;
-    D::to_pose_stamped(Vec3(50, 0, 1.5), Quat::Identity(), 1.0, "odom", gm);
-    for (int k = 0; feeding; ++k) {
-      const double t = 1.0 + 0.05 * k;
-      goal.write(gm.msg);
-      if (odometry_on) {
-        D::to_odometry(v, t, "odom", "base_link", om);
-        odom.write(om.msg);
-        last_odometry = Clock::now().time_since_epoch().count();
-      }
-      D::to_joint_state(s.camera_joints, {0.0, 0.0}, t, jm);
-      joints.write(jm.msg);
-      D::to_image(frame, t, "camera", D::DepthEncoding::k32FC1, im);
-      depth.write(im.msg);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
-  // Waits up to `seconds` for a command whose velocity is (zero) or (not zero); its arrival time.
-  auto wait_for = [&](bool zero, double seconds) -> Clock::time_point {
-    for (auto t0 = Clock::now(); std::chrono::duration<double>(Clock::now() - t0).count() < seconds;) {
-      velocity.wait(0.01);
-      Clock::time_point got{};
-      velocity.take_all([&](const geometry_msgs_msg_dds__TwistStamped_& m) {
-        const bool is_zero = m.twist_.linear_.x_ == 0 && m.twist_.linear_.y_ == 0 && m.twist_.linear_.z_ == 0 && m.twist_.angular_.z_ == 0;
-        if (is_zero == zero && got == Clock::time_point{}) got = Clock::now();
-      });
-      if (got != Clock::time_point{}) return got;
-    }
-    return {};
-  };
+  FedNode n("watchdog");
   std::vector<double> delays;
   for (int r = 0; r < runs; ++r) {
-    odometry_on = true;
-    if (wait_for(false, 30) == Clock::time_point{}) break;  // flying again
-    // Stop at a random phase of the node's 10 Hz tick.
+    n.odometry_on = true;
+    if (n.wait_for(false, 30) == Clock::time_point{}) break;  // flying again
+    // Stop at a varied phase of the node's 10 Hz tick.
     std::this_thread::sleep_for(std::chrono::milliseconds(200 + 37 * r));
-    odometry_on = false;
+    n.odometry_on = false;
     std::this_thread::sleep_for(std::chrono::milliseconds(60));  // the feeder's current step is done
-    const Clock::time_point last(Clock::duration(last_odometry.load()));
-    const Clock::time_point zero = wait_for(true, 5);
+    const Clock::time_point last(Clock::duration(n.last_odometry.load()));
+    const Clock::time_point zero = n.wait_for(true, 5);
     if (zero == Clock::time_point{}) break;
     delays.push_back(std::chrono::duration<double>(zero - last).count());
   }
-  feeding = false;
-  feeder.join();
-  child_summary = child.stop();
+  child_summary = n.stop();
   return delays;
 }
 
