@@ -286,6 +286,34 @@ TEST(PolicyNode, KeepsCommandingUnderAFloodOfInputs) {
   EXPECT_EQ(n.node->stats().odometry.malformed, 0u);
 }
 
+TEST(PolicyNode, AFloodOfDepthImagesDoesNotStaleTheOdometry) {
+  // Depth images as fast as a thread of this process can write them, from a second writer, while
+  // odometry keeps coming at 20 Hz: the node never holds for stale odometry. (Issue 25 saw 8-15 of
+  // 144 commands become holds under a flood of 36-43 k images/s from another process; that case,
+  // where the flood competes for Cyclone's receive path, is not reproduced by this test.)
+  NodeUnderTest n("depth_flood");
+  FakeRobot robot(n.settings, 240, 135);
+  Feeder feed(robot);
+  ASSERT_TRUE(eventually([&] { return n.status() == "active"; })) << "last status: " << n.status();
+  const auto holds = n.node->stats().holds, acted = n.node->stats().actions;
+  std::atomic<bool> flooding{true};
+  std::atomic<long> sent{0};
+  std::thread flood([&] {
+    D::Writer<sensor_msgs_msg_dds__Image_> w(robot.domain, n.settings.topic(n.settings.topics.depth), {true, 1, false});
+    D::ImageMessage im;
+    for (long i = 0; flooding; ++i, ++sent) {
+      D::to_image(robot.frame, 300.0 + 1e-5 * static_cast<double>(i), "camera", D::DepthEncoding::k32FC1, im);
+      w.write(im.msg);
+    }
+  });
+  const bool commanded = eventually([&] { return n.node->stats().actions > acted + 20; });  // 2 s at 10 Hz
+  flooding = false;
+  flood.join();
+  EXPECT_TRUE(commanded);
+  EXPECT_GT(sent.load(), 1000);
+  EXPECT_EQ(n.node->stats().holds, holds) << "last status: " << n.status();
+}
+
 TEST(PolicyNode, ANewGoalResetsThePolicysMemory) {
   NodeUnderTest n("goal");
   FakeRobot robot(n.settings, 240, 135);
