@@ -4,11 +4,11 @@ include(${CycloneDDS_DIR}/idlc/Generate.cmake OPTIONAL RESULT_VARIABLE _idlc_gen
 set(_idl ${CMAKE_CURRENT_SOURCE_DIR}/idl)
 idlc_generate(TARGET apnav_ros_msgs
               FILES ${_idl}/builtin_interfaces.idl ${_idl}/std_msgs.idl ${_idl}/geometry_msgs.idl
-                    ${_idl}/sensor_msgs.idl ${_idl}/nav_msgs.idl
+                    ${_idl}/sensor_msgs.idl ${_idl}/nav_msgs.idl ${_idl}/rmw_dds_common.idl
               INCLUDES ${_idl}
               DEFAULT_EXTENSIBILITY final
               WARNINGS no-implicit-extensibility)
-add_library(apnav_dds SHARED src/dds.cpp src/ros_convert.cpp src/policy_node.cpp src/sim_node.cpp)
+add_library(apnav_dds SHARED src/dds.cpp src/discovery.cpp src/ros_convert.cpp src/policy_node.cpp src/sim_node.cpp)
 add_library(apnav::dds ALIAS apnav_dds)
 target_include_directories(apnav_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc apnav_ros_msgs PRIVATE fmt::fmt)

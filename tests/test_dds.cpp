@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "apnav/dds/dds.hpp"
+#include "apnav/dds/discovery.hpp"
+#include "rmw_dds_common.h"
 #include "apnav/dds/ros_convert.hpp"
 #include "apnav/error.hpp"
 
@@ -456,4 +458,73 @@ TEST(DdsTypes, APeerWhoseMemberIsNamedOtherwiseDoesNotMatch) {
   EXPECT_EQ(r.matched(), 0);
   EXPECT_THAT(said, ::testing::Not(HasSubstr("matched")));
   std::remove(out.c_str());
+}
+
+// ---------------------------------------------------------------- the ROS 2 graph (ros_discovery_info)
+namespace {
+template <class Info>
+void expect_announcement(D::GraphLayout layout, std::size_t gid_size) {
+  D::Domain a(39), b(39);  // two participants: the node's, and a ROS 2 tool's
+  D::Reader<std_msgs_msg_dds__String_> r(a, "/graph_test/in");
+  D::Writer<std_msgs_msg_dds__String_> w(a, "/graph_test/out");
+  const auto g = D::announce_node(a, layout == D::GraphLayout::kHumble ? "humble" : "jazzy", "probe_node", "/graph_test",
+                                  {r.entity()}, {w.entity()});
+  // The tool's side, as rmw_cyclonedds reads it: same topic and type names, keep-all, transient local
+  // (so an announcement made before the tool started still arrives).
+  const dds_entity_t topic =
+      D::check(dds_create_topic(b.participant(), D::GraphAnnouncer::descriptor(layout), "ros_discovery_info", nullptr, nullptr), "topic");
+  char type_name[128] = {};
+  dds_get_type_name(topic, type_name, sizeof type_name);
+  EXPECT_STREQ(type_name, "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
+  dds_qos_t* q = D::graph_qos(true);
+  const dds_entity_t reader = D::check(dds_create_reader(b.participant(), topic, q, nullptr), "reader");
+  dds_delete_qos(q);
+  bool got = false;
+  for (int i = 0; i < 100 && !got; ++i) {
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info[1];
+    if (dds_take(reader, samples, info, 1, 1) > 0 && info[0].valid_data) {
+      const auto& m = *static_cast<const Info*>(samples[0]);
+      EXPECT_EQ(sizeof m.gid_.data_, gid_size);
+      const auto participant = D::entity_gid(a.participant(), gid_size);
+      EXPECT_EQ(std::vector<std::uint8_t>(m.gid_.data_, m.gid_.data_ + gid_size), participant);
+      dds_guid_t guid{};
+      dds_get_guid(a.participant(), &guid);
+      EXPECT_EQ(std::memcmp(m.gid_.data_, guid.v, 16), 0) << "the GID is the participant's GUID";
+      for (std::size_t k = 16; k < gid_size; ++k) EXPECT_EQ(m.gid_.data_[k], 0u) << "padding";
+      ASSERT_EQ(m.node_entities_info_seq_._length, 1u);
+      const auto& node = m.node_entities_info_seq_._buffer[0];
+      EXPECT_STREQ(node.node_name_, "probe_node");
+      EXPECT_STREQ(node.node_namespace_, "/graph_test");
+      ASSERT_EQ(node.reader_gid_seq_._length, 1u);
+      ASSERT_EQ(node.writer_gid_seq_._length, 1u);
+      const auto& rg = node.reader_gid_seq_._buffer[0].data_;
+      const auto& wg = node.writer_gid_seq_._buffer[0].data_;
+      EXPECT_EQ(std::vector<std::uint8_t>(rg, rg + gid_size), D::entity_gid(r.entity(), gid_size));
+      EXPECT_EQ(std::vector<std::uint8_t>(wg, wg + gid_size), D::entity_gid(w.entity(), gid_size));
+      got = true;
+      dds_return_loan(reader, samples, 1);
+    } else {
+      usleep(50000);
+    }
+  }
+  EXPECT_TRUE(got) << "no ros_discovery_info sample within 5 s";
+  // The participant carries rmw's user data.
+  dds_qos_t* pq = dds_create_qos();
+  dds_get_qos(a.participant(), pq);
+  void* ud = nullptr;
+  size_t n = 0;
+  ASSERT_TRUE(dds_qget_userdata(pq, &ud, &n));
+  EXPECT_EQ(std::string(static_cast<const char*>(ud), n), "enclave=/;");
+  dds_free(ud);
+  dds_delete_qos(pq);
+  dds_delete(reader);
+  dds_delete(topic);
+}
+}  // namespace
+
+TEST(RosGraph, ANodeIsAnnouncedAsRmwCycloneddsAnnouncesItInBothLayouts) {
+  expect_announcement<apnav_rmw_iron_ParticipantEntitiesInfo_>(D::GraphLayout::kIron, 16);
+  expect_announcement<apnav_rmw_humble_ParticipantEntitiesInfo_>(D::GraphLayout::kHumble, 24);
+  EXPECT_THAT([] { D::graph_layout("foxy"); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("ros_distro 'foxy'")));
 }

@@ -57,7 +57,13 @@ Domain::Domain(int domain_id, const std::string& config) : domain_id_(domain_id)
   if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET)
     throw Error("DDS: cannot create domain " + std::to_string(domain_id) + " with the given configuration: " + dds_strretcode(domain_));
   if (domain_ < 0) domain_ = 0;
-  participant_ = check(dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr), "participant");
+  // rmw_cyclonedds' participant user data: the graph groups participants by their enclave.
+  dds_qos_t* qos = dds_create_qos();
+  static constexpr char kUserData[] = "enclave=/;";
+  dds_qset_userdata(qos, kUserData, sizeof kUserData - 1);
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos, nullptr);
+  dds_delete_qos(qos);
+  check(participant_, "participant");
 }
 
 Domain::~Domain() {

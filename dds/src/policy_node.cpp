@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "apnav/dds/discovery.hpp"
 #include "apnav/dds/nodes.hpp"
 #include "apnav/dds/ros_convert.hpp"
 #include "apnav/error.hpp"
@@ -64,6 +65,10 @@ struct PolicyNode::Impl {
     waitset.attach(depth);
     waitset.attach(joints);
     waitset.attach(goal);
+    std::vector<dds_entity_t> readers{odom.entity(), depth.entity(), joints.entity(), goal.entity()};
+    if (local_map) readers.push_back(local_map->entity());
+    graph = announce_node(domain, s.ros_distro, "apnav_policy", s.ros_namespace, readers,
+                          {velocity.entity(), camera.entity(), status.entity()});
   }
 
   void drop(InputCounters& c, bool oversized, const std::string& reason) {
@@ -295,6 +300,7 @@ struct PolicyNode::Impl {
   Writer<sensor_msgs_msg_dds__JointState_> camera;
   Writer<std_msgs_msg_dds__String_> status;
   WaitSet waitset;
+  std::unique_ptr<GraphAnnouncer> graph;  // the node in the ROS 2 graph (ros_discovery_info)
 
   Latest<VehicleState> odom_in;
   Latest<std::vector<float>> depth_in;

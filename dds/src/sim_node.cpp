@@ -6,6 +6,7 @@
 #include <memory>
 #include <thread>
 
+#include "apnav/dds/discovery.hpp"
 #include "apnav/dds/nodes.hpp"
 #include "apnav/dds/ros_convert.hpp"
 #include "apnav/error.hpp"
@@ -37,6 +38,8 @@ struct SimNode::Impl {
         has_depth(!env.env(0).perception.depth.metres.empty()) {
     waitset.attach(velocity);
     waitset.attach(camera);
+    graph = announce_node(domain, s.ros_distro, "apnav_sim", s.ros_namespace, {velocity.entity(), camera.entity()},
+                          {odom.entity(), depth.entity(), joints.entity(), goal.entity()});
   }
 
   static std::unique_ptr<TrajectoryWriter> make_trajectory(const Options& o) {
@@ -195,6 +198,7 @@ struct SimNode::Impl {
   Reader<geometry_msgs_msg_dds__TwistStamped_> velocity;
   Reader<sensor_msgs_msg_dds__JointState_> camera;
   WaitSet waitset;
+  std::unique_ptr<GraphAnnouncer> graph;  // the node in the ROS 2 graph (ros_discovery_info)
   DepthEncoding encoding;
   bool has_depth;
   Stamp episode_stamp{};

@@ -100,6 +100,8 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
   void write(const T& sample) { check(dds_write(writer_, &sample), "write on " + topic_name_); }
+  /// The DDS entity (for its GUID in the ROS 2 graph).
+  [[nodiscard]] dds_entity_t entity() const { return writer_; }
   /// Readers currently matched (discovery is asynchronous).
   [[nodiscard]] int matched() const {
     dds_publication_matched_status_t st{};
@@ -161,6 +163,8 @@ class Reader {
   bool wait(double timeout_s) {
     return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9)) > 0;
   }
+  /// The DDS entity (for its GUID in the ROS 2 graph).
+  [[nodiscard]] dds_entity_t entity() const { return reader_; }
   /// The read condition (for a WaitSet over several readers).
   [[nodiscard]] dds_entity_t condition() const { return condition_; }
   [[nodiscard]] int matched() const {

@@ -111,6 +111,7 @@ struct NodeSettings {
   int domain_id = 0;
   std::string dds_config;
   std::string ros_namespace;
+  std::string ros_distro = "jazzy";
   std::vector<std::string> camera_joints = {"camera_pitch_joint", "camera_yaw_joint"};
   TopicNames topics;
   NodeQos qos;
@@ -122,6 +123,10 @@ struct NodeSettings {
     a("domain_id", domain_id, "DDS domain (ROS_DOMAIN_ID)", between(0, 232));
     a("dds_config", dds_config, "Cyclone DDS XML file or text; empty: apnav's loopback-only configuration");
     a("namespace", ros_namespace, "prefix of every topic (e.g. /drone1); empty: none");
+    a("ros_distro", ros_distro,
+      "the ROS 2 distribution whose graph lists the node (ros_discovery_info's layout: humble, or iron and after); "
+      "none: not announced",
+      one_of({"humble", "iron", "jazzy", "kilted", "rolling", "none"}));
     a("camera_joints", camera_joints, "names of the camera's pitch and yaw joints in JointState messages");
     a("topics", topics, "topic names");
     a("qos", qos, "quality of service per topic group");
