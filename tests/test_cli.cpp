@@ -135,7 +135,7 @@ TEST(Cli, NodeSettingsAreStrictAndPrintable) {
   EXPECT_THAT(r.output, HasSubstr("/nonexistent/policy.pt: no such file"));
   r = run_apnav("node sim " + base + " --print-settings --domain 5 -n topics.odometry=/drone1/odom");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_THAT(r.output, AllOf(HasSubstr("domain_id: 5"), HasSubstr("odometry: /drone1/odom"), HasSubstr("max_input_age_s: 0.3")));
+  EXPECT_THAT(r.output, AllOf(HasSubstr("domain_id: 5"), HasSubstr("odometry: /drone1/odom"), HasSubstr("max_input_age_s: 0.25")));
 }
 
 TEST(Cli, PolicyAverageOfTheShippedPolicyWithItselfIsAPolicy) {
