@@ -39,7 +39,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("scenario", o->scenario, "scenario YAML file")->required();
   cmd->add_option("--policy", o->policy,
                   "policy plugin: hover, random or any policy plugin name (default: the scenario's policy)");
-  cmd->add_option("--steps", o->steps, "control steps to simulate")->check(CLI::Range(1, 100000000));
+  auto* steps_opt = cmd->add_option("--steps", o->steps,
+                                    "control steps to simulate (default 100; with --episodes: until they are done)")
+                       ->check(CLI::Range(1, 100000000));
   cmd->add_option("--envs", o->envs, "number of environments (default: env.num_envs)")->check(CLI::Range(1, 65536));
   cmd->add_option("--threads", o->threads, "worker threads (default: env.threads; never more than the cores)")
       ->check(CLI::Range(0, 1024));
@@ -57,7 +59,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--frame-steps", o->frame_steps, "control steps whose frames --save-frames writes (after the step)")
       ->delimiter(',');
   cmd->add_option("--frame-envs", o->frame_envs, "environments whose frames --save-frames writes")->delimiter(',');
-  cmd->callback([o, &g] {
+  cmd->callback([o, steps_opt, &g] {
     auto registry = make_registry(g);
     Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
     if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
@@ -80,6 +82,9 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     opts.num_envs = o->envs;
     opts.threads = o->threads;
     opts.episode_limit = o->episodes;
+    // --episodes alone runs until they are done; with --steps too, the steps may end it first (said below).
+    const bool steps_given = steps_opt->count() > 0;
+    if (o->episodes > 0 && !steps_given) o->steps = 100000000;
     if (trajectory) trajectory->attach(opts);
     VecEnv env(scenario, robot, opts);
     const int n = env.num_envs();
@@ -169,6 +174,10 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     std::cout << fmt::format("episodes finished: {}  success {}  crash {}  timeout {}\n", episodes,
                              counts[static_cast<int>(Outcome::kSuccess)], counts[static_cast<int>(Outcome::kCrash)],
                              counts[static_cast<int>(Outcome::kTimeout)]);
+    if (o->episodes > 0 && episodes < o->episodes)
+      std::cout << fmt::format("stopped by --steps {} after {} of the {} episodes asked for (raise --steps, or leave "
+                               "it out to run until they are done)\n",
+                               o->steps, episodes, o->episodes);
     if (episodes > 0) {
       std::cout << fmt::format("rates: success {:.1f} %  crash {:.1f} %  timeout {:.1f} %\n",
                                100.0 * counts[static_cast<int>(Outcome::kSuccess)] / episodes,

@@ -425,3 +425,13 @@ TEST(Cli, CheckBindsThePluginsToTheRobot) {
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_THAT(ok.output, HasSubstr("simulation: ok (observation 84 values + the 21^3 grid)"));
 }
+
+TEST(Cli, RunEpisodesRunsUntilTheyAreDoneOrSaysWhatStoppedIt) {
+  const std::string base = std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --envs 4 --episodes 6";
+  auto all = run_apnav("run " + base);  // 6 hover episodes of 100 steps on 4 envs: more than 100 steps
+  EXPECT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_THAT(all.output, HasSubstr("episodes finished: 6 "));
+  auto cut = run_apnav("run " + base + " --steps 20");
+  EXPECT_EQ(cut.exit_code, 0) << cut.output;
+  EXPECT_THAT(cut.output, HasSubstr("stopped by --steps 20 after 0 of the 6 episodes asked for"));
+}
