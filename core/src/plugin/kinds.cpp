@@ -29,7 +29,11 @@ std::mutex& kinds_mutex() {
 }
 }  // namespace
 
-const std::vector<PluginKind>& plugin_kinds() { return kinds_table(); }
+// A copy taken under the lock: register_plugin_kind may grow the table on another thread.
+std::vector<PluginKind> plugin_kinds() {
+  std::lock_guard lock(kinds_mutex());
+  return kinds_table();
+}
 
 void register_plugin_kind(std::string name, std::string description) {
   std::lock_guard lock(kinds_mutex());

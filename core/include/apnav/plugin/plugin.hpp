@@ -70,7 +70,7 @@ struct PluginKind {
 
 /// The kinds the host accepts: world, dynamics, controller, actuator, sensor, mapping, reward,
 /// action_filter, encoder, policy, plus any added with register_plugin_kind().
-const std::vector<PluginKind>& plugin_kinds();
+std::vector<PluginKind> plugin_kinds();
 /// Adds a kind (an application embedding apnav may define its own stages). Idempotent.
 void register_plugin_kind(std::string name, std::string description);
 [[nodiscard]] bool is_plugin_kind(std::string_view name);

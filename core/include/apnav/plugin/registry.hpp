@@ -1,6 +1,7 @@
 // Finds plugin libraries on the search path, checks their descriptors and creates plugins by name.
 #pragma once
 
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -67,7 +68,7 @@ class PluginRegistry {
   /// rejected libraries when `name` is unknown.
   [[nodiscard]] const PluginInfo& get(std::string_view name) const;
 
-  [[nodiscard]] const std::vector<PluginInfo>& plugins() const { return plugins_; }
+  [[nodiscard]] const std::deque<PluginInfo>& plugins() const { return plugins_; }
   [[nodiscard]] const std::vector<RejectedLibrary>& rejected() const { return rejected_; }
   [[nodiscard]] const std::vector<std::filesystem::path>& search_path() const { return search_path_; }
 
@@ -93,7 +94,7 @@ class PluginRegistry {
  private:
   [[noreturn]] static void throw_not_implementing(const PluginInfo& info, std::string_view kind,
                                                   const std::string& key_path);
-  std::vector<PluginInfo> plugins_;
+  std::deque<PluginInfo> plugins_;  // a deque: load_library hands out references that later loads keep valid
   std::vector<RejectedLibrary> rejected_;
   std::vector<std::filesystem::path> search_path_;
 };
