@@ -70,3 +70,18 @@ if(Torch_FOUND)
 else()
   message(WARNING "LibTorch not found: fuzz_policy is not built")
 endif()
+
+# ROS 2 message conversions: the types idlc generates from dds/idl/ (the same as the build's).
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  include(${CycloneDDS_DIR}/idlc/Generate.cmake)
+  set(IDL ${APNAV_ROOT}/dds/idl)
+  idlc_generate(TARGET fuzz_ros_msgs
+                FILES ${IDL}/builtin_interfaces.idl ${IDL}/std_msgs.idl ${IDL}/geometry_msgs.idl ${IDL}/sensor_msgs.idl
+                      ${IDL}/nav_msgs.idl ${IDL}/rmw_dds_common.idl
+                INCLUDES ${IDL} DEFAULT_EXTENSIBILITY final WARNINGS no-implicit-extensibility)
+  apnav_fuzzer(fuzz_ros_messages SOURCES ${APNAV_ROOT}/dds/src/ros_convert.cpp LIBS fuzz_ros_msgs CycloneDDS::ddsc)
+  target_include_directories(fuzz_ros_messages PRIVATE ${APNAV_ROOT}/dds/include)
+else()
+  message(WARNING "Cyclone DDS not found: fuzz_ros_messages is not built")
+endif()

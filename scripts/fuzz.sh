@@ -3,13 +3,13 @@
 # each for SECONDS (default 60) on its committed seed corpus (fuzz/corpus/NAME) plus the corpus it
 # grows (build-fuzz/corpus/NAME, not committed): memory limit 2 GB, 10 s per input, leaks checked.
 # A finding stops the run with its input in build-fuzz/findings/; keep it as a regression test.
-#   scripts/fuzz.sh [SECONDS] [NAME ...]      NAME: scenario urdf mesh policy (default: all)
+#   scripts/fuzz.sh [SECONDS] [NAME ...]      NAME: scenario urdf mesh policy ros_messages (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 [[ $# -gt 0 ]] && shift
 names=("$@")
-(( ${#names[@]} )) || names=(scenario urdf mesh policy)
+(( ${#names[@]} )) || names=(scenario urdf mesh policy ros_messages)
 bash scripts/install-deps.sh > /dev/null
 if ! command -v clang++ > /dev/null; then  # clang (with libFuzzer) is needed here only, not by the build
   SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO=sudo
@@ -25,7 +25,7 @@ export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
 for n in "${names[@]}"; do
-  [[ -x build-fuzz/fuzz_$n ]] || { echo "fuzz.sh: no harness '$n' (scenario urdf mesh policy)" >&2; exit 2; }
+  [[ -x build-fuzz/fuzz_$n ]] || { echo "fuzz.sh: no harness '$n' (scenario urdf mesh policy ros_messages)" >&2; exit 2; }
   mkdir -p "build-fuzz/corpus/$n"
   echo "== fuzz_$n: $seconds s"
   if ! build-fuzz/fuzz_$n -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 \
