@@ -323,11 +323,12 @@ void VecEnv::compute_reward(Env& e, bool first_step) {
 }
 
 void VecEnv::step(std::span<const float> raw_actions) {
-  if (raw_actions.size() != envs_.size() * 6)
-    throw Error("VecEnv::step: expected " + std::to_string(envs_.size() * 6) + " action values, got " +
+  constexpr auto kDim = static_cast<std::size_t>(kActionDim);
+  if (raw_actions.size() != envs_.size() * kDim)
+    throw Error("VecEnv::step: expected " + std::to_string(envs_.size() * kDim) + " action values, got " +
                 std::to_string(raw_actions.size()));
   pool_.parallel_for(num_envs(), [&](int i) {
-    step_env(envs_[static_cast<std::size_t>(i)], raw_actions.subspan(static_cast<std::size_t>(i) * 6, 6), nullptr);
+    step_env(envs_[static_cast<std::size_t>(i)], raw_actions.subspan(static_cast<std::size_t>(i) * kDim, kDim), nullptr);
   });
   finish_step();
 }
