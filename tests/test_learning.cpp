@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -477,6 +478,50 @@ TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   other.out = t.dir.path() / "missing";
   other.init = t.dir.path() / "nope.pt";
   EXPECT_THAT([&] { L::train_policy(other); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("nope.pt: policy file not found")));
+}
+
+namespace {
+// In a child: train under a file-size limit that the text files fit and the checkpoint does not,
+// as a disk that fills while the checkpoint is written. Its exit code tells what happened: 0 = a
+// clear error naming the file and no temporary file left; 2 = another message; 3 = no error; 4 = a
+// temporary file left behind.
+[[noreturn]] void train_until_the_disk_fills(SmallTaskRun& t, std::uint64_t limit) {
+  ::signal(SIGXFSZ, SIG_IGN);
+  const rlimit lim{limit, limit};
+  ::setrlimit(RLIMIT_FSIZE, &lim);
+  L::TrainRequest req = t.request();
+  req.max_iterations = 2;
+  try {
+    L::train_policy(req);
+  } catch (const apnav::Error& e) {
+    const std::string what = e.what();
+    bool tmp_left = false;
+    for (const auto& f : fs::recursive_directory_iterator(req.out)) tmp_left = tmp_left || f.path().extension() == ".tmp";
+    // A policy or checkpoint file of the run, named, its previous version kept.
+    const bool named = what.rfind(req.out.string(), 0) == 0 && what.find(".pt: cannot write (File too large); the previous file") != std::string::npos;
+    std::exit(named && !tmp_left ? 0 : (named ? 4 : 2));
+  }
+  std::exit(3);
+}
+}  // namespace
+
+TEST(Train, ADiskThatFillsWhileACheckpointIsWrittenEndsInAnErrorNotAnAbort) {
+  // The child re-executes this test alone: a fork of a process whose LibTorch threads ran hangs in them.
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  SmallTaskRun sizes;
+  {
+    L::TrainRequest req = sizes.request();
+    req.max_iterations = 1;
+    L::train_policy(req);
+  }
+  std::uintmax_t text = 0;
+  for (const char* f : {"scenario.yaml", "train.yaml", "metrics.csv"})
+    text = std::max(text, fs::file_size(sizes.dir.path() / "run" / f));
+  const std::uintmax_t checkpoint = fs::file_size(sizes.dir.path() / "run" / "checkpoint_latest.pt");
+  const std::uint64_t limit = text + 4096;
+  ASSERT_GT(checkpoint, limit) << "the checkpoint must be the file that does not fit";
+  SmallTaskRun t;
+  EXPECT_EXIT(train_until_the_disk_fills(t, limit), ::testing::ExitedWithCode(0), "");
 }
 
 TEST(Train, SnapshotsKeepThePolicyOfEveryNthIteration) {
