@@ -5,10 +5,14 @@
 // --fast-only: the fast setup's lines alone, two minutes instead of seven)
 #include <malloc.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -152,6 +156,50 @@ EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, 
   return e;
 }
 
+/// `mpirun -np RANKS apnav train` of the fast recipe with large batches (128 envs in all, split over
+/// the ranks: the same global batch), 10 iterations; mean over iterations 2-9 from metrics.csv.
+EndToEnd mpi_rate(int ranks, const fs::path& scenario, const std::vector<std::string>& sets, const fs::path& out) {
+  fs::remove_all(out);
+  std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
+                    "OMPI_MCA_btl_vader_single_copy_mechanism=none mpirun --bind-to none -np " + std::to_string(ranks) + " " APNAV_CLI
+                    " train " + scenario.string() + " --set 'policy=~'";
+  for (const auto& x : sets) cmd += " --set " + x;
+  cmd += " --config " + std::string(APNAV_SOURCE_DIR) + "/configs/train/active_grid_nt_fast_large_batch.yaml -t num_envs=" +
+         std::to_string(128 / ranks) + " -t warm_start.iterations=0 -t checkpoint_every=1000 --iterations 10 -q --out " +
+         out.string() + " > " + (out.string() + ".log") + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("mpirun failed: " + cmd + " (see " + out.string() + ".log)");
+  std::ifstream in(out / "metrics.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
+  }
+  auto column = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  EndToEnd e;
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    const int it = std::stoi(f[0]);
+    if (it == 1 || it == 10) continue;
+    e.steps_per_s += std::stod(f[column("env_steps_per_s")]);
+    e.collect_s += std::stod(f[column("collect_s")]);
+    e.learn_s += std::stod(f[column("learn_s")]);
+    ++n;
+  }
+  if (n == 0) throw std::runtime_error(out.string() + "/metrics.csv: no iterations to measure");
+  const double per_2048 = 2048.0 / (128.0 / ranks * 32);  // rank 0's stage times, per 2,048 of its steps
+  e.steps_per_s /= n;
+  e.collect_s *= per_2048 / n;
+  e.learn_s *= per_2048 / n;
+  return e;
+}
+
 }  // namespace
 
 int run(int argc, char** argv);
@@ -170,16 +218,18 @@ int run(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   const fs::path src = APNAV_SOURCE_DIR;
   fs::path file = src / "configs/variants/active_grid_nt.yaml";
-  bool fast_only = false;
+  bool fast_only = false, mpi_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
-      std::printf("usage: bench_train [SCENARIO] [--fast-only]\n"
+      std::printf("usage: bench_train [SCENARIO] [--fast-only] [--mpi-only]\n"
                   "  SCENARIO     scenario to measure (default configs/variants/active_grid_nt.yaml)\n"
-                  "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n");
+                  "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n"
+                  "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n");
       return 0;
     }
     if (arg == "--fast-only") fast_only = true;
+    else if (arg == "--mpi-only") mpi_only = true;
     else if (!arg.empty() && arg[0] == '-') throw std::runtime_error("unknown option '" + arg + "' (see --help)");
     else file = arg;
   }
@@ -193,6 +243,24 @@ int run(int argc, char** argv) {
   const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
                                               "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2",
                                               "mapping.reference_map.pixel_stride=2"};
+  auto mpi_lines = [&] {
+    if (std::system("command -v mpirun > /dev/null") != 0) {
+      std::printf("data-parallel (mpirun): not measured, mpirun not found (openmpi-bin)\n");
+      return;
+    }
+    for (int ranks : {1, 2}) {
+      const auto e = mpi_rate(ranks, file, fast_sets, tmp / ("run_mpi" + std::to_string(ranks)));
+      std::printf("data-parallel, mpirun --bind-to none -np %d (fast setup, large batch: 128 envs in all, %d per rank, %d thread%s each): "
+                  "%.0f env steps/s (rank 0: collect %.2f s, learn %.2f s per 2048 of its steps)\n",
+                  ranks, 128 / ranks, std::max(1, apnav::ThreadPool::hardware_threads() / ranks),
+                  apnav::ThreadPool::hardware_threads() / ranks > 1 ? "s" : "", e.steps_per_s, e.collect_s, e.learn_s);
+    }
+  };
+  if (mpi_only) {
+    mpi_lines();
+    fs::remove_all(tmp);
+    return 0;
+  }
   apnav::learning::TrainSettings s;
   s.num_envs = 64;
   s.rollout = 32;
@@ -241,6 +309,7 @@ int run(int argc, char** argv) {
     std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core\n",
                 env_step_ms(file, fast_sets, reg, robot, 40, &large_env));
     fast_end_to_end();
+    mpi_lines();
     inference(tmp / "run_fast_lb/policy.pt", fast_sets, "the shipped recipe's network, grid 8/16/16, batch 32", large_env);
     std::printf("threads: %d (envs and LibTorch together never exceed the cores)\n", apnav::ThreadPool::hardware_threads());
     fs::remove_all(tmp);
@@ -304,6 +373,7 @@ int run(int argc, char** argv) {
                 mode, e.steps_per_s, e.collect_s, e.learn_s);
   }
   fast_end_to_end();
+  mpi_lines();
   {
     s.mode = "ppo";
     const auto e = train_rate(file, dce_sets, reg, robot, s, tmp / "run_dce");

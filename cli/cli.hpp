@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "apnav/communicator.hpp"
 #include "apnav/plugin/registry.hpp"
 
 namespace apnav::cli {
@@ -20,6 +22,12 @@ struct GlobalOptions {
 
 /// Builds the registry from --plugin-path, APNAV_PLUGIN_PATH and the built-in plugin directory.
 std::unique_ptr<PluginRegistry> make_registry(const GlobalOptions& g);
+
+/// MPI_COMM_WORLD when an MPI launcher started this process (mpirun, srun), else the one process.
+std::shared_ptr<Communicator> job_communicator();
+/// Runs `body`; with several ranks an error on one ends them all (MPI_Abort) after its message,
+/// where the others would wait for it in a collective.
+void run_on_ranks(Communicator& comm, const std::function<void()>& body);
 
 /// Each verb adds its subcommand; the callback runs it and may throw apnav::Error.
 void add_plugins_command(CLI::App& app, const GlobalOptions& g);

@@ -3,19 +3,11 @@
 // 0 writes the summary: the same files as one process for the same seed.
 #include <fmt/format.h>
 
-#include <cstdlib>
 #include <iostream>
 
 #include "apnav/error.hpp"
 #include "apnav/eval/evaluation.hpp"
 #include "cli.hpp"
-
-#ifdef APNAV_WITH_MPI
-// The C API only: the deprecated C++ bindings need a library apnav does not link.
-#define OMPI_SKIP_MPICXX 1
-#define MPICH_SKIP_MPICXX 1
-#include <mpi.h>
-#endif
 
 namespace apnav::cli {
 namespace {
@@ -33,11 +25,6 @@ std::filesystem::path find_data(const std::string& value, const std::vector<std:
       tried += (tried.empty() ? "" : ", ") + candidate.string();
     }
   throw Error("'" + value + "': not found (tried " + tried + ")");
-}
-
-bool under_mpirun() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
-         std::getenv("PMIX_RANK") != nullptr;
 }
 
 }  // namespace
@@ -82,46 +69,21 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
     o.progress = !x->no_progress;
     auto registry = make_registry(g);
 
-    int rank = 0, ranks = 1;
-#ifdef APNAV_WITH_MPI
-    const bool mpi = under_mpirun();
-    if (mpi) {
-      MPI_Init(nullptr, nullptr);
-      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-      MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-    }
-    auto fail_all = [&](const std::exception& e) {
-      std::cerr << "apnav: error: " << e.what() << "\n";
-      if (mpi) MPI_Abort(MPI_COMM_WORLD, 1);
-      std::exit(1);
-    };
-#else
-    if (under_mpirun()) throw Error("this apnav was built without MPI; rebuild with Open MPI installed");
-    auto fail_all = [](const std::exception& e) -> void { throw Error(e.what()); };
-#endif
-    o.rank = rank;
-    o.ranks = ranks;
-    if (rank != 0) o.progress = false;
-    try {
-      if (ranks > 1 && rank == 0) eval::prepare(o);
-#ifdef APNAV_WITH_MPI
-      if (mpi) MPI_Barrier(MPI_COMM_WORLD);
-#endif
+    auto comm = job_communicator();
+    o.rank = comm->rank();
+    o.ranks = comm->size();
+    if (o.rank != 0) o.progress = false;
+    run_on_ranks(*comm, [&] {
+      if (o.ranks > 1 && o.rank == 0) eval::prepare(o);
+      comm->barrier();
       eval::run(o, *registry);
-#ifdef APNAV_WITH_MPI
-      if (mpi) MPI_Barrier(MPI_COMM_WORLD);
-#endif
-      if (rank == 0) {
+      comm->barrier();
+      if (o.rank == 0) {
         std::cout << eval::summarize(o);
         std::cout << fmt::format("results: {}/summary.json, {}/episodes.csv, {}/table.md\n", o.out.string(), o.out.string(),
                                  o.out.string());
       }
-    } catch (const std::exception& e) {
-      fail_all(e);
-    }
-#ifdef APNAV_WITH_MPI
-    if (mpi) MPI_Finalize();
-#endif
+    });
   });
 }
 

@@ -56,6 +56,8 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
       return;
     }
     if (o->out.empty()) throw ConfigError("train: --out is required (the run directory)");
+    auto comm = job_communicator();  // under mpirun: data-parallel over the ranks
+    req.comm = comm.get();
     auto registry = make_registry(g);
     Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
     if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
@@ -73,8 +75,10 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     req.progress = !o->quiet;
     req.snapshot_every = o->snapshots;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto r = learning::train_policy(req);
+    learning::TrainResult r;
+    run_on_ranks(*comm, [&] { r = learning::train_policy(req); });
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!comm->is_root()) return;
     std::cout << fmt::format("{} iterations, {} env steps ({:.1f} s in this call); best success over a window {:.1f} %\n"
                              "policy: {}\n",
                              r.iterations, r.env_steps, sec, 100.0 * std::max(0.0, r.best_success), r.policy.string());

@@ -3,6 +3,7 @@ add_library(apnav_core SHARED
   src/files.cpp
   src/memory.cpp
   src/isolated.cpp
+  src/communicator.cpp
   src/config/node.cpp
   src/config/yaml.cpp
   src/config/archive.cpp
@@ -40,6 +41,17 @@ target_compile_options(apnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict
 target_link_libraries(apnav_core
   PUBLIC Threads::Threads Eigen3::Eigen fmt::fmt
   PRIVATE OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model apnav_tinyxml assimp::assimp fcl embree ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
+
+# libapnav_mpi: apnav::Communicator over MPI_COMM_WORLD (data-parallel training, sharded evaluation).
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  add_library(apnav_mpi SHARED src/mpi_communicator.cpp)
+  add_library(apnav::mpi ALIAS apnav_mpi)
+  set_target_properties(apnav_mpi PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_compile_options(apnav_mpi PRIVATE -Wall -Wextra)
+  target_link_libraries(apnav_mpi PUBLIC apnav_core PRIVATE MPI::MPI_C)
+  install(TARGETS apnav_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endif()
 
 install(TARGETS apnav_core EXPORT apnavTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -150,10 +150,7 @@ TEST(Eval, TwoMpiRanksGiveTheSameSummaryAsOneProcess) {
                              " --policy random --set env.episode_timeout_s=3 --no-progress --out ";
   auto one = apnav::test::run_command(std::string(APNAV_CLI) + common + (d.path() / "one").string());
   ASSERT_EQ(one.exit_code, 0) << one.output;
-  const std::string mpirun =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_plm=isolated "
-      "OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 ";
-  auto two = apnav::test::run_command(mpirun + APNAV_CLI + common + (d.path() / "two").string());
+  auto two = apnav::test::run_command(apnav::test::mpirun(2) + APNAV_CLI + common + (d.path() / "two").string());
   ASSERT_EQ(two.exit_code, 0) << two.output;
   EXPECT_EQ(slurp(d.path() / "one" / "summary.json"), slurp(d.path() / "two" / "summary.json"));
   EXPECT_THAT(two.output, HasSubstr("| static_fov |"));

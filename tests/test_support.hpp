@@ -68,6 +68,14 @@ inline CommandResult run_command(const std::string& cmd) {
   return r;
 }
 
+/// `mpirun -np RANKS ` for one machine, as root and in containers (loopback and shared memory only,
+/// no ssh, oversubscription allowed).
+inline std::string mpirun(int ranks) {
+  return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_plm=isolated "
+         "OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np " +
+         std::to_string(ranks) + " ";
+}
+
 /// Runs the apnav CLI built with the tests.
 inline CommandResult run_apnav(const std::string& args) { return run_command(std::string(APNAV_CLI) + " " + args); }
 

@@ -1,6 +1,7 @@
 #include "apnav/thread_pool.hpp"
 
 #include <omp.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <exception>
@@ -9,9 +10,18 @@
 
 namespace apnav {
 
-int ThreadPool::hardware_threads() {
+int ThreadPool::machine_threads() {
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(n);
+}
+
+int ThreadPool::hardware_threads() {
+  // The CPUs this process may run on: fewer than the machine's under taskset, cgroups' cpusets or
+  // an MPI launcher that binds each rank to a core.
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return machine_threads();
 }
 
 ThreadPool::ThreadPool(int threads) {

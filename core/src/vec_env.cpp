@@ -91,6 +91,7 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
       seed_(scenario.spec().seed),
       options_(options),
       pool_(options.threads >= 0 ? options.threads : scenario.spec().env.threads) {
+  if (options_.episode_stride == 0) throw Error("VecEnv: episode_stride must be at least 1");
   world_gen_ = require<WorldGenerator>(scenario, "world");
   dynamics_ = require<Dynamics>(scenario, "dynamics");
   controller_ = require<Controller>(scenario, "controller");
@@ -160,7 +161,8 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
 VecEnv::~VecEnv() = default;
 
 std::pair<std::uint64_t, bool> VecEnv::take_episode() {
-  const std::uint64_t k = next_episode_++;
+  const std::uint64_t k = next_episode_;
+  next_episode_ += options_.episode_stride;
   if (!options_.episode_list.empty())
     return k < options_.episode_list.size() ? std::pair{options_.episode_list[k], true} : std::pair{k, false};
   return {k, options_.episode_limit < 0 || static_cast<std::int64_t>(k) < options_.episode_limit};

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <deque>
 #include <fstream>
+#include <cstring>
 #include <iostream>
 #include <numeric>
 #include <sstream>
@@ -25,7 +26,7 @@
 #include "apnav/thread_pool.hpp"
 #include "compute_threads.hpp"
 #include "policy_file.hpp"
-#include "ppo_loss.hpp"
+#include "ppo_learner.hpp"
 
 namespace apnav::learning {
 namespace fs = std::filesystem;
@@ -55,37 +56,65 @@ double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s) {
 
 namespace {
 
-/// The exploration floor of ppo.min_action_std (0: the network's log-std as it is).
-Tensor floored_log_std(const Tensor& log_std, double min_std) {
-  return min_std > 0.0 ? torch::clamp_min(log_std, std::log(min_std)) : log_std;
-}
-
-/// One rollout: T steps of N envs.
-struct Rollout {
-  Tensor state, grid, actions, expert, log_prob, mu, log_std, values, rewards, dones, h0;
-  Tensor privileged;  ///< T+1 x N x critic inputs (ground truth for an asymmetric critic), or undefined
-  bool imitation = false;
-  int behaviour_iteration = 0;  ///< learner iterations the behaviour policy had seen
-  void allocate(int T, int N, int D, int cells, int gru, int critic_inputs) {
-    state = torch::zeros({T, N, D});
-    if (critic_inputs > 0) privileged = torch::zeros({T + 1, N, critic_inputs});
-    if (cells > 0) grid = torch::zeros({T, N, cells}, torch::kUInt8);
-    actions = torch::zeros({T, N, kActionDim});
-    expert = torch::zeros({T, N, kActionDim});
-    log_prob = torch::zeros({T, N});
-    mu = torch::zeros({T, N, kActionDim});
-    log_std = torch::zeros({T, N, kActionDim});
-    values = torch::zeros({T + 1, N});
-    rewards = torch::zeros({T, N});
-    dones = torch::zeros({T, N}, torch::kUInt8);
-    h0 = torch::zeros({N, gru});
-  }
-};
-
 struct EpisodeStats {
   Outcome outcome;
   double ret;
   std::vector<double> terms;
+  bool own = false;  ///< no imitation step in it
+};
+
+/// Episodes as bytes for the ranks' exchange: outcome, return, own, terms... per episode.
+std::string pack_episodes(const std::vector<EpisodeStats>& eps) {
+  std::vector<double> v;
+  for (const auto& e : eps) {
+    v.insert(v.end(), {static_cast<double>(e.outcome), e.ret, e.own ? 1.0 : 0.0, static_cast<double>(e.terms.size())});
+    v.insert(v.end(), e.terms.begin(), e.terms.end());
+  }
+  return {reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double)};
+}
+
+std::vector<EpisodeStats> unpack_episodes(const std::string& bytes) {
+  std::vector<double> v(bytes.size() / sizeof(double));
+  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(double));
+  std::vector<EpisodeStats> eps;
+  for (std::size_t i = 0; i + 4 <= v.size();) {
+    EpisodeStats e{static_cast<Outcome>(static_cast<int>(v[i])), v[i + 1], {}, v[i + 2] != 0.0};
+    const auto n = static_cast<std::size_t>(v[i + 3]);
+    e.terms.assign(v.begin() + static_cast<std::ptrdiff_t>(i + 4), v.begin() + static_cast<std::ptrdiff_t>(i + 4 + n));
+    eps.push_back(std::move(e));
+    i += 4 + n;
+  }
+  return eps;
+}
+
+/// What a rank of a data-parallel run keeps of its own in a checkpoint: where its episode stream
+/// is, and its generators' states.
+struct RankState {
+  std::uint64_t next_episode = 0;
+  Tensor generator, learn_generator;
+  [[nodiscard]] std::string pack() const {
+    auto g = generator.contiguous(), l = learn_generator.contiguous();
+    const std::uint64_t ng = static_cast<std::uint64_t>(g.numel());
+    std::string b(reinterpret_cast<const char*>(&next_episode), sizeof next_episode);
+    b.append(reinterpret_cast<const char*>(&ng), sizeof ng);
+    b.append(reinterpret_cast<const char*>(g.data_ptr<std::uint8_t>()), static_cast<std::size_t>(g.numel()));
+    b.append(reinterpret_cast<const char*>(l.data_ptr<std::uint8_t>()), static_cast<std::size_t>(l.numel()));
+    return b;
+  }
+  static RankState unpack(const std::string& b) {
+    RankState r;
+    std::uint64_t ng = 0;
+    if (b.size() < 16) throw std::runtime_error("rank state of " + std::to_string(b.size()) + " bytes");
+    std::memcpy(&r.next_episode, b.data(), 8);
+    std::memcpy(&ng, b.data() + 8, 8);
+    if (ng > b.size() - 16) throw std::runtime_error("rank state: generator of " + std::to_string(ng) + " bytes");
+    auto bytes = [&](std::size_t at, std::size_t n) {
+      return torch::from_blob(const_cast<char*>(b.data() + at), {static_cast<std::int64_t>(n)}, torch::kUInt8).clone();
+    };
+    r.generator = bytes(16, ng);
+    r.learn_generator = bytes(16 + ng, b.size() - 16 - ng);
+    return r;
+  }
 };
 
 double denormalize(const RunningNormImpl& n, double v) { return v * std::sqrt(n.var.item<double>() + n.eps_) + n.mean.item<double>(); }
@@ -165,19 +194,13 @@ std::string format_duration(double s) {
 
 class Trainer {
  public:
-  explicit Trainer(const TrainRequest& r) : req_(r), s_(r.settings) {}
+  explicit Trainer(const TrainRequest& r) : req_(r), s_(r.settings), comm_(r.comm != nullptr ? *r.comm : single_) {}
   TrainResult run();
 
  private:
   /// Collects the rollout learned in `iteration` with `net`, which has seen `version` updates.
   void collect(Rollout& ro, ActorCriticNet& net, int iteration, int version);
-  struct Targets {
-    Tensor adv, ret_n, old_v;  // normalised advantages; returns and behaviour values in value-head units
-  };
-  Targets targets(const Rollout& ro);
   void learn(Rollout& ro, IterationMetrics& m);
-  void set_learning_rate(double lr);
-  std::deque<Rollout> replay_;  // the last imitation rollouts (DAgger's aggregated data, bounded)
   void save_checkpoint(const fs::path& file, double wall_total);
   void save_policy(const fs::path& file);
   void save_snapshot(const fs::path& out);  ///< out/snapshots/policy_<iteration>.pt
@@ -191,6 +214,11 @@ class Trainer {
   [[nodiscard]] bool critic_only(const Rollout& ro) const {
     return !ro.imitation && iteration_ <= s_.warm_start.iterations + s_.warm_start.critic_iterations;
   }
+  /// Every rank's episodes finished since the last call into the window, in rank order (the same
+  /// window on every rank, so that every rank takes the same checkpoint decisions).
+  void merge_finished();
+  /// Parameters and buffers of rank 0's learner on every rank.
+  void broadcast_network();
   void write_metrics_header();
   void append_metrics(const IterationMetrics& m);
   void write_curves();
@@ -198,16 +226,18 @@ class Trainer {
   [[nodiscard]] double beta(int iteration) const;
   /// Action components the warm start imitates and executes from the expert: all, or the motion
   /// (vx, vy, vz, yaw rate).
-  [[nodiscard]] int imitated_dims() const { return s_.warm_start.imitate == "motion" ? 4 : kActionDim; }
+  [[nodiscard]] int imitated_dims() const { return ppo_->imitated_dims(); }
 
   const TrainRequest& req_;
   TrainSettings s_;
+  SingleProcess single_;
+  Communicator& comm_;  ///< the job's ranks (one process: single_)
+  std::vector<EpisodeStats> finished_;  ///< this rank's episodes since the last merge
   std::unique_ptr<VecEnv> env_;
   PluginPtr<Policy> expert_;
   ActorCriticNet learner_{nullptr}, behaviour_{nullptr};
-  std::unique_ptr<torch::optim::Adam> opt_;
+  std::unique_ptr<PpoLearner> ppo_;  // learner_'s optimiser, minibatch order and learning rate
   torch::Generator gen_;        // action noise (collector thread)
-  torch::Generator learn_gen_;  // minibatch order (learner thread)
   Tensor hidden_;            // behaviour's recurrent state, N x gru
   std::vector<float> expert_actions_;
   Rng mix_rng_{0};
@@ -218,7 +248,6 @@ class Trainer {
   int iteration_ = 0;
   std::int64_t env_steps_ = 0;
   std::uint64_t first_episode_ = 0;
-  double lr_ = 0.0;
   double best_success_ = -1.0, best_return_ = -1e300;
   double wall_before_ = 0.0;  // wall time of earlier sessions of a resumed run
   int state_dim_ = 0, grid_side_ = 0, grid_cells_ = 0, critic_inputs_ = 0;
@@ -302,11 +331,8 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
       if (e.truncated && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(gamma) * vp[e.env];
       hidden_[e.env].zero_();
       if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
-      window_.push_back({e.outcome, e.episode_return, e.term_sums});
-      if (!imitated_[static_cast<std::size_t>(e.env)]) ++own_episodes_;
+      finished_.push_back({e.outcome, e.episode_return, e.term_sums, !imitated_[static_cast<std::size_t>(e.env)]});
       imitated_[static_cast<std::size_t>(e.env)] = ro.imitation;  // the next episode's first step
-      if (static_cast<int>(window_.size()) > s_.stats_window) window_.pop_front();
-      ++episodes_this_iteration_;
     }
   }
   // Bootstrap values of the states after the rollout.
@@ -318,142 +344,14 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   ro.values[T].copy_(value_of(h, record_privileged(T, obs)));
 }
 
-Trainer::Targets Trainer::targets(const Rollout& ro) {
-  const int T = s_.rollout, N = s_.num_envs;
-  const auto& p = s_.ppo;
-  // Advantages and returns in reward units, from the behaviour's values.
-  Targets t;
-  t.adv = torch::zeros({T, N});
-  t.ret_n = torch::zeros({T, N});
-  compute_gae(T, N, ro.rewards.data_ptr<float>(), ro.values.data_ptr<float>(), ro.dones.data_ptr<std::uint8_t>(), p.gamma,
-              p.gae_lambda, t.adv.data_ptr<float>(), t.ret_n.data_ptr<float>());
-  t.old_v = ro.values.narrow(0, 0, T);
-  if (p.normalize_returns) {
-    const auto& rn = *learner_->return_norm;
-    const double mean = rn.mean.item<double>(), sd = std::sqrt(rn.var.item<double>() + rn.eps_);
-    t.ret_n = (t.ret_n - mean) / sd;
-    t.old_v = (t.old_v - mean) / sd;
-  }
-  t.adv = (t.adv - t.adv.mean()) / (t.adv.std() + 1e-8);
-  return t;
-}
-
 void Trainer::learn(Rollout& ro, IterationMetrics& m) {
-  const int T = s_.rollout, N = s_.num_envs;
-  const auto& p = s_.ppo;
-  // Normaliser statistics: inputs and returns, from this rollout, before the epochs. Critic-only
-  // iterations leave the actor's input statistics too, so the actor is exactly what it was.
-  const bool only_critic = critic_only(ro);
-  if (!only_critic) {
-    learner_->state_norm->update(ro.state.view({T * N, state_dim_}));
-    if (grid_cells_ > 0) learner_->grid_norm->update(ro.grid.view({T * N, 1, grid_side_, grid_side_, grid_side_}));
-  }
-  if (critic_inputs_ > 0) learner_->critic_norm->update(ro.privileged.narrow(0, 0, T).reshape({T * N, critic_inputs_}));
-  if (p.normalize_returns) {
-    auto adv = torch::zeros({T, N}), ret = torch::zeros({T, N});
-    compute_gae(T, N, ro.rewards.data_ptr<float>(), ro.values.data_ptr<float>(), ro.dones.data_ptr<std::uint8_t>(),
-                p.gamma, p.gae_lambda, adv.data_ptr<float>(), ret.data_ptr<float>());
-    learner_->return_norm->update(ret.view({T * N, 1}));
-  }
-  // Imitation trains on this rollout and the last few (DAgger's aggregated data set, bounded).
-  std::vector<Rollout*> set{&ro};
-  if (ro.imitation)
-    for (auto& r : replay_) set.push_back(&r);
-  std::vector<Targets> tg;
-  for (auto* r : set) tg.push_back(targets(*r));
-  const LossCoefficients coeff{p.clip_ratio, p.value_clip, p.value_loss_coeff, p.kl_loss_coeff, p.entropy_coeff};
-  const int per_mb = N / p.minibatches;
-  double sum_policy = 0, sum_value = 0, sum_kl = 0, sum_entropy = 0, sum_imit = 0;
-  int n_mb = 0;
-  const int epochs = ro.imitation ? s_.warm_start.epochs : p.epochs;
-  const int sgd_per_iteration = epochs * p.minibatches;
-  const int lag_iterations = (iteration_ - 1) - ro.behaviour_iteration;  // learner updates the behaviour missed
-  double lag_sum = 0;
-  for (int epoch = 0; epoch < epochs; ++epoch) {
-    double epoch_kl = 0;
-    int epoch_mb = 0;
-    for (std::size_t k = 0; k < set.size(); ++k) {
-      Rollout& r = *set[k];
-      const Targets& t = tg[k];
-      auto perm = torch::randperm(N, learn_gen_, torch::kLong);
-      for (int b = 0; b < p.minibatches; ++b) {
-        auto idx = perm.narrow(0, b * per_mb, per_mb);
-        const int B = per_mb;
-        auto sel = [&](const Tensor& x) { return x.index_select(1, idx); };
-        auto state = sel(r.state).reshape({T * B, state_dim_});
-        Tensor grid;
-        if (grid_cells_ > 0) grid = sel(r.grid).reshape({T * B, grid_cells_});
-        auto feat = learner_->features(state, grid).view({T, B, -1});
-        auto h = r.h0.index_select(0, idx);
-        auto dones = sel(r.dones).to(torch::kFloat);
-        std::vector<Tensor> hs;
-        hs.reserve(static_cast<std::size_t>(T));
-        for (int s = 0; s < T; ++s) {
-          if (s > 0) h = h * (1.0 - dones[s - 1]).unsqueeze(1);  // episode boundary: fresh state
-          h = learner_->gru(feat[s], h);
-          hs.push_back(h);
-        }
-        auto H = torch::stack(hs).view({T * B, -1});
-        auto [mu, log_std] = learner_->head(H);
-        LossInputs in;
-        in.mu = mu;
-        in.log_std = floored_log_std(log_std, p.min_action_std);
-        // Critic-only iterations: the value loss must not move the shared layers, so the actor stays.
-        in.value = learner_->value(only_critic ? H.detach() : H,
-                                   critic_inputs_ > 0 ? sel(r.privileged.narrow(0, 0, T)).reshape({T * B, critic_inputs_}) : Tensor());
-        in.actions = sel(r.actions).reshape({T * B, kActionDim});
-        in.old_log_prob = sel(r.log_prob).reshape({T * B});
-        in.old_mu = sel(r.mu).reshape({T * B, kActionDim});
-        in.old_log_std = sel(r.log_std).reshape({T * B, kActionDim});
-        in.advantages = t.adv.index_select(1, idx).reshape({T * B});
-        in.old_value = t.old_v.index_select(1, idx).reshape({T * B});
-        in.returns = t.ret_n.index_select(1, idx).reshape({T * B});
-        if (r.imitation) in.expert_actions = sel(r.expert).reshape({T * B, kActionDim});
-        in.imitated_dims = imitated_dims();
-        auto terms = ppo_loss_terms(in, coeff);
-        if (only_critic) terms.total = terms.value;
-        opt_->zero_grad();
-        terms.total.backward();
-        torch::nn::utils::clip_grad_norm_(learner_->parameters(), p.max_grad_norm);
-        opt_->step();
-        const double kl = terms.kl.item<double>();
-        if (k == 0) {
-          epoch_kl += kl;
-          ++epoch_mb;
-          sum_policy += terms.policy.item<double>();
-          sum_value += terms.value.item<double>();
-          sum_kl += kl;
-          sum_entropy += terms.entropy.item<double>();
-          sum_imit += terms.imitation.item<double>();
-          lag_sum += lag_iterations * sgd_per_iteration + (epoch * p.minibatches + b);
-          ++n_mb;
-        }
-      }
-    }
-    if (!ro.imitation && !only_critic) {
-      lr_ = kl_adaptive_learning_rate(lr_, epoch_kl / std::max(1, epoch_mb), p);
-      set_learning_rate(lr_);
-    }
-  }
-  if (ro.imitation && s_.warm_start.replay > 0) {  // keep a copy for the next iterations
-    Rollout copy = ro;
-    for (Tensor* x : {&copy.state, &copy.grid, &copy.actions, &copy.expert, &copy.log_prob, &copy.mu, &copy.log_std,
-                      &copy.values, &copy.rewards, &copy.dones, &copy.h0, &copy.privileged})
-      if (x->defined()) *x = x->clone();
-    replay_.push_front(std::move(copy));
-    while (static_cast<int>(replay_.size()) > s_.warm_start.replay) replay_.pop_back();
-  }
-  if (!ro.imitation) replay_.clear();
-  m.policy_loss = sum_policy / n_mb;
-  m.value_loss = sum_value / n_mb;
-  m.kl = sum_kl / n_mb;
-  m.entropy = sum_entropy / n_mb;
-  m.imitation_loss = ro.imitation ? sum_imit / n_mb : 0.0;
-  m.policy_lag = lag_sum / n_mb;
-}
-
-void Trainer::set_learning_rate(double lr) {
-  for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+  const LearnStats l = ppo_->learn(ro, iteration_, critic_only(ro));
+  m.policy_loss = l.policy_loss;
+  m.value_loss = l.value_loss;
+  m.kl = l.kl;
+  m.entropy = l.entropy;
+  m.imitation_loss = l.imitation_loss;
+  m.policy_lag = l.policy_lag;
 }
 
 void Trainer::save_policy(const fs::path& file) {
@@ -469,19 +367,32 @@ void Trainer::save_snapshot(const fs::path& out) {
 }
 
 void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
+  // Collective: every rank's episode stream and generators go into rank 0's file.
+  const RankState mine{env_->next_episode(), gen_.get_state(), ppo_->minibatch_generator().get_state()};
+  const auto ranks = comm_.size() > 1 ? comm_.gather_all(mine.pack()) : std::vector<std::string>{};
+  if (!comm_.is_root()) return;
   torch::serialize::OutputArchive ar;
   write_format(ar, true);
   write_network(ar, learner_);
   torch::serialize::OutputArchive opt_ar;
-  opt_->save(opt_ar);
+  ppo_->optimizer().save(opt_ar);
   ar.write("optimizer", opt_ar);
   ar.write("trainer", torch::tensor({static_cast<double>(iteration_), static_cast<double>(env_steps_),
-                                     static_cast<double>(env_->next_episode()), lr_, best_success_, best_return_,
-                                     wall_total},
+                                     static_cast<double>(mine.next_episode), ppo_->rl_learning_rate(), best_success_,
+                                     best_return_, wall_total},
                                     torch::kDouble),
            true);
-  ar.write("generator", gen_.get_state(), true);
-  ar.write("learn_generator", learn_gen_.get_state(), true);
+  ar.write("generator", mine.generator, true);
+  ar.write("learn_generator", mine.learn_generator, true);
+  if (comm_.size() > 1) {  // a one-process checkpoint has none of these: it reads as before
+    ar.write("ranks", torch::tensor({static_cast<std::int64_t>(comm_.size())}, torch::kLong), true);
+    for (int r = 1; r < comm_.size(); ++r) {
+      const auto& b = ranks[static_cast<std::size_t>(r)];
+      ar.write(fmt::format("rank{}_state", r),
+               torch::from_blob(const_cast<char*>(b.data()), {static_cast<std::int64_t>(b.size())}, torch::kUInt8).clone(),
+               true);
+    }
+  }
   save_atomically(ar, file);
 }
 
@@ -511,11 +422,11 @@ void Trainer::init_network(const fs::path& file) {
                          static_cast<long long>(st[1].item<double>()));
   if (!with_critic) {
     origin += "; its actor only (its critic takes other inputs: the run's starts fresh)";
-    if (s_.warm_start.critic_iterations == 0)
+    if (s_.warm_start.critic_iterations == 0 && comm_.is_root())
       std::cerr << "apnav train: --init " << file.string()
                 << ": the file's critic takes other inputs, the run's starts fresh; consider -t warm_start.critic_iterations=N\n";
   }
-  write_file_atomically(req_.out / "init.txt", fmt::format("{}\n{}\n", fs::absolute(file).string(), origin));
+  if (comm_.is_root()) write_file_atomically(req_.out / "init.txt", fmt::format("{}\n{}\n", fs::absolute(file).string(), origin));
 }
 
 void Trainer::load_checkpoint(const fs::path& file) {
@@ -526,28 +437,70 @@ void Trainer::load_checkpoint(const fs::path& file) {
   try {
     torch::serialize::InputArchive opt_ar;
     ar.read("optimizer", opt_ar);
-    opt_->load(opt_ar);
-    Tensor st, g, lg;
+    ppo_->optimizer().load(opt_ar);
+    Tensor st, g, lg, ranks;
     ar.read("trainer", st, true);
     ar.read("generator", g, true);
     ar.read("learn_generator", lg, true);
     if (st.numel() != 7) throw std::runtime_error("trainer record has " + std::to_string(st.numel()) + " values, expected 7");
+    const std::int64_t written_by = ar.try_read("ranks", ranks, true) && ranks.numel() == 1 ? ranks.item<std::int64_t>() : 1;
+    if (written_by != comm_.size())
+      throw Error(fmt::format("{}: written by a run of {} rank{}, resumed with {}: resume with the same number of ranks "
+                              "(mpirun -np {}), or start a new --out (--init {} keeps the network)",
+                              file.string(), written_by, written_by == 1 ? "" : "s", comm_.size(), written_by,
+                              file.string()));
     auto a = st.accessor<double, 1>();
     iteration_ = static_cast<int>(a[0]);
     env_steps_ = static_cast<std::int64_t>(a[1]);
     first_episode_ = static_cast<std::uint64_t>(a[2]);
-    lr_ = a[3];
+    ppo_->set_rl_learning_rate(a[3]);
     best_success_ = a[4];
     best_return_ = a[5];
     wall_before_ = a[6];
+    if (comm_.rank() > 0) {
+      Tensor mine;
+      ar.read(fmt::format("rank{}_state", comm_.rank()), mine, true);
+      const auto c = mine.contiguous();
+      const auto r = RankState::unpack(std::string(reinterpret_cast<const char*>(c.data_ptr<std::uint8_t>()),
+                                                   static_cast<std::size_t>(c.numel())));
+      first_episode_ = r.next_episode;
+      g = r.generator;
+      lg = r.learn_generator;
+    }
     gen_.set_state(g);
-    learn_gen_.set_state(lg);
+    ppo_->minibatch_generator().set_state(lg);
   } catch (const c10::Error& e) {
     throw Error(file.string() + ": corrupt checkpoint (" + std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   } catch (const std::runtime_error& e) {
     throw Error(file.string() + ": corrupt checkpoint (" + e.what() + ")");
   }
-  set_learning_rate(lr_);
+}
+
+void Trainer::merge_finished() {
+  const auto all = comm_.gather_all(pack_episodes(finished_));
+  finished_.clear();
+  for (const auto& bytes : all)
+    for (auto& e : unpack_episodes(bytes)) {
+      own_episodes_ += e.own;
+      window_.push_back(std::move(e));
+      if (static_cast<int>(window_.size()) > s_.stats_window) window_.pop_front();
+      ++episodes_this_iteration_;
+    }
+}
+
+void Trainer::broadcast_network() {
+  if (comm_.size() == 1) return;
+  torch::NoGradGuard ng;
+  auto send = [&](Tensor t) {
+    auto c = t.contiguous();
+    std::string b(reinterpret_cast<const char*>(c.data_ptr()), static_cast<std::size_t>(c.nbytes()));
+    comm_.broadcast(b, 0);
+    if (b.size() != static_cast<std::size_t>(c.nbytes())) throw Error("train: the ranks' networks differ in size");
+    std::memcpy(c.data_ptr(), b.data(), b.size());
+    if (!c.is_same(t)) t.copy_(c);
+  };
+  for (auto& p : learner_->parameters()) send(p);
+  for (auto& b : learner_->buffers()) send(b);
 }
 
 std::vector<std::string> metric_columns(const std::vector<std::string>& terms) {
@@ -681,8 +634,15 @@ TrainResult Trainer::run() {
   if (!req_.scenario || !req_.robot || !req_.registry) throw Error("train_policy: scenario, robot and registry are required");
   if (auto err = s_.validate(); !err.empty()) throw ConfigError("train: " + err);
   if (auto err = s_.network.validate(); !err.empty()) throw ConfigError("train.network: " + err);
-  const int cores = ThreadPool::hardware_threads();
+  // The ranks on one machine share its cores; a rank a launcher bound to cores has those.
+  const int allowed = ThreadPool::hardware_threads(), machine = ThreadPool::machine_threads();
+  const int cores = allowed < machine ? allowed : std::max(1, allowed / comm_.local_size());
+  if (comm_.is_root() && allowed < machine && allowed * comm_.local_size() < machine)
+    std::cerr << fmt::format("apnav train: this process may run on {} of the machine's {} cores (bound by taskset or the "
+                             "MPI launcher); under mpirun with fewer ranks than cores, add --bind-to none\n",
+                             allowed, machine);
   const int threads = std::clamp(s_.threads > 0 ? s_.threads : cores, 1, cores);
+  const bool root = comm_.is_root();
   const bool appo = s_.mode == "appo" && threads >= 2;
   // APPO: the learner gets half the threads, the collector (envs + inference) the rest, running at
   // the same time; PPO: both stages use every thread in turn. Never more compute threads than cores.
@@ -691,10 +651,17 @@ TrainResult Trainer::run() {
 
   const fs::path out = req_.out;
   const fs::path latest = out / "checkpoint_latest.pt";
-  make_directories(out);
   const std::string scenario_text = config::to_yaml(req_.scenario->resolved());
   const std::string train_text = config::to_yaml(config::Writer::write(s_));
-  if (req_.resume) {
+  // Rank 0 alone checks and writes the run directory; the others read its checkpoint on --resume
+  // once it has (the directory must be one every rank sees).
+  if (!root) {
+    comm_.barrier();
+    if (req_.resume && !fs::exists(latest))
+      throw Error(fmt::format("{}: rank {} cannot see the checkpoint rank 0 resumes from: --out must be on a file system "
+                              "every rank sees", latest.string(), comm_.rank()));
+  } else if (req_.resume) {
+    make_directories(out);
     if (!fs::exists(latest)) throw Error(latest.string() + ": nothing to resume (no checkpoint yet)");
     for (const auto& [name, text] : {std::pair{"scenario.yaml", scenario_text}, std::pair{"train.yaml", train_text}}) {
       const auto saved = read_text(out / name);
@@ -704,16 +671,21 @@ TrainResult Trainer::run() {
                                 (out / name).string(), first_difference(saved, text)));
     }
   } else {
+    make_directories(out);
     if (fs::exists(latest)) throw Error(latest.string() + " exists: resume the run with --resume, or choose another --out");
     write_file_atomically(out / "scenario.yaml", scenario_text);
     write_file_atomically(out / "train.yaml", train_text);
   }
+  if (root) comm_.barrier();
 
+  // Every rank starts from the same network (rank 0's, broadcast below) and draws its own noise,
+  // minibatches and episodes (rank r of K: episodes r, r + K, ...). Rank 0 draws what one process does.
+  const int rank = comm_.rank();
+  auto rank_seed = [&](std::uint64_t s) { return rank == 0 ? s : derive_seed(s, 1000 + static_cast<std::uint64_t>(rank)); };
   torch::manual_seed(s_.seed);
-  gen_ = at::detail::createCPUGenerator(s_.seed);
-  learn_gen_ = at::detail::createCPUGenerator(derive_seed(s_.seed, 78));
-  mix_rng_.seed(derive_seed(s_.seed, 77));
-  lr_ = s_.ppo.learning_rate;
+  gen_ = at::detail::createCPUGenerator(rank_seed(s_.seed));
+  mix_rng_.seed(rank_seed(derive_seed(s_.seed, 77)));
+  first_episode_ = static_cast<std::uint64_t>(rank);
 
   // A probe env gives the observation sizes before the network is built.
   {
@@ -733,22 +705,24 @@ TrainResult Trainer::run() {
   learner_ = ActorCriticNet(shape_for(s_.network, state_dim_, grid_side_));
   critic_inputs_ = learner_->shape.critic_inputs;
   behaviour_ = appo ? ActorCriticNet(learner_->shape) : learner_;
-  opt_ = std::make_unique<torch::optim::Adam>(
-      learner_->parameters(), torch::optim::AdamOptions(lr_).betas({0.9, 0.999}).eps(s_.ppo.adam_eps));
+  ppo_ = std::make_unique<PpoLearner>(learner_, s_, PpoLearner::Dims{state_dim_, grid_side_, grid_cells_, critic_inputs_},
+                                      comm_, rank_seed(derive_seed(s_.seed, 78)));
   if (req_.resume) {
     load_checkpoint(latest);
-    history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_);
+    if (root) history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_);
   } else {
     if (!req_.init.empty()) init_network(req_.init);
-    write_metrics_header();
-    if (req_.snapshot_every > 0) save_snapshot(out);  // iteration 0: the network the run starts from
+    if (root) write_metrics_header();
   }
+  broadcast_network();
+  if (!req_.resume && req_.snapshot_every > 0 && root) save_snapshot(out);  // iteration 0: the network the run starts from
   if (appo) copy_network(behaviour_, learner_);
 
   VecEnv::Options vo;
   vo.num_envs = s_.num_envs;
   vo.threads = appo ? threads - learner_threads : threads;
   vo.first_episode = first_episode_;
+  vo.episode_stride = static_cast<std::uint64_t>(comm_.size());
   env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
   if (s_.warm_start.iterations > iteration_) {
     config::Node cfg = config::Node::map({"train settings: warm_start"});
@@ -762,7 +736,7 @@ TrainResult Trainer::run() {
     if (expert_) expert_->reset(i, env_->policy_seed(i));
   hidden_ = torch::zeros({s_.num_envs, s_.network.gru});
 
-  const std::int64_t per_iteration = static_cast<std::int64_t>(s_.rollout) * s_.num_envs;
+  const std::int64_t per_iteration = static_cast<std::int64_t>(s_.rollout) * s_.num_envs * comm_.size();  // all ranks'
   Rollout buf[2];
   for (auto& b : buf) b.allocate(s_.rollout, s_.num_envs, state_dim_, grid_cells_, s_.network.gru, critic_inputs_);
   const auto t_start = std::chrono::steady_clock::now();
@@ -783,7 +757,7 @@ TrainResult Trainer::run() {
     IterationMetrics m;
     m.iteration = iteration_;
     m.phase = buf[cur].imitation ? "dagger" : (critic_only(buf[cur]) ? "critic" : "rl");
-    set_learning_rate(buf[cur].imitation ? s_.warm_start.learning_rate : lr_);
+    ppo_->begin_iteration(buf[cur].imitation);
     episodes_this_iteration_ = 0;
     const double t_iter = now_s();
     const bool more = env_steps_ + per_iteration < s_.env_steps &&
@@ -841,11 +815,14 @@ TrainResult Trainer::run() {
     double iteration_wall = now_s() - t_iter;
     if (!more) iteration_wall = appo ? std::max(iteration_wall, m.collect_s) : iteration_wall + m.collect_s;
     m.env_steps_per_s = static_cast<double>(per_iteration) / std::max(1e-9, iteration_wall);
+    m.learning_rate = m.phase == "dagger" ? s_.warm_start.learning_rate : ppo_->rl_learning_rate();
+    merge_finished();
     m.episodes = episodes_this_iteration_;
-    m.learning_rate = m.phase == "dagger" ? s_.warm_start.learning_rate : lr_;
     window_stats(m);
-    history_.push_back(m);
-    append_metrics(m);
+    if (root) {
+      history_.push_back(m);
+      append_metrics(m);
+    }
     // Best: the highest success rate over a full window (ties: the higher return), counted only
     // once the window holds no episode that the expert took part in.
     const bool full = static_cast<int>(window_.size()) >= s_.stats_window && own_episodes_ >= s_.stats_window;
@@ -853,17 +830,19 @@ TrainResult Trainer::run() {
       best_success_ = m.success_rate;
       best_return_ = m.episode_return;
       save_checkpoint(out / "checkpoint_best.pt", wall_before_ + now_s());
-      save_policy(out / "policy_best.pt");
+      if (root) save_policy(out / "policy_best.pt");
     }
     const bool last = !more;
-    if (req_.snapshot_every > 0 && iteration_ % req_.snapshot_every == 0) save_snapshot(out);
+    if (root && req_.snapshot_every > 0 && iteration_ % req_.snapshot_every == 0) save_snapshot(out);
     if (iteration_ % s_.checkpoint_every == 0 || last) {
       save_checkpoint(latest, wall_before_ + now_s());
-      save_policy(out / "policy.pt");
-      write_curves();
+      if (root) {
+        save_policy(out / "policy.pt");
+        write_curves();
+      }
     }
     if (req_.on_iteration) req_.on_iteration(m);
-    if (req_.progress) {
+    if (req_.progress && root) {
       const double rate = static_cast<double>(env_steps_ - steps_at_start) / std::max(1e-9, now_s());
       const double eta = static_cast<double>(s_.env_steps - env_steps_) / std::max(1e-9, rate);
       std::cerr << fmt::format("iter {} [{}] {}/{} env steps ({:.1f} %)  {:.0f} steps/s  success {:.1f} % crash {:.1f} % "

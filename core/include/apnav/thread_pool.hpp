@@ -24,6 +24,8 @@ class ThreadPool {
   void parallel_for(int n, const std::function<void(int)>& fn);
 
   static int hardware_threads();
+  /// The machine's hardware threads, whatever this process may run on.
+  static int machine_threads();
 
  private:
   int threads_;

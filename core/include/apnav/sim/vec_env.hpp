@@ -115,6 +115,9 @@ class VecEnv {
     int threads = -1;                   ///< -1: the scenario's env.threads
     std::int64_t episode_limit = -1;    ///< stop starting episodes at this index (-1: never)
     std::uint64_t first_episode = 0;    ///< reset() starts episodes from this index (a resumed run)
+    /// Episode indices advance by this much (rank r of K data-parallel trainers: first r, stride K,
+    /// so that no two ranks run the same episode).
+    std::uint64_t episode_stride = 1;
     std::vector<std::uint64_t> episode_list;  ///< if set: run exactly these episodes, in this order
     /// Called for each finished episode, before its env starts the next one (the env still holds
     /// the finished episode's world and state).
@@ -134,7 +137,7 @@ class VecEnv {
   [[nodiscard]] double physics_dt() const { return physics_dt_; }
   [[nodiscard]] int substeps() const { return substeps_; }
 
-  /// Starts episodes first_episode.. first_episode+N-1 in envs 0..N-1.
+  /// Starts episodes first_episode, first_episode + stride, ... in envs 0..N-1.
   void reset();
   /// Advances every active env by one control step with `raw_actions` (num_envs x 6). Envs whose
   /// episode ends are reset to their next episode at the end of the step (results in finished()).

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "apnav/communicator.hpp"
 #include "apnav/config/archive.hpp"
 
 namespace apnav {
@@ -223,6 +224,11 @@ struct TrainRequest {
   /// (scripts/snapshot_curve.sh). An output option, not a learning setting: a run resumes with any.
   int snapshot_every = 0;
   std::function<void(const IterationMetrics&)> on_iteration;
+  /// The ranks of a data-parallel run (`mpirun -np K apnav train`; null: this process alone). Every
+  /// rank collects with its own envs, episodes and noise; gradients are averaged every minibatch, so
+  /// all ranks hold the same weights; rank 0 alone writes the run directory. env_steps and
+  /// metrics count all ranks' steps and episodes.
+  Communicator* comm = nullptr;
 };
 
 struct TrainResult {
