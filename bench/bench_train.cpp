@@ -84,22 +84,25 @@ struct OneCoreEnv {
   apnav::Scenario scenario;
   apnav::VecEnv env;
   OneCoreEnv(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
-             const apnav::RobotModel& robot)
-      : scenario(apnav::Scenario::load(file, sets, reg)), env(scenario, robot, options()) {
+             const apnav::RobotModel& robot, bool training = false)
+      : scenario(apnav::Scenario::load(file, sets, reg)), env(scenario, robot, options(training)) {
     env.reset();
   }
-  static apnav::VecEnv::Options options() {
+  /// `training`: as apnav train runs it, without the maps nothing it learns from reads.
+  static apnav::VecEnv::Options options(bool training) {
     apnav::VecEnv::Options o;
     o.num_envs = kEnvs;
     o.threads = 1;
+    o.skip_unread_mappers = training;
     return o;
   }
 };
 
 /// ms of one core per env step for the scenario with `sets`, stepping random actions on one thread.
 double env_step_ms(const fs::path& file, const std::vector<std::string>& sets, apnav::PluginRegistry& reg,
-                   const apnav::RobotModel& robot, int steps = 40, double* large_allocations_per_step = nullptr) {
-  OneCoreEnv fixture(file, sets, reg, robot);
+                   const apnav::RobotModel& robot, int steps = 40, double* large_allocations_per_step = nullptr,
+                   bool training = false) {
+  OneCoreEnv fixture(file, sets, reg, robot, training);
   apnav::VecEnv& env = fixture.env;
   std::vector<float> a(static_cast<std::size_t>(kEnvs) * 6, 0.0f);
   for (std::size_t i = 0; i < a.size(); i += 6) a[i] = 0.5f;
@@ -306,8 +309,9 @@ int run(int argc, char** argv) {
   };
   if (fast_only) {
     double large_env = 0;
-    std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core\n",
-                env_step_ms(file, fast_sets, reg, robot, 40, &large_env));
+    std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core; as training runs it "
+                "(the authors' map, read by nothing it learns from, left out) %.3f ms\n",
+                env_step_ms(file, fast_sets, reg, robot, 40, &large_env), env_step_ms(file, fast_sets, reg, robot, 40, nullptr, true));
     fast_end_to_end();
     mpi_lines();
     inference(tmp / "run_fast_lb/policy.pt", fast_sets, "the shipped recipe's network, grid 8/16/16, batch 32", large_env);
@@ -362,6 +366,7 @@ int run(int argc, char** argv) {
   std::printf("  paper DCE 270x480, stride 1                     %.3f  (encoder %.3f)\n", with_dce_paper, with_dce_paper - full);
   const double fast = env_step_ms(file, fast_sets, reg, robot, 40);
   std::printf("  fast setup: camera 120x68, maps stride 1 / 2   %.3f\n", fast);
+  std::printf("  the same as training runs it (unread maps out)  %.3f\n", env_step_ms(file, fast_sets, reg, robot, 40, nullptr, true));
 
   // End to end: collect + learn, every core.
   const std::vector<std::string> cpu_sets = stride2;  // the shipped policy's setup: pooled encoder

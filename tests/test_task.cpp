@@ -7,6 +7,7 @@
 #include <regex>
 
 #include "apnav/plugin/policy.hpp"
+#include "apnav/rng.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
 #include "apnav/plugin/task_plugins.hpp"
 #include "apnav/sim/vec_env.hpp"
@@ -387,4 +388,49 @@ TEST(Expert, TheExploringCameraSeesMoreOnTheSamePaths) {
   EXPECT_GT(explore.explored, 1.2 * path.explored);
   EXPECT_GT(explore.explored_reference, 1.1 * path.explored_reference);
   EXPECT_GT(explore.off_axis, path.off_axis + 0.3);
+}
+
+namespace {
+/// The variant at 10 obstacles with `sets`, stepped for 40 steps with and without leaving out the
+/// maps nothing reads: returns the mappers left out; expects every observation and reward equal.
+std::vector<std::string> skipped_and_same(const std::string& variant, const std::vector<std::string>& sets,
+                                          apnav::PerceptionProducts extra_reads = apnav::perception_product::kNone) {
+  auto& reg = apnav::test::builtin_registry();
+  std::vector<std::string> all = sets;
+  all.push_back("world.num_obstacles=10");
+  auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/variants/" + variant + ".yaml", all, reg);
+  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
+  apnav::VecEnv::Options o;
+  o.num_envs = 3;
+  o.threads = 1;
+  apnav::VecEnv full(s, robot, o);
+  o.skip_unread_mappers = true;
+  o.extra_reads = extra_reads;
+  apnav::VecEnv lean(s, robot, o);
+  EXPECT_TRUE(full.skipped_mappers().empty());
+  apnav::Rng rng(5);
+  std::vector<float> a(3 * apnav::kActionDim);
+  for (int t = 0; t < 40; ++t) {
+    for (float& x : a) x = static_cast<float>(rng.uniform(-1.0, 1.0));
+    const auto of = full.observations(), ol = lean.observations();
+    EXPECT_TRUE(std::equal(of.state, of.state + 3 * of.state_dim, ol.state)) << variant << " step " << t;
+    if (of.grid != nullptr) EXPECT_TRUE(std::equal(of.grid, of.grid + 3 * of.grid_cells, ol.grid)) << variant << " step " << t;
+    full.step(a);
+    lean.step(a);
+    EXPECT_EQ(full.rewards(), lean.rewards()) << variant << " step " << t;
+  }
+  return lean.skipped_mappers();
+}
+}  // namespace
+
+TEST(VecEnv, TrainingLeavesOutTheMapsNothingReadsAndNothingElseChanges) {
+  using V = std::vector<std::string>;
+  // No n_t: both exploration measures are for evaluations only; the local map feeds the grid and
+  // the proximity term.
+  EXPECT_EQ(skipped_and_same("active_grid", {}), (V{"mapping.ground_truth", "mapping.reference_map"}));
+  // n_t on apnav's ground truth, or on the authors' map: the other measure alone goes.
+  EXPECT_EQ(skipped_and_same("active_grid_nt", {}), (V{"mapping.reference_map"}));
+  EXPECT_EQ(skipped_and_same("active_grid_nt", {"rewards.info_gain.map=reference"}), (V{"mapping.ground_truth"}));
+  // An expert that reads the ground truth's seen voxels keeps it.
+  EXPECT_EQ(skipped_and_same("active_grid", {}, apnav::perception_product::kObserved), (V{"mapping.reference_map"}));
 }

@@ -98,7 +98,6 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   for (Plugin* p : scenario.enabled("action_filters")) filters_.push_back(dynamic_cast<ActionFilter*>(p));
   actuator_ = dynamic_cast<CameraActuator*>(scenario.find("camera_actuator"));
   for (Plugin* p : scenario.enabled("sensors")) sensors_.push_back(dynamic_cast<Sensor*>(p));
-  for (Plugin* p : scenario.enabled("mapping")) mappers_.push_back(dynamic_cast<Mapper*>(p));
   for (const auto& sp : scenario.plugins()) {
     if (sp.slot != "rewards" || !sp.enabled) continue;
     reward_terms_.push_back(dynamic_cast<RewardTerm*>(sp.plugin.get()));
@@ -106,6 +105,16 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   }
   encoder_ = dynamic_cast<DepthEncoder*>(scenario.find("encoder"));
   obs_settings_ = scenario.spec().observation;
+  PerceptionProducts read = options_.extra_reads | (obs_settings_.grid ? perception_product::kLocalGrid : 0u);
+  for (const RewardTerm* r : reward_terms_) read |= r->reads();
+  for (const auto& sp : scenario.plugins()) {
+    if (sp.slot != "mapping" || !sp.enabled) continue;
+    auto* m = dynamic_cast<Mapper*>(sp.plugin.get());
+    if (options_.skip_unread_mappers && (m->writes() & read) == 0)
+      skipped_mappers_.push_back(sp.key_path);
+    else
+      mappers_.push_back(m);
+  }
   if (encoder_ != nullptr && sensors_.empty())
     throw ConfigError("scenario '" + scenario.spec().name + "': the encoder needs a depth sensor");
   if (!mappers_.empty() && sensors_.empty())

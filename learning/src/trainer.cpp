@@ -718,18 +718,27 @@ TrainResult Trainer::run() {
   if (!req_.resume && req_.snapshot_every > 0 && root) save_snapshot(out);  // iteration 0: the network the run starts from
   if (appo) copy_network(behaviour_, learner_);
 
-  VecEnv::Options vo;
-  vo.num_envs = s_.num_envs;
-  vo.threads = appo ? threads - learner_threads : threads;
-  vo.first_episode = first_episode_;
-  vo.episode_stride = static_cast<std::uint64_t>(comm_.size());
-  env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
   if (s_.warm_start.iterations > iteration_) {
     config::Node cfg = config::Node::map({"train settings: warm_start"});
     if (!s_.warm_start.expert_camera.empty()) cfg.set("camera", config::Node::scalar(s_.warm_start.expert_camera));
     select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_, cfg);
     expert_->configure(s_.num_envs);
     expert_actions_.assign(static_cast<std::size_t>(s_.num_envs) * kActionDim, 0.0f);
+  }
+  VecEnv::Options vo;
+  vo.num_envs = s_.num_envs;
+  vo.threads = appo ? threads - learner_threads : threads;
+  vo.first_episode = first_episode_;
+  vo.episode_stride = static_cast<std::uint64_t>(comm_.size());
+  // Maps whose products neither the rewards, the observation nor the expert read (the measures an
+  // evaluation reports) would cost time and change nothing the run learns from.
+  vo.skip_unread_mappers = true;
+  vo.extra_reads = expert_ ? expert_->reads() : perception_product::kNone;
+  env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
+  if (root && req_.progress && !env_->skipped_mappers().empty()) {
+    std::string names;
+    for (const auto& m : env_->skipped_mappers()) names += (names.empty() ? "" : ", ") + m;
+    std::cerr << "apnav train: not run while training (nothing the run learns from reads them): " << names << "\n";
   }
   env_->reset();
   for (int i = 0; i < s_.num_envs; ++i)

@@ -39,6 +39,8 @@ class GroundTruth final : public Mapper {
     static_cast<State&>(ps).grid.reset(ctx.layout->bounds, c_.rays.resolution);
   }
 
+  PerceptionProducts writes() const override { return perception_product::kExploration | perception_product::kObserved; }
+
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
     auto& s = static_cast<State&>(ps);
     rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);

@@ -67,6 +67,8 @@ class LocalMap final : public Mapper {
     s.drift_yaw = 0.0;
   }
 
+  PerceptionProducts writes() const override { return perception_product::kLocalGrid | perception_product::kOwnMap; }
+
   void update(PluginState& ps, const MappingContext& ctx, Perception& io, Rng& rng) const override {
     auto& s = static_cast<State&>(ps);
     const auto& d = c_.odometry_drift;

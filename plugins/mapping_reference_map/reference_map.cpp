@@ -97,6 +97,8 @@ class ReferenceMapPlugin final : public Mapper {
     static_cast<State&>(ps).map.reset(s);
   }
 
+  PerceptionProducts writes() const override { return perception_product::kExplorationReference; }
+
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
     auto& m = static_cast<State&>(ps).map;
     io.exploration_reference.new_voxels = m.integrate(io.depth, io.depth.T_W_C, c_.pixel_stride);

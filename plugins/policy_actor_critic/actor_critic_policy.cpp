@@ -25,6 +25,7 @@ class ActorCriticPolicy final : public Policy {
   explicit ActorCriticPolicy(const Config& c) : model_(c.model, c.threads), sample_(c.action == "sample") {}
   void configure(int num_envs) override { model_.configure(num_envs); }
   void reset(int env, std::uint64_t seed) override { model_.reset(env, seed); }
+  PerceptionProducts reads() const override { return perception_product::kNone; }
   void act(const ObservationBatch& obs, std::span<float> actions) override { model_.act(obs, actions, sample_); }
 
  private:

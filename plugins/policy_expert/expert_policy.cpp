@@ -73,6 +73,8 @@ class ExpertPolicy final : public Policy {
   void configure(int num_envs) override { envs_.assign(static_cast<std::size_t>(num_envs), EnvPlan{}); }
   void reset(int env, std::uint64_t /*seed*/) override { envs_.at(static_cast<std::size_t>(env)).valid = false; }
 
+  PerceptionProducts reads() const override { return c_.camera == "explore" ? perception_product::kObserved : perception_product::kNone; }
+
   void act(const ObservationBatch& obs, std::span<float> actions) override {
     if (obs.privileged == nullptr)
       throw Error("apnav.policy.expert needs the simulator's privileged view (it cannot run on a real robot)");

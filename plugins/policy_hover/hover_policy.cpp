@@ -12,6 +12,7 @@ class HoverPolicy final : public Policy {
 
   void configure(int /*num_envs*/) override {}
   void reset(int /*env*/, std::uint64_t /*seed*/) override {}
+  PerceptionProducts reads() const override { return perception_product::kNone; }
   void act(const ObservationBatch& /*obs*/, std::span<float> actions) override {
     std::fill(actions.begin(), actions.end(), 0.0f);
   }

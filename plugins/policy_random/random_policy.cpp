@@ -31,6 +31,7 @@ class RandomPolicy final : public Policy {
     e.rng.seed(seed);
     e.steps_left = 0;
   }
+  PerceptionProducts reads() const override { return perception_product::kNone; }
   void act(const ObservationBatch& obs, std::span<float> actions) override {
     std::uniform_real_distribution<float> u(static_cast<float>(-config_.scale), static_cast<float>(config_.scale));
     for (int i = 0; i < obs.num_envs; ++i) {

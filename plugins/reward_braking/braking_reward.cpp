@@ -53,6 +53,8 @@ class BrakingReward final : public RewardTerm {
         }
   }
 
+  PerceptionProducts reads() const override { return perception_product::kLocalGrid; }
+
   RewardValue compute(PluginState* /*s*/, const RewardContext& x) const override {
     if (!x.perception->has_local_grid)
       throw ConfigError("rewards: apnav.reward.braking needs the local grid (mapping plugin apnav.mapping.local_map)");

@@ -24,6 +24,8 @@ class CollisionReward final : public RewardTerm {
   using Config = CollisionConfig;
   explicit CollisionReward(const Config& c) : c_(c), paper_(c.form == "paper") {}
 
+  PerceptionProducts reads() const override { return perception_product::kNone; }
+
   RewardValue compute(PluginState* /*s*/, const RewardContext& x) const override {
     if (x.outcome == Outcome::kCrash) return {c_.crash_penalty, !paper_, 2};
     if (x.outcome == Outcome::kSuccess) return {c_.success_bonus, false, 0};

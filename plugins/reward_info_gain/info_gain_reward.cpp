@@ -40,6 +40,8 @@ class InfoGainReward final : public RewardTerm {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
   void reset(PluginState* s) const override { static_cast<State*>(s)->pending_fraction = 0.0; }
 
+  PerceptionProducts reads() const override { return reference_map_ ? perception_product::kExplorationReference : perception_product::kExploration; }
+
   RewardValue compute(PluginState* ps, const RewardContext& x) const override {
     if (reference_map_ ? !x.perception->has_exploration_reference : !x.perception->has_exploration)
       throw ConfigError(reference_map_

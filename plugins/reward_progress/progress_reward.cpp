@@ -46,6 +46,8 @@ class ProgressReward final : public RewardTerm {
   using Config = ProgressConfig;
   explicit ProgressReward(const Config& c) : c_(c), paper_(c.form == "paper") {}
 
+  PerceptionProducts reads() const override { return perception_product::kNone; }
+
   RewardValue compute(PluginState* /*s*/, const RewardContext& x) const override {
     const double d = x.goal_distance;
     const double delta = x.first_step ? 0.0 : x.previous_goal_distance - d;

@@ -45,6 +45,8 @@ class ProximityReward final : public RewardTerm {
   /// Cells examined (for tests and docs).
   [[nodiscard]] std::size_t cell_count() const { return cells_.size(); }
 
+  PerceptionProducts reads() const override { return perception_product::kLocalGrid; }
+
   RewardValue compute(PluginState* /*s*/, const RewardContext& x) const override {
     if (!x.perception->has_local_grid)
       throw ConfigError("rewards: apnav.reward.proximity needs the local grid (mapping plugin apnav.mapping.local_map)");

@@ -29,6 +29,8 @@ class SmoothnessReward final : public RewardTerm {
   using Config = SmoothnessConfig;
   explicit SmoothnessReward(const Config& c) : c_(c), paper_(c.form == "paper") {}
 
+  PerceptionProducts reads() const override { return perception_product::kNone; }
+
   RewardValue compute(PluginState* /*s*/, const RewardContext& x) const override {
     double r = 0.0;
     for (int k = 0; k < 6; ++k) {

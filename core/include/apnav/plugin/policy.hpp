@@ -6,6 +6,7 @@
 #include <span>
 
 #include "apnav/plugin/plugin.hpp"
+#include "apnav/sim/perception.hpp"
 
 namespace apnav {
 
@@ -49,6 +50,9 @@ class Policy : public Plugin {
   virtual void reset(int env, std::uint64_t seed) = 0;
   /// Writes num_envs x kActionDim raw actions.
   virtual void act(const ObservationBatch& obs, std::span<float> actions) = 0;
+  /// The mapping products act() reads through obs.privileged[i].perception (perception_product bits;
+  /// the observation's own grid is not one).
+  [[nodiscard]] virtual PerceptionProducts reads() const { return perception_product::kAll; }
 };
 
 }  // namespace apnav

@@ -141,6 +141,9 @@ class Mapper : public Plugin {
   virtual void update(PluginState& state, const MappingContext& context, Perception& io, Rng& rng) const = 0;
   /// True for privileged mappers that read the simulated world (left out on a robot).
   [[nodiscard]] virtual bool needs_world() const { return false; }
+  /// The Perception fields update() writes (perception_product bits); it must draw nothing from the
+  /// rng unless it says kAll, so that skipping it changes no other stage's random numbers.
+  [[nodiscard]] virtual PerceptionProducts writes() const { return perception_product::kAll; }
 };
 
 }  // namespace apnav

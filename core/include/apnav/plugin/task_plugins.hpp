@@ -47,6 +47,8 @@ class RewardTerm : public Plugin {
   [[nodiscard]] virtual std::unique_ptr<PluginState> make_state() const { return nullptr; }
   virtual void reset(PluginState* /*state*/) const {}
   [[nodiscard]] virtual RewardValue compute(PluginState* state, const RewardContext& context) const = 0;
+  /// The mapping products compute() reads from context.perception (perception_product bits).
+  [[nodiscard]] virtual PerceptionProducts reads() const { return perception_product::kAll; }
 };
 
 /// Compresses depth frames into the latent vector the policy observes (batched over envs).

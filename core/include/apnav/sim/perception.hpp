@@ -71,6 +71,21 @@ class RollingVoxelMap;
 class ObservationGrid;
 class ReferenceMap;
 
+/// What mapping plugins write into Perception and other stages read, as bits: a training run skips
+/// the mappers none of whose products anything reads (VecEnv::Options::skip_unread_mappers), such
+/// as the exploration measures that only an evaluation reports. A plugin that does not say reads
+/// or writes every product (it is never skipped, and keeps every mapper running).
+using PerceptionProducts = std::uint32_t;
+namespace perception_product {
+inline constexpr PerceptionProducts kLocalGrid = 1u << 0;    ///< local_grid, has_local_grid, local_grid_attitude
+inline constexpr PerceptionProducts kOwnMap = 1u << 1;       ///< own_map
+inline constexpr PerceptionProducts kExploration = 1u << 2;  ///< exploration, has_exploration
+inline constexpr PerceptionProducts kObserved = 1u << 3;     ///< observed (the ground-truth voxels seen)
+inline constexpr PerceptionProducts kExplorationReference = 1u << 4;  ///< exploration_reference, reference_map
+inline constexpr PerceptionProducts kNone = 0;
+inline constexpr PerceptionProducts kAll = ~PerceptionProducts{0};
+}  // namespace perception_product
+
 /// Everything perception produces for one env, refreshed every control step.
 struct Perception {
   GimbalState gimbal;

@@ -123,6 +123,11 @@ class VecEnv {
     /// the finished episode's world and state).
     std::function<void(const Env&, const EpisodeResult&)> on_episode_end;
     bool check_collisions = true;       ///< false only for benchmarks and debugging
+    /// Training: leave out the mapping plugins none of whose products (Mapper::writes) the reward
+    /// terms, the observation or `extra_reads` read (RewardTerm::reads, Policy::reads). Episode
+    /// results then report 0 for the measures they would have made (explored fractions).
+    bool skip_unread_mappers = false;
+    PerceptionProducts extra_reads = perception_product::kNone;  ///< e.g. an expert policy's reads
   };
 
   /// Binds the scenario's plugins to `robot`. Needs world, dynamics and controller slots; action
@@ -132,6 +137,8 @@ class VecEnv {
   ~VecEnv();
 
   [[nodiscard]] int num_envs() const { return static_cast<int>(envs_.size()); }
+  /// The mapping plugins Options::skip_unread_mappers left out (their config paths).
+  [[nodiscard]] const std::vector<std::string>& skipped_mappers() const { return skipped_mappers_; }
   [[nodiscard]] int threads() const { return pool_.size(); }
   [[nodiscard]] double control_dt() const { return control_dt_; }
   [[nodiscard]] double physics_dt() const { return physics_dt_; }
@@ -190,6 +197,7 @@ class VecEnv {
   CameraActuator* actuator_ = nullptr;
   std::vector<Sensor*> sensors_;
   std::vector<Mapper*> mappers_;
+  std::vector<std::string> skipped_mappers_;  ///< their config paths (mapping.NAME)
   std::vector<ActionFilter*> filters_;
   std::vector<RewardTerm*> reward_terms_;
   std::vector<std::string> reward_names_;
