@@ -20,6 +20,7 @@
 #include "apnav/learning/actor_critic.hpp"
 #include "apnav/learning/dce_dataset.hpp"
 #include "apnav/learning/dce_train.hpp"
+#include "apnav/learning/network_rates.hpp"
 #include "apnav/learning/train.hpp"
 #include "apnav/plugin/registry.hpp"
 #include "apnav/robot_model.hpp"
@@ -221,18 +222,20 @@ int run(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   const fs::path src = APNAV_SOURCE_DIR;
   fs::path file = src / "configs/variants/active_grid_nt.yaml";
-  bool fast_only = false, mpi_only = false;
+  bool fast_only = false, mpi_only = false, rates_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
       std::printf("usage: bench_train [SCENARIO] [--fast-only] [--mpi-only]\n"
                   "  SCENARIO     scenario to measure (default configs/variants/active_grid_nt.yaml)\n"
                   "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n"
-                  "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n");
+                  "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n"
+                  "  --rates-only the networks' arithmetic rates against the GEMM rate alone\n");
       return 0;
     }
     if (arg == "--fast-only") fast_only = true;
     else if (arg == "--mpi-only") mpi_only = true;
+    else if (arg == "--rates-only") rates_only = true;
     else if (!arg.empty() && arg[0] == '-') throw std::runtime_error("unknown option '" + arg + "' (see --help)");
     else file = arg;
   }
@@ -259,6 +262,29 @@ int run(int argc, char** argv) {
                   apnav::ThreadPool::hardware_threads() / ranks > 1 ? "s" : "", e.steps_per_s, e.collect_s, e.learn_s);
     }
   };
+  auto rate_lines = [] {
+    const int threads = apnav::ThreadPool::hardware_threads();
+    const auto r = apnav::learning::measure_network_rates(threads);
+    auto line = [&](const char* what, const apnav::learning::ArithmeticRate& a) {
+      std::printf("  %-66s %7.2f GFLOP in %8.2f ms: %6.1f GFLOP/s = %3.0f %% of the GEMM rate\n", what, a.gflop,
+                  1e3 * a.seconds, a.gflops_per_s(), 100 * a.gflops_per_s() / r.sgemm_gflops_per_s);
+    };
+    std::printf("arithmetic rates, %d threads (exact FLOPs of the convolutions and linear layers; a multiply-add is 2):\n",
+                threads);
+    std::printf("  sgemm ceiling (LibTorch fp32 mm, 1024^3)                           %6.1f GFLOP/s\n", r.sgemm_gflops_per_s);
+    std::printf("  paper DCE encoder: %.3f GFLOP per 270x480 image; 3-D grid encoder + MLP: %.4f GFLOP per sample (forward)\n",
+                r.dce_paper_gflop_per_image, r.grid3d_gflop_per_sample);
+    line("paper DCE encoder, inference, 32 images", r.dce_paper);
+    line("paper DCE encoder in bfloat16, inference, 32 images", r.dce_paper_bf16);
+    std::printf("    its latent means against fp32: largest difference %.4f (largest |mean| %.3f)\n", r.dce_paper_bf16_max_error,
+                r.dce_paper_latent_scale);
+    line("CPU DCE encoder, inference, 32 images (135x240)", r.dce_cpu);
+    line("paper 3-D grid encoder + MLP, forward + backward, 512 samples", r.grid3d_train);
+  };
+  if (rates_only) {
+    rate_lines();
+    return 0;
+  }
   if (mpi_only) {
     mpi_lines();
     fs::remove_all(tmp);
@@ -392,6 +418,7 @@ int run(int argc, char** argv) {
   s.network.grid_channels = {8, 16, 16};
   s.network.grid_downsample = "maxpool";
   const auto p = train_rate(file, {dce_paper}, reg, robot, s, tmp / "run_paper");
+  rate_lines();
   std::printf("end to end, paper architecture (ppo, DCE 270x480, 3-D ResNet with max-pool, pixel stride 1): %.0f env steps/s "
               "(collect %.2f s, learn %.2f s per 2048 steps)\n",
               p.steps_per_s, p.collect_s, p.learn_s);

@@ -18,6 +18,7 @@
 
 #include "../fuzz/policy_input.hpp"
 #include "../learning/src/caching_cpu_allocator.hpp"
+#include "../learning/src/flop_count.hpp"
 #include "../learning/src/policy_file.hpp"
 #include "../learning/src/ppo_loss.hpp"
 #include "apnav/error.hpp"
@@ -775,4 +776,33 @@ TEST(CachingCpuAllocator, ReusesLargeBlocksAndFreesSmallOnes) {
   alloc->raw_deallocate(raw);
   auto big = torch::ones({300, 1000});
   EXPECT_EQ(big.sum().item<float>(), 300000.0f);
+}
+
+TEST(FlopCount, ConvolutionsAndTheNetworksSizesAgreeWithTheirForwardPasses) {
+  // One convolution by hand: 5x5, stride 2, padding 2, 1 -> 16 channels on 135 x 240 -> 68 x 120.
+  torch::nn::Conv2d c(torch::nn::Conv2dOptions(1, 16, 5).stride(2).padding(2));
+  std::array<int, 2> size{135, 240};
+  EXPECT_DOUBLE_EQ(L::flops::conv<2>(c, size), 2.0 * 68 * 120 * 16 * 25);
+  EXPECT_EQ(size, (std::array<int, 2>{68, 120}));
+  EXPECT_EQ(c(torch::zeros({1, 1, 135, 240})).sizes(), (std::vector<std::int64_t>{1, 16, 68, 120}));
+  // The sizes the counts walk through end where the networks' linear layers begin.
+  for (auto arch : {L::DceArchitecture::kCpu, L::DceArchitecture::kPaper}) {
+    auto vae = L::make_vae(arch, 64);
+    std::array<int, 2> last{};
+    EXPECT_GT(L::flops::dce_encoder(*vae, &last), 0.0);
+    const auto& fc = arch == L::DceArchitecture::kCpu ? dynamic_cast<L::CpuVae&>(*vae).fc : dynamic_cast<L::PaperVae&>(*vae).fc0;
+    const std::int64_t channels = arch == L::DceArchitecture::kCpu ? 64 : 128;
+    EXPECT_EQ(channels * last[0] * last[1], fc->options.in_features());
+  }
+  for (bool planar : {true, false}) {
+    L::ActorCriticShape s = tiny_shape(21);
+    s.grid_channels = {8, 16, 16};
+    s.planar = planar;
+    s.strided = false;
+    L::ActorCriticNet net(s);
+    int side = 0;
+    EXPECT_GT(L::flops::grid_encoder(*net, nullptr, &side), 0.0);
+    const int cells = planar ? side * side : side * side * side;
+    EXPECT_EQ(16 * cells, net->grid_features) << (planar ? "2-D" : "3-D");
+  }
 }
