@@ -13,21 +13,8 @@
 #include "apnav/learning/dce_encoder.hpp"
 #include "apnav/plugin/registry.hpp"
 #include "apnav/plugin/task_plugins.hpp"
+#include "apnav/stopwatch.hpp"
 
-namespace {
-double per_call_s(const std::function<void()>& f) {
-  f();
-  int n = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  double el = 0;
-  do {
-    f();
-    ++n;
-    el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  } while (el < 2.0);
-  return el / n;
-}
-}  // namespace
 
 int main() {
   // As apnav's main does: keep freed memory in the heap, so LibTorch's large activations do not
@@ -43,9 +30,9 @@ int main() {
     images[i] = ((c / 30 + r / 27) % 3 == 0) ? 0.15f + 0.001f * static_cast<float>(r) : 0.3f + 0.7f * static_cast<float>(c) / 240.0f;
   }
   auto dce = apnav::learning::DceEncoder::untrained("cpu", 0, threads);
-  const double t_dce = per_call_s([&] { dce->encode(images.data(), kBatch, latents.data()); });
+  const double t_dce = apnav::seconds_per_call([&] { dce->encode(images.data(), kBatch, latents.data()); });
   auto paper = apnav::learning::DceEncoder::untrained("paper", 0, threads);
-  const double t_paper = per_call_s([&] { paper->encode(images.data(), kBatch, latents.data()); });
+  const double t_paper = apnav::seconds_per_call([&] { paper->encode(images.data(), kBatch, latents.data()); });
 
   apnav::PluginRegistry reg(apnav::PluginRegistry::default_search_path());
   auto pooled = reg.create_as<apnav::DepthEncoder>("apnav.encoder.pooled_depth", apnav::config::Node::map(), "encoder");
@@ -57,7 +44,7 @@ int main() {
     f.metres.assign(kPixels, 4.0f);
     ptrs.push_back(&f);
   }
-  const double t_pool = per_call_s([&] { pooled->encode(ptrs, latents); });
+  const double t_pool = apnav::seconds_per_call([&] { pooled->encode(ptrs, latents); });
   std::printf("dce_encoder_per_image_batch32_%dthreads: %.3f ms vs %.3f ms (pooled placeholder) = %.1fx the cost\n", threads,
               1e3 * t_dce / kBatch, 1e3 * t_pool / kBatch, t_dce / t_pool);
   std::printf("dce_encoder_paper_270x480_per_image_batch32_%dthreads: %.3f ms = %.1fx the CPU default\n", threads,

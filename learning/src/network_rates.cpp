@@ -1,29 +1,11 @@
 #include "apnav/learning/network_rates.hpp"
 
-#include <chrono>
-#include <functional>
+#include "apnav/stopwatch.hpp"
 
 #include "compute_threads.hpp"
 #include "flop_count.hpp"
 
 namespace apnav::learning {
-namespace {
-
-/// Seconds per call of f, after one warm-up call, over at least `min_s`.
-double per_call_s(const std::function<void()>& f, double min_s = 1.5) {
-  f();
-  int n = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  double el = 0;
-  do {
-    f();
-    ++n;
-    el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  } while (el < min_s);
-  return el / n;
-}
-
-}  // namespace
 
 NetworkRates measure_network_rates(int threads) {
   set_compute_threads(threads);
@@ -32,7 +14,7 @@ NetworkRates measure_network_rates(int threads) {
   {
     constexpr int n = 1024;
     auto a = torch::randn({n, n}), b = torch::randn({n, n}), c = torch::empty({n, n});
-    const double t = per_call_s([&] { torch::mm_out(c, a, b); });
+    const double t = seconds_per_call([&] { torch::mm_out(c, a, b); }, 1.5);
     r.sgemm_gflops_per_s = 2.0 * n * n * n / t * 1e-9;
   }
   constexpr int kImages = 32;
@@ -44,7 +26,7 @@ NetworkRates measure_network_rates(int threads) {
     const double per_image = flops::dce_encoder(*vae);
     if (arch == DceArchitecture::kPaper) r.dce_paper_gflop_per_image = per_image * 1e-9;
     out->gflop = per_image * kImages * 1e-9;
-    out->seconds = per_call_s([&] { (void)vae->encode(images); });
+    out->seconds = seconds_per_call([&] { (void)vae->encode(images); }, 1.5);
     if (arch == DceArchitecture::kPaper) {
       // The frozen encoder in bfloat16 (oneDNN's AVX-512 BF16 kernels where the CPU has them),
       // checked against fp32 on the same images.
@@ -52,7 +34,7 @@ NetworkRates measure_network_rates(int threads) {
       vae->to(torch::kBFloat16);
       auto half = images.to(torch::kBFloat16);
       r.dce_paper_bf16.gflop = out->gflop;
-      r.dce_paper_bf16.seconds = per_call_s([&] { (void)vae->encode(half); });
+      r.dce_paper_bf16.seconds = seconds_per_call([&] { (void)vae->encode(half); }, 1.5);
       const auto mu = vae->encode(half).first.to(torch::kFloat);
       r.dce_paper_bf16_max_error = (mu - reference).abs().max().item<double>();
       r.dce_paper_latent_scale = reference.abs().max().item<double>();
@@ -76,10 +58,12 @@ NetworkRates measure_network_rates(int threads) {
     r.grid3d_gflop_per_sample = forward * 1e-9;
     // Backward: the weight gradient of every layer and the input gradient of all but the first.
     r.grid3d_train.gflop = (3.0 * forward - first) * kBatch * 1e-9;
-    r.grid3d_train.seconds = per_call_s([&] {
-      net->zero_grad();
-      net->features(state, grid).sum().backward();
-    });
+    r.grid3d_train.seconds = seconds_per_call(
+        [&] {
+          net->zero_grad();
+          net->features(state, grid).sum().backward();
+        },
+        1.5);
   }
   return r;
 }
