@@ -22,6 +22,10 @@ void tune_allocator() {
 int main(int argc, char** argv) {
   tune_allocator();
   CLI::App app{"apnav: reinforcement learning of active perception for aerial navigation", "apnav"};
+  // Usage errors read like every other error of apnav's, with the option at fault.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return "apnav: error: " + std::string(e.what()) + "\nRun with --help for more information.\n";
+  });
   app.require_subcommand(1);
   app.set_version_flag("--version", "apnav 0.1.0");
   apnav::cli::GlobalOptions global;
