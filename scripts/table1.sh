@@ -28,6 +28,9 @@ arms=("$@")
 (( 128 % ranks == 0 )) || { echo "table1.sh: RANKS ($ranks) must divide the 128 envs" >&2; exit 2; }
 [[ -x build/bin/apnav ]] || bash scripts/build.sh
 export OMP_WAIT_POLICY=PASSIVE
+# Below everything else on the machine: the scheduler shares the CPU between sessions (autogroups)
+# whatever their nice values, so a background campaign would otherwise take half from a build.
+echo 19 > /proc/self/autogroup 2>/dev/null || true
 launch=()
 if (( ranks > 1 )); then
   command -v mpirun > /dev/null || { echo "table1.sh: RANKS=$ranks needs mpirun (openmpi-bin)" >&2; exit 2; }
@@ -58,6 +61,8 @@ for arm in "${arms[@]}"; do
       done=$(tail -n 1 "$run/metrics.csv" | cut -d, -f1)
     fi
     echo "== $(date +%H:%M) $name: training, $done of $iterations iterations done ($run)"
+    # The commit whose trainer ran (a run resumed in a later session keeps its first one).
+    [[ -f $run.commit ]] || git rev-parse --short HEAD > "$run.commit"
     if (( done < iterations )); then
       nice "${launch[@]}" build/bin/apnav train "$scenario" "${common[@]}" -t "seed=$seed" --out "$run" "${resume[@]}" \
         --iterations $((iterations - done)) -q
@@ -70,7 +75,7 @@ for arm in "${arms[@]}"; do
       echo "## table1/policy_$name.pt — $variant, seed $seed"
       echo
       echo "- Command: \`RANKS=$ranks ITERATIONS=$iterations scripts/table1.sh $arm\`, i.e. \`${launch[*]} apnav train $scenario ${common[*]} -t seed=$seed --out $run --iterations $iterations\`; the snapshot of iteration $iterations."
-      echo "- Commit: $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- learning core plugins configs || echo ' (with uncommitted changes)')."
+      echo "- Commit: $(cat "$run.commit") (training started there)."
       echo "- Env steps: $(echo "$last" | cut -d, -f2); wall time $(echo "$last" | cut -d, -f3) s on $(nproc) cores ($ranks rank(s))."
       echo "- Training window at the end (last 100 episodes, sampled actions): success $(echo "$last" | cut -d, -f7), crash $(echo "$last" | cut -d, -f8)."
     } >> models/table1/MANIFEST.md
