@@ -305,8 +305,10 @@ TEST(Cli, RunsTheMachineCannotHoldAreRefusedAtTheStart) {
                                 HasSubstr("at most 2^31 cells"), HasSubstr("smaller bounds")))
         << cmd;
   }
-  // 65,536 envs under a 4 GB address-space limit: refused at once, projected from the first env.
-  auto e = apnav::test::run_command("ulimit -v 4000000; " + std::string(APNAV_CLI) + " run " + APNAV_SOURCE_DIR +
+  // 65,536 envs under a 4 GB address-space limit: refused at once, projected from the first env
+  // (under AddressSanitizer without the limit: the machine's memory refuses them too).
+  const std::string limit = apnav::test::kAddressSanitizer ? "" : "ulimit -v 4000000; ";
+  auto e = apnav::test::run_command(limit + std::string(APNAV_CLI) + " run " + APNAV_SOURCE_DIR +
                                     "/configs/base.yaml --envs 65536 --steps 1");
   EXPECT_EQ(e.exit_code, 1) << e.output;
   EXPECT_THAT(e.output, AllOf(HasSubstr("65536 envs of scenario 'base' (measured on the first) needs"),

@@ -70,12 +70,13 @@ std::string pack_episodes(const std::vector<EpisodeStats>& eps) {
     v.insert(v.end(), {static_cast<double>(e.outcome), e.ret, e.own ? 1.0 : 0.0, static_cast<double>(e.terms.size())});
     v.insert(v.end(), e.terms.begin(), e.terms.end());
   }
+  if (v.empty()) return {};
   return {reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double)};
 }
 
 std::vector<EpisodeStats> unpack_episodes(const std::string& bytes) {
   std::vector<double> v(bytes.size() / sizeof(double));
-  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(double));
+  if (!v.empty()) std::memcpy(v.data(), bytes.data(), v.size() * sizeof(double));  // no episodes: no copy (memcpy of null is UB)
   std::vector<EpisodeStats> eps;
   for (std::size_t i = 0; i + 4 <= v.size();) {
     EpisodeStats e{static_cast<Outcome>(static_cast<int>(v[i])), v[i + 1], {}, v[i + 2] != 0.0};
