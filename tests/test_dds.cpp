@@ -10,7 +10,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <chrono>
 #include <fstream>
+#include <thread>
 #include <iterator>
 #include <cstdlib>
 #include <limits>
@@ -390,11 +392,18 @@ pid_t spawn_peer(const char* program, const std::vector<std::string>& args, cons
   return pid;
 }
 
+/// Ends the peer once it has printed "matched" (it checks between its 50 ms writes, so a sample
+/// can arrive before it says so) or after 5 s; returns what it printed.
 std::string finish_peer(pid_t pid, const std::string& out) {
+  auto printed = [&] {
+    std::ifstream in(out);
+    return std::string{std::istreambuf_iterator<char>(in), {}};
+  };
+  for (int i = 0; i < 100 && printed().find("matched") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
-  std::ifstream in(out);
-  return {std::istreambuf_iterator<char>(in), {}};
+  return printed();
 }
 }  // namespace
 
