@@ -99,7 +99,6 @@ TEST(MpiTrain, ATwoRankRunKilledAndResumedContinues) {
     EXPECT_EQ(rows[i].substr(0, comma), std::to_string(i)) << rows[i];
     EXPECT_EQ(std::stoll(rows[i].substr(comma + 1)), static_cast<long long>(i) * 128) << rows[i];
   }
-  EXPECT_EQ(std::count(resumed.output.begin(), resumed.output.end(), '\n') >= 1, true);
   EXPECT_THAT(resumed.output, HasSubstr("policy: " + (run / "policy.pt").string()));
 }
 

@@ -27,8 +27,13 @@ struct RunningNormImpl : torch::nn::Module {
     torch::NoGradGuard ng;
     auto xd = x.to(torch::kDouble).reshape({x.size(0), -1});
     const double n = static_cast<double>(x.size(0));
-    auto bm = xd.mean(0).view_as(mean);
-    auto bv = xd.var(0, /*unbiased=*/false).view_as(var);
+    merge(n, xd.mean(0), xd.var(0, /*unbiased=*/false));
+  }
+  /// Merges a batch of n rows with mean `bm` and (biased) variance `bv` into the statistics.
+  void merge(double n, const torch::Tensor& batch_mean, const torch::Tensor& batch_var) {
+    torch::NoGradGuard ng;
+    auto bm = batch_mean.view_as(mean);
+    auto bv = batch_var.view_as(var);
     auto c = count.item<double>();
     auto delta = bm - mean;
     const double tot = c + n;

@@ -65,17 +65,7 @@ void update_normalizer(RunningNormImpl& norm, const Tensor& x, Communicator& com
   auto m2_local = (xd - mean).pow(2).sum(0).contiguous();
   std::vector<double> m2(m2_local.data_ptr<double>(), m2_local.data_ptr<double>() + k);
   comm.sum(m2.data(), m2.size());
-  auto bv = torch::from_blob(m2.data(), {k}, torch::kDouble).clone() / n;
-  auto bm = mean.view_as(norm.mean);
-  bv = bv.view_as(norm.var);
-  const double c = norm.count.item<double>();
-  auto delta = bm - norm.mean;
-  const double tot = c + n;
-  auto new_mean = norm.mean + delta * (n / tot);
-  auto merged = norm.var * c + bv * n + delta.pow(2) * (c * n / tot);
-  norm.mean.copy_(new_mean);
-  norm.var.copy_(merged / tot);
-  norm.count.fill_(tot);
+  norm.merge(n, mean, torch::from_blob(m2.data(), {k}, torch::kDouble) / n);
 }
 
 PpoLearner::PpoLearner(ActorCriticNet net, const TrainSettings& s, Dims dims, Communicator& comm, std::uint64_t minibatch_seed)
@@ -114,8 +104,7 @@ void PpoLearner::average_gradients() {
   for (const auto& p : net_->parameters()) {
     auto g = p.grad();
     if (!g.defined()) continue;
-    auto view = torch::from_blob(grad_buffer_.data() + at, g.sizes(), torch::kFloat);
-    g.copy_(view.mul(inv));
+    g.copy_(torch::from_blob(grad_buffer_.data() + at, g.sizes(), torch::kFloat)).mul_(inv);
     at += static_cast<std::size_t>(g.numel());
   }
 }
