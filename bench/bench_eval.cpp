@@ -16,7 +16,11 @@ int main(int argc, char** argv) {
   apnav::PluginRegistry reg(apnav::PluginRegistry::default_search_path());
   auto rate = [&](int threads) {
     apnav::eval::Options o;
-    o.cells = apnav::eval::make_cells({APNAV_SOURCE_DIR "/configs/base.yaml"}, {30}, {}, {"expert"});
+    apnav::eval::Grid grid;
+    grid.scenarios = {APNAV_SOURCE_DIR "/configs/base.yaml"};
+    grid.policies = {"expert"};
+    grid.sweep = {"world.num_obstacles", {"30"}, "obstacles"};
+    o.cells = apnav::eval::make_cells(grid, reg);
     o.episodes = episodes;
     o.seed = 1;
     o.threads = threads;

@@ -349,6 +349,7 @@ int run(int argc, char** argv) {
   // DCE weights of both architectures (untrained: the cost does not depend on the values).
   {
     apnav::DceDatasetOptions d;
+    d.camera = "sensors.depth";
     d.images = 8;
     d.images_per_world = 8;
     d.voxel = 0.2;

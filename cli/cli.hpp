@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "apnav/communicator.hpp"
@@ -28,6 +29,10 @@ std::shared_ptr<Communicator> job_communicator();
 /// Runs `body`; with several ranks an error on one ends them all (MPI_Abort) after its message,
 /// where the others would wait for it in a collective.
 void run_on_ranks(Communicator& comm, const std::function<void()>& body);
+
+/// Splits "KEY=V1,V2,..." (--sweep, --world-sweep) into the key and its values; `option` names the
+/// option in errors.
+std::pair<std::string, std::vector<std::string>> parse_sweep(const std::string& option, const std::string& text);
 
 /// Each verb adds its subcommand; the callback runs it and may throw apnav::Error.
 void add_plugins_command(CLI::App& app, const GlobalOptions& g);

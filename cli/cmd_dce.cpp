@@ -4,6 +4,7 @@
 #include <chrono>
 #include <iostream>
 
+#include "apnav/config/node.hpp"
 #include "apnav/error.hpp"
 #include "apnav/learning/dce_dataset.hpp"
 #ifdef APNAV_WITH_TORCH
@@ -21,6 +22,8 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
     std::string scenario;
     std::vector<std::string> sets;
     std::vector<std::string> worlds;
+    std::vector<int> obstacles = {0, 10, 20, 30, 40};
+    std::string world_sweep;
     DceDatasetOptions o;
   };
   auto x = std::make_shared<Opts>();
@@ -28,9 +31,15 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
   ds->add_option("--images", x->o.images, "images to write")->check(CLI::Range(1, 10000000));
   ds->add_option("--images-per-world", x->o.images_per_world, "images per generated world")->check(CLI::Range(1, 100000));
   ds->add_option("--seed", x->o.seed, "seed");
-  ds->add_option("--obstacles", x->o.obstacle_counts, "corridor obstacle counts to draw from, comma-separated")
-      ->delimiter(',')
-      ->check(CLI::Range(0, 10000));
+  ds->add_option("--camera", x->o.camera, "the depth sensor's key in the scenario")->default_val("sensors.depth");
+  auto* obstacles = ds->add_option("--obstacles", x->obstacles,
+                                   "shorthand for --world-sweep num_obstacles=...; applied when the world has that key "
+                                   "(default 0,10,20,30,40)")
+                        ->delimiter(',')
+                        ->check(CLI::Range(0, 10000));
+  ds->add_option("--world-sweep", x->world_sweep,
+                 "a key of the scenario's world plugin and the values drawn per world: KEY=V1,V2,...")
+      ->excludes(obstacles);
   ds->add_option("--worlds", x->worlds, "mesh-world descriptions mixed in (one world in four), comma-separated")->delimiter(',');
   ds->add_option("--robot-radius", x->o.robot_radius, "radius the obstacles are inflated by (m)")->check(CLI::Range(0.0, 5.0));
   ds->add_option("--voxel", x->o.voxel, "resolution of the clearance field the collision images are traced in (m)")
@@ -38,10 +47,20 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
   ds->add_option("--previews", x->o.previews, "also write the first N pairs as PNG (previews/)")->check(CLI::Range(0, 100000));
   ds->add_option("--set", x->sets, "override a scenario value: KEY.PATH=VALUE (repeatable)");
   ds->add_option("--out", x->o.out, "output directory")->required();
-  ds->callback([x, &g] {
+  ds->callback([x, obstacles, &g] {
     auto registry = make_registry(g);
     Scenario s = Scenario::load(x->scenario, x->sets, *registry);
     RobotModel robot = RobotModel::load(s.spec().robot);
+    if (!x->world_sweep.empty()) {
+      const auto [key, values] = parse_sweep("--world-sweep", x->world_sweep);
+      x->o.world_key = key;
+      x->o.world_values = values;
+    } else if (const Plugin* w = s.find("world"); w != nullptr && config::find_path(w->resolved_config(), "num_obstacles")) {
+      x->o.world_key = "num_obstacles";
+      for (int n : x->obstacles) x->o.world_values.push_back(std::to_string(n));
+    } else if (obstacles->count() > 0) {
+      throw ConfigError("--obstacles: the scenario's world has no key num_obstacles; sweep a key of its own with --world-sweep");
+    }
     for (const auto& w : x->worlds) x->o.mesh_worlds.emplace_back(w);
     if (std::filesystem::exists(x->o.out / "meta.json"))
       throw Error(x->o.out.string() + " already holds a dataset (meta.json); choose another --out");

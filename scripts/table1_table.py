@@ -38,7 +38,10 @@ def rate(c, key):
 def cells_by_density(summary):
     out = {}
     for c in summary["cells"]:
-        out[int(c.get("obstacles", -1))] = c
+        # "column" since the evaluation sweeps any key; "obstacles" in summaries written before.
+        column = c["column"] if "column" in c else str(c.get("obstacles", -1))
+        if column.lstrip("-").isdigit():
+            out[int(column)] = c
     return out
 
 

@@ -44,6 +44,7 @@ TEST(DceDataset, WritesReproducibleFilesOfTheRightSize) {
   auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
   apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
   apnav::DceDatasetOptions o;
+  o.camera = "sensors.depth";
   o.images = 5;
   o.images_per_world = 2;
   o.seed = 9;
@@ -61,4 +62,37 @@ TEST(DceDataset, WritesReproducibleFilesOfTheRightSize) {
   };
   EXPECT_EQ(slurp(d.path() / "a" / "collision.u16"), slurp(d.path() / "b" / "collision.u16"));
   EXPECT_THAT(slurp(d.path() / "a" / "meta.json"), ::testing::HasSubstr("\"count\": 5"));
+}
+
+TEST(DceDataset, AnyWorldPluginAndAnyCameraSlotServe) {
+  // The mesh-world scenario: its world as it is; a key its world lacks, and a camera the scenario
+  // does not have, are errors that name them.
+  apnav::test::TempDir d;
+  auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/worlds/station_hall.yaml", {},
+                                 apnav::test::builtin_registry());
+  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
+  apnav::DceDatasetOptions o;
+  o.camera = "sensors.depth";
+  o.images = 3;
+  o.images_per_world = 3;
+  o.voxel = 0.2;
+  o.out = d.path() / "hall";
+  EXPECT_EQ(apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), o), 3);
+  o.world_key = "num_obstacles";
+  o.world_values = {"10"};
+  o.out = d.path() / "keyed";
+  try {
+    apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), o);
+    FAIL() << "no error";
+  } catch (const apnav::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("the world plugin 'apnav.world.mesh' of scenario 'station_hall' has no key 'num_obstacles'"));
+  }
+  o.world_key.clear();
+  o.camera = "sensors.left";
+  try {
+    apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), o);
+    FAIL() << "no error";
+  } catch (const apnav::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("has no enabled sensor 'sensors.left'"));
+  }
 }

@@ -18,6 +18,7 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
   apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
   apnav::DceDatasetOptions data;
+  data.camera = "sensors.depth";
   data.images = 48;
   data.images_per_world = 12;
   data.voxel = 0.1;

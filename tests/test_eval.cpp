@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "apnav/eval/evaluation.hpp"
 #include "apnav/sim/vec_env.hpp"
 #include "sim_support.hpp"
@@ -19,8 +22,11 @@ std::string slurp(const std::filesystem::path& p) {
 
 apnav::eval::Options small(const std::filesystem::path& out, int threads) {
   apnav::eval::Options o;
-  o.cells = apnav::eval::make_cells({kSrc + "/configs/variants/active.yaml", kSrc + "/configs/variants/static_fov.yaml"},
-                                    {10}, {}, {"random"});
+  apnav::eval::Grid grid;
+  grid.scenarios = {kSrc + "/configs/variants/active.yaml", kSrc + "/configs/variants/static_fov.yaml"};
+  grid.policies = {"random"};
+  grid.sweep = {"world.num_obstacles", {"10"}, "obstacles"};
+  o.cells = apnav::eval::make_cells(grid, apnav::test::builtin_registry());
   o.episodes = 4;
   o.seed = 21;
   o.threads = threads;
@@ -125,7 +131,7 @@ TEST(Eval, CorruptEpisodesFileIsReportedAndKept) {
   o.stop_after = 2;
   apnav::eval::run(o, apnav::test::builtin_registry());
   const auto csv = o.out / "episodes.csv";
-  std::ofstream(csv, std::ios::binary | std::ios::app) << "active,10,10,,9,exploded,1,0,0,0,0,0,\n";
+  std::ofstream(csv, std::ios::binary | std::ios::app) << "active,10,9,exploded,1,0,0,0,0,0,\n";
   const std::string before = slurp(csv);
   o.stop_after = -1;
   o.resume = true;
@@ -154,4 +160,49 @@ TEST(Eval, TwoMpiRanksGiveTheSameSummaryAsOneProcess) {
   ASSERT_EQ(two.exit_code, 0) << two.output;
   EXPECT_EQ(slurp(d.path() / "one" / "summary.json"), slurp(d.path() / "two" / "summary.json"));
   EXPECT_THAT(two.output, HasSubstr("| static_fov |"));
+}
+
+TEST(Eval, AWorldPluginOfTheUsersOwnIsEvaluatedOverAKeyOfItsOwn) {
+  // test.world.pillars (tests/plugins/pillar_world.cpp) is no world apnav ships; its key `pillars`
+  // is swept like the corridor's density, and --obstacles (the default) leaves it alone.
+  apnav::test::TempDir d;
+  const auto scenario = d.path() / "pillars.yaml";
+  std::ofstream(scenario) << "extends: " << kSrc << "/configs/base.yaml\nname: pillars\nworld: {plugin: test.world.pillars}\n";
+  const std::string cli = std::string(APNAV_CLI) + " --plugin-path " + APNAV_TEST_PLUGIN_ROOT + "/pillars eval --scenarios " +
+                          scenario.string() + " --episodes 2 --policy expert --set env.episode_timeout_s=2 --threads 1 --no-progress";
+  auto swept = apnav::test::run_command(cli + " --sweep world.pillars=0,3 --out " + (d.path() / "swept").string());
+  ASSERT_EQ(swept.exit_code, 0) << swept.output;
+  EXPECT_THAT(swept.output, HasSubstr("| world.pillars | 0 | | | 3 | | |"));
+  const auto summary = nlohmann::json::parse(slurp(d.path() / "swept" / "summary.json"));
+  ASSERT_EQ(summary["cells"].size(), 2u);
+  EXPECT_EQ(summary["cells"][1]["column"], "3");
+  EXPECT_EQ(summary["cells"][1]["sets"], nlohmann::json::array({"world.pillars=3"}));
+  EXPECT_EQ(summary["cells"][1]["episodes"], 2);
+  EXPECT_THAT(slurp(d.path() / "swept" / "scenarios" / "pillars_3.yaml"), HasSubstr("pillars: 3"));
+  EXPECT_THAT(slurp(d.path() / "swept" / "scenarios" / "pillars_0.yaml"), HasSubstr("pillars: 0"));
+
+  // Default options: the corridor's key is not there, so the scenario is evaluated as it is.
+  auto plain = apnav::test::run_command(cli + " --out " + (d.path() / "plain").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_THAT(plain.output, HasSubstr("| # obstacles | default | | |"));
+  // Asked for by name, a density the scenario cannot have is an error; so is a key it lacks.
+  auto dense = apnav::test::run_command(cli + " --obstacles 10 --out " + (d.path() / "dense").string());
+  EXPECT_NE(dense.exit_code, 0);
+  EXPECT_THAT(dense.output, HasSubstr("none of the scenarios has the key world.num_obstacles"));
+  auto other = apnav::test::run_command(cli + " --sweep world.num_obstacles=1 --out " + (d.path() / "other").string());
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_THAT(other.output, HasSubstr("pillars.yaml: sweep of 'world.num_obstacles': the scenario has no such key"));
+  auto both = apnav::test::run_command(cli + " --sweep world.pillars=1 --obstacles 3 --out " + (d.path() / "both").string());
+  EXPECT_NE(both.exit_code, 0);
+  auto bad = apnav::test::run_command(cli + " --sweep world.pillars --out " + (d.path() / "bad").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.output, HasSubstr("expected KEY=V1,V2"));
+}
+
+TEST(Eval, AMeshWorldScenarioRunsWithTheDefaultOptions) {
+  apnav::test::TempDir d;
+  auto r = apnav::test::run_apnav("eval --scenarios station_hall --episodes 1 --policy hover --set env.episode_timeout_s=1 "
+                                  "--threads 1 --no-progress --out " + (d.path() / "hall").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("| station_hall | 0.0% | 100.0% | 0.0% |"));
 }

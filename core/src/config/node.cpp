@@ -57,6 +57,17 @@ Node* Node::find(std::string_view key) {
     if (k == key) return &v;
   return nullptr;
 }
+Node* find_path(Node& root, std::string_view dotted) {
+  Node* n = &root;
+  while (n != nullptr && !dotted.empty()) {
+    const auto dot = dotted.find('.');
+    n = n->is_map() ? n->find(dotted.substr(0, dot)) : nullptr;
+    dotted = dot == std::string_view::npos ? std::string_view{} : dotted.substr(dot + 1);
+  }
+  return n;
+}
+const Node* find_path(const Node& root, std::string_view dotted) { return find_path(const_cast<Node&>(root), dotted); }
+
 Node& Node::set(std::string key, Node value) {
   if (type_ == Type::kNull) type_ = Type::kMap;
   if (Node* existing = find(key)) {

@@ -16,7 +16,6 @@
 #include "apnav/error.hpp"
 #include "apnav/files.hpp"
 #include "apnav/mapping/voxel_map.hpp"
-#include "apnav/mesh_world.hpp"
 #include "apnav/pictures.hpp"
 #include "apnav/plugin/policy.hpp"
 #include "apnav/robot_model.hpp"
@@ -30,14 +29,12 @@ using Json = nlohmann::ordered_json;
 namespace {
 
 const char* const kHeader =
-    "variant,column,obstacles,world,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
+    "variant,column,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
     "explored_fraction,explored_fraction_reference,camera_off_axis_deg,camera_off_axis_share,camera_off_axis_hist,terms";
-constexpr int kFields = 17;
+constexpr int kFields = 15;
 
 struct Row {
   std::string variant, column;
-  int obstacles = -1;
-  std::string world;
   std::uint64_t episode = 0;
   std::string outcome;
   int steps = 0;
@@ -95,29 +92,26 @@ std::vector<Row> read_rows(const fs::path& csv) {
       throw bad(fmt::format("expected {} fields, found {}", kFields, f.size()));
     Row r;
     try {
-      std::size_t pos = 0;
       r.variant = f[0];
       r.column = f[1];
-      r.obstacles = std::stoi(f[2], &pos);
-      r.world = f[3];
-      r.episode = std::stoull(f[4], &pos);
-      r.outcome = f[5];
-      r.steps = std::stoi(f[6]);
-      r.duration = std::stod(f[7]);
-      r.path = std::stod(f[8]);
-      r.final_distance = std::stod(f[9]);
-      r.ret = std::stod(f[10]);
-      r.explored = std::stod(f[11]);
-      r.explored_reference = std::stod(f[12]);
-      r.camera_off_axis_deg = std::stod(f[13]);
-      r.camera_off_axis_share = std::stod(f[14]);
-      const auto bins = split(f[15], ';');
+      r.episode = std::stoull(f[2]);
+      r.outcome = f[3];
+      r.steps = std::stoi(f[4]);
+      r.duration = std::stod(f[5]);
+      r.path = std::stod(f[6]);
+      r.final_distance = std::stod(f[7]);
+      r.ret = std::stod(f[8]);
+      r.explored = std::stod(f[9]);
+      r.explored_reference = std::stod(f[10]);
+      r.camera_off_axis_deg = std::stod(f[11]);
+      r.camera_off_axis_share = std::stod(f[12]);
+      const auto bins = split(f[13], ';');
       if (bins.size() != r.camera_hist.size()) throw bad(fmt::format("camera_off_axis_hist: expected {} counts", r.camera_hist.size()));
       for (std::size_t b = 0; b < bins.size(); ++b) {
         r.camera_hist[b] = std::stoll(bins[b]);
         r.camera_steps += r.camera_hist[b];
       }
-      r.terms = f[16];
+      r.terms = f[14];
     } catch (const Error&) {
       throw;
     } catch (const std::exception&) {
@@ -137,9 +131,8 @@ std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vect
     terms += fmt::format("{}{}={:.6g}", k == 0 ? "" : ";", term_names[k], r.term_sums[k]);
   std::string hist;
   for (std::size_t b = 0; b < r.camera.hist.size(); ++b) hist += fmt::format("{}{}", b == 0 ? "" : ";", r.camera.hist[b]);
-  return fmt::format("{},{},{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{},{}\n", cell.variant,
-                     cell.column(), cell.obstacles, cell.world.empty() ? "" : fs::path(cell.world).stem().string(),
-                     r.episode, outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
+  return fmt::format("{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{},{}\n", cell.variant,
+                     cell.column.name, r.episode, outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
                      r.episode_return, r.explored_fraction, r.explored_fraction_reference, r.camera.mean_deg(),
                      r.camera.off_axis_share(), hist, terms);
 }
@@ -157,26 +150,18 @@ Json params_json(const Options& o) {
   Json cells = Json::array();
   for (const auto& c : o.cells)
     cells.push_back({{"variant", c.variant}, {"scenario", fs::absolute(c.scenario).lexically_normal().string()},
-                     {"policy", c.policy}, {"obstacles", c.obstacles}, {"world", c.world}});
-  return {{"episodes", o.episodes}, {"seed", o.seed}, {"sets", o.sets},
-          {"world_timeout_s", o.world_timeout_s}, {"cells", cells}};
+                     {"policy", c.policy}, {"column", c.column.name}, {"sets", c.column.sets}, {"swept", c.column.swept}});
+  return {{"episodes", o.episodes}, {"seed", o.seed}, {"sets", o.sets}, {"cells", cells}};
 }
 
 std::vector<std::string> cell_overrides(const Options& o, const Cell& c) {
   std::vector<std::string> sets = o.sets;
   sets.push_back("seed=" + std::to_string(o.seed));
-  if (c.obstacles >= 0) {
-    sets.push_back("world.num_obstacles=" + std::to_string(c.obstacles));
-  } else {
-    sets.push_back("world={plugin: apnav.world.mesh, world: \"" + fs::absolute(c.world).string() + "\"}");
-    sets.push_back(fmt::format("env.episode_timeout_s={}", o.world_timeout_s));
-  }
+  sets.insert(sets.end(), c.column.sets.begin(), c.column.sets.end());
   return sets;
 }
 
 }  // namespace
-
-std::string Cell::column() const { return obstacles >= 0 ? std::to_string(obstacles) : fs::path(world).stem().string(); }
 
 Interval wilson(std::int64_t k, std::int64_t n, double z) {
   if (n <= 0) return {0.0, 0.0, 0.0};
@@ -187,16 +172,31 @@ Interval wilson(std::int64_t k, std::int64_t n, double z) {
   return {p, std::max(0.0, center - half), std::min(1.0, center + half)};
 }
 
-std::vector<Cell> make_cells(const std::vector<fs::path>& scenarios, const std::vector<int>& obstacles,
-                             const std::vector<fs::path>& worlds, const std::vector<std::string>& policies) {
+std::vector<Cell> make_cells(const Grid& grid, const PluginRegistry& registry) {
+  const Sweep& sw = grid.sweep;
+  if (!sw.key.empty() && sw.values.empty()) throw ConfigError("sweep of '" + sw.key + "': no values");
+  std::set<std::string> seen;
+  for (const auto& v : sw.values)
+    if (!seen.insert(v).second) throw ConfigError("sweep of '" + sw.key + "': the value '" + v + "' is given twice");
   std::vector<Cell> cells;
-  const std::vector<std::string> ps = policies.empty() ? std::vector<std::string>{""} : policies;
-  for (const auto& s : scenarios)
+  const std::vector<std::string> ps = grid.policies.empty() ? std::vector<std::string>{""} : grid.policies;
+  for (const auto& s : grid.scenarios) {
+    std::vector<Column> columns;
+    if (!sw.key.empty()) {
+      const bool present = config::find_path(Scenario::load(s, grid.sets, registry).resolved(), sw.key) != nullptr;
+      if (!present && !sw.only_where_present)
+        throw ConfigError(fmt::format("{}: sweep of '{}': the scenario has no such key", s.string(), sw.key));
+      if (present)
+        for (const auto& v : sw.values)
+          columns.push_back({v, sw.unit.empty() ? sw.key + " = " + v : v + " " + sw.unit, {sw.key + "=" + v}, true});
+    }
+    columns.insert(columns.end(), grid.columns.begin(), grid.columns.end());
+    if (columns.empty()) columns.push_back({"default", s.stem().string(), {}, true});
     for (const auto& p : ps) {
       const std::string row = s.stem().string() + (ps.size() > 1 ? "/" + p : "");
-      for (int n : obstacles) cells.push_back({row, s, p, n, ""});
-      for (const auto& w : worlds) cells.push_back({row, s, p, -1, w.string()});
+      for (const auto& c : columns) cells.push_back({row, s, p, c});
     }
+  }
   return cells;
 }
 
@@ -238,7 +238,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
   std::vector<std::vector<std::uint64_t>> todo(o.cells.size());
   std::int64_t total = 0;
   for (std::size_t c = 0; c < o.cells.size(); ++c) {
-    const std::string key = key_of(o.cells[c].variant, o.cells[c].column());
+    const std::string key = key_of(o.cells[c].variant, o.cells[c].column.name);
     for (int k = 0; k < o.episodes; ++k)
       if (k % o.ranks == o.rank && !done.count(key + "#" + std::to_string(k))) todo[c].push_back(static_cast<std::uint64_t>(k));
     total += static_cast<std::int64_t>(todo[c].size());
@@ -253,7 +253,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     const std::string file_stem = [&] {
       std::string v = cell.variant;
       std::replace(v.begin(), v.end(), '/', '-');
-      return v + "_" + cell.column();
+      return v + "_" + cell.column.name;
     }();
     scenario.save_resolved(o.out / "scenarios" / (file_stem + ".yaml"));
     RobotModel robot = RobotModel::load(scenario.spec().robot);
@@ -277,8 +277,8 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
         auto& t = traj[r.episode];
         t.push_back({r.final_state.position, camera_heading(e)});
         write_episode_png(e.world, e.layout, e.perception.observed, t, r.outcome == Outcome::kCrash, success_radius,
-                          fmt::format("{}  {}  episode {}: {}", cell.variant, cell.obstacles >= 0 ? cell.column() + " obstacles" : cell.column(),
-                                      r.episode, outcome_name(r.outcome)),
+                          fmt::format("{}  {}  episode {}: {}", cell.variant, cell.column.caption, r.episode,
+                                      outcome_name(r.outcome)),
                           o.out / "pictures" / fmt::format("{}_ep{:04d}.png", file_stem, r.episode));
         traj.erase(r.episode);
       }
@@ -311,7 +311,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
           const int eta = rate > 0 ? static_cast<int>((total - ran) / rate) : -1;
           const std::string eta_text = eta < 0 ? "--:--" : fmt::format("{:d}:{:02d}", eta / 60, eta % 60);
           std::cerr << fmt::format("\r[{} / {}] cell {}/{}: {} of {} episodes, {:.2f} episodes/s, ETA {}   ",
-                                   cell.variant, cell.column(), c + 1, o.cells.size(), ran, total, rate, eta_text)
+                                   cell.variant, cell.column.name, c + 1, o.cells.size(), ran, total, rate, eta_text)
                     << std::flush;
         }
       }
@@ -345,7 +345,7 @@ std::string summarize(const Options& o) {
   Json cells = Json::array();
   std::map<std::string, Json> metrics;
   for (const auto& cell : o.cells) {
-    const std::string key = key_of(cell.variant, cell.column());
+    const std::string key = key_of(cell.variant, cell.column.name);
     auto list = by_cell[key];
     std::sort(list.begin(), list.end(), [](const Row* a, const Row* b) { return a->episode < b->episode; });
     std::int64_t n = 0, s = 0, c = 0, t = 0;
@@ -377,8 +377,8 @@ std::string summarize(const Options& o) {
     Json m = {{"variant", cell.variant},
               {"scenario", cell.scenario.string()},
               {"policy", cell.policy.empty() ? "(scenario's)" : cell.policy},
-              {"obstacles", cell.obstacles},
-              {"world", cell.world.empty() ? "" : fs::path(cell.world).stem().string()},
+              {"column", cell.column.name},
+              {"sets", cell.column.sets},
               {"episodes", n},
               {"success", rate(s)},
               {"timeout", rate(t)},
@@ -397,56 +397,67 @@ std::string summarize(const Options& o) {
       std::replace(stem.begin(), stem.end(), '/', '-');
       write_histogram_png(hist, CameraAxisStats::kBinDeg, "angle between the optical axis and the velocity (deg)",
                           CameraAxisStats::kOffAxisDeg,
-                          fmt::format("{}  {}: camera off the direction of flight", cell.variant,
-                                      cell.obstacles >= 0 ? cell.column() + " obstacles" : cell.column()),
-                          o.out / "pictures" / fmt::format("{}_{}_camera_axis.png", stem, cell.column()));
+                          fmt::format("{}  {}: camera off the direction of flight", cell.variant, cell.column.caption),
+                          o.out / "pictures" / fmt::format("{}_{}_camera_axis.png", stem, cell.column.name));
     }
   }
   Json summary = {{"seed", o.seed}, {"episodes_per_cell", o.episodes}, {"cells", cells}};
   std::ofstream(o.out / "summary.json") << summary.dump(2) << "\n";
 
-  // table.md: rows = variants, column groups = densities (success, timeout, crash), then mesh worlds
-  // (success, exploration), exploration at the highest density last.
-  std::vector<std::string> variants, densities, worlds;
+  // table.md: rows = variants, column groups = the swept values (success, timeout, crash), then the
+  // other columns such as mesh worlds (success, exploration), exploration at a row's last swept value last.
+  std::vector<std::string> variants, swept, others;
+  std::map<std::string, std::string> last_swept;  // per row
   for (const auto& c : o.cells) {
     if (std::find(variants.begin(), variants.end(), c.variant) == variants.end()) variants.push_back(c.variant);
-    auto& list = c.obstacles >= 0 ? densities : worlds;
-    if (std::find(list.begin(), list.end(), c.column()) == list.end()) list.push_back(c.column());
+    auto& list = c.column.swept ? swept : others;
+    if (std::find(list.begin(), list.end(), c.column.name) == list.end()) list.push_back(c.column.name);
+    if (c.column.swept) last_swept[c.variant] = c.column.name;
   }
-  auto pct = [](const Json& x) { return x.is_number() ? fmt::format("{:.1f}%", 100.0 * x.get<double>()) : std::string("-"); };
-  std::string head = "| # obstacles |", sub = "|---|", second = "| |";
-  for (const auto& d : densities) {
+  auto pct = [](const Json* m, const char* metric, const char* field) {
+    if (m == nullptr) return std::string("-");
+    const Json& x = m->at(metric).at(field);
+    return x.is_number() ? fmt::format("{:.1f}%", 100.0 * x.get<double>()) : std::string("-");
+  };
+  auto find = [&](const std::string& v, const std::string& column) -> const Json* {
+    const auto it = metrics.find(key_of(v, column));
+    return it == metrics.end() ? nullptr : &it->second;
+  };
+  std::string head = "| " + o.column_label + " |", sub = "|---|", second = "| |";
+  for (const auto& d : swept) {
     head += fmt::format(" {} | | |", d);
     sub += "---|---|---|";
     second += " Success | Timeout | Crash |";
   }
-  for (const auto& w : worlds) {
+  for (const auto& w : others) {
     head += fmt::format(" {} | | |", w);
     sub += "---|---|---|";
     second += " Success | Exploration | Exploration, authors' |";
   }
-  if (!densities.empty()) {
+  if (!swept.empty()) {
+    const bool one_last = std::all_of(last_swept.begin(), last_swept.end(), [&](const auto& e) { return e.second == swept.back(); });
     head += " | | |";
     sub += "---|---|---|";
     second += fmt::format(" *Exploration* ({0}) | *Exploration, authors'* ({0}) | *Camera > 20 deg off* ({0}) |",
-                          densities.back());
+                          one_last ? swept.back() : "a row's last");
   }
   std::string table = head + "\n" + sub + "\n" + second + "\n";
   for (const auto& v : variants) {
     std::string line = "| " + v + " |";
-    for (const auto& d : densities) {
-      const Json& m = metrics[key_of(v, d)];
-      line += " " + pct(m["success"]["rate"]) + " | " + pct(m["timeout"]["rate"]) + " | " + pct(m["crash"]["rate"]) + " |";
+    for (const auto& d : swept) {
+      const Json* m = find(v, d);
+      line += " " + pct(m, "success", "rate") + " | " + pct(m, "timeout", "rate") + " | " + pct(m, "crash", "rate") + " |";
     }
-    for (const auto& w : worlds) {
-      const Json& m = metrics[key_of(v, w)];
-      line += " " + pct(m["success"]["rate"]) + " | " + pct(m["exploration"]["mean"]) + " | " +
-              pct(m["exploration_reference"]["mean"]) + " |";
+    for (const auto& w : others) {
+      const Json* m = find(v, w);
+      line += " " + pct(m, "success", "rate") + " | " + pct(m, "exploration", "mean") + " | " +
+              pct(m, "exploration_reference", "mean") + " |";
     }
-    if (!densities.empty()) {
-      const Json& m = metrics[key_of(v, densities.back())];
-      line += " " + pct(m["exploration"]["mean"]) + " | " + pct(m["exploration_reference"]["mean"]) + " | " +
-              pct(m["camera_off_axis_share"]["mean"]) + " |";
+    if (!swept.empty()) {
+      const auto last = last_swept.find(v);
+      const Json* m = last == last_swept.end() ? nullptr : find(v, last->second);
+      line += " " + pct(m, "exploration", "mean") + " | " + pct(m, "exploration_reference", "mean") + " | " +
+              pct(m, "camera_off_axis_share", "mean") + " |";
     }
     table += line + "\n";
   }

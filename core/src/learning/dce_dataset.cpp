@@ -70,20 +70,29 @@ struct Writer {
 
 int write_dce_dataset(const Scenario& scenario, const RobotModel& robot, const PluginRegistry& registry,
                       const DceDatasetOptions& o) {
-  auto* camera = dynamic_cast<Sensor*>(scenario.find("sensors.depth"));
-  if (camera == nullptr) throw ConfigError("scenario '" + scenario.spec().name + "' has no enabled sensors.depth camera");
+  if (o.camera.empty()) throw ConfigError("dce dataset: no camera given (the key of a depth sensor in the scenario, such as sensors.NAME)");
+  auto* camera = dynamic_cast<Sensor*>(scenario.find(o.camera));
+  if (camera == nullptr)
+    throw ConfigError("dce dataset: scenario '" + scenario.spec().name + "' has no enabled sensor '" + o.camera + "'");
   camera->bind(robot);
   const Plugin* world_plugin = scenario.find("world");
-  if (world_plugin == nullptr || world_plugin->plugin_name() != "apnav.world.corridor")
-    throw ConfigError("dce dataset: the scenario's world must be apnav.world.corridor (mesh worlds are added with --worlds)");
+  if (world_plugin == nullptr) throw ConfigError("dce dataset: scenario '" + scenario.spec().name + "' has no world");
   if (o.images <= 0 || o.images_per_world <= 0) throw Error("dce dataset: image counts must be positive");
-  std::vector<PluginPtr<WorldGenerator>> corridors;
-  for (int n : o.obstacle_counts) {
+  // The scenario's world plugin once per value of the swept key (or once as it is).
+  std::vector<PluginPtr<WorldGenerator>> generators;
+  const std::vector<std::string> values = o.world_key.empty() ? std::vector<std::string>{""} : o.world_values;
+  if (values.empty()) throw ConfigError("dce dataset: no values given for the world's '" + o.world_key + "'");
+  for (const auto& v : values) {
     config::Node cfg = world_plugin->resolved_config();
-    cfg.set("num_obstacles", config::Node::scalar(std::to_string(n)));
-    corridors.push_back(registry.create_as<WorldGenerator>("apnav.world.corridor", cfg, "world"));
+    if (!o.world_key.empty()) {
+      config::Node* at = config::find_path(cfg, o.world_key);
+      if (at == nullptr)
+        throw ConfigError(fmt::format("dce dataset: the world plugin '{}' of scenario '{}' has no key '{}'",
+                                      world_plugin->plugin_name(), scenario.spec().name, o.world_key));
+      *at = config::Node::scalar(v, config::Origin{"dce dataset: " + o.world_key + "=" + v});
+    }
+    generators.push_back(registry.create_as<WorldGenerator>(world_plugin->plugin_name(), cfg, "world"));
   }
-  if (corridors.empty()) throw Error("dce dataset: no obstacle counts given");
   std::vector<MeshWorld> meshes;
   for (const auto& w : o.mesh_worlds) meshes.push_back(load_mesh_world(w));
   const JointInfo& pitch = robot.joint("camera_pitch_joint");
@@ -105,7 +114,7 @@ int write_dce_dataset(const Scenario& scenario, const RobotModel& robot, const P
       for (const auto& obj : m.objects) world.add(obj);
       layout = m.layout;
     } else {
-      corridors[rng.below(corridors.size())]->generate(rng, world, layout);
+      generators[rng.below(generators.size())]->generate(rng, world, layout);
     }
     world.finalize();
     VoxelizedWorld vw;
@@ -147,7 +156,10 @@ int write_dce_dataset(const Scenario& scenario, const RobotModel& robot, const P
                                  {"voxel", o.voxel},
                                  {"seed", o.seed},
                                  {"encoding", "uint16 little-endian millimetres; 0 invalid, 65535 no return"},
-                                 {"obstacle_counts", o.obstacle_counts}};
+                                 {"camera", o.camera},
+                                 {"world", world_plugin->plugin_name()},
+                                 {"world_key", o.world_key},
+                                 {"world_values", o.world_key.empty() ? std::vector<std::string>{} : o.world_values}};
   std::vector<std::string> names;
   for (const auto& w : o.mesh_worlds) names.push_back(w.string());
   meta["mesh_worlds"] = names;

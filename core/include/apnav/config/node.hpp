@@ -79,6 +79,10 @@ class Node {
 /// do not carry over to another plugin).
 void merge_into(Node& base, const Node& overlay);
 
+/// The value at a dotted key path ("world.num_obstacles") under nested maps, or nullptr.
+const Node* find_path(const Node& root, std::string_view dotted);
+Node* find_path(Node& root, std::string_view dotted);
+
 /// Joins a key path for messages: "rewards.progress.lambda_d".
 std::string join_path(std::string_view parent, std::string_view key);
 

@@ -32,17 +32,21 @@ struct DceDatasetOptions {
   int images = 2000;
   int images_per_world = 16;
   std::uint64_t seed = 0;
-  std::vector<int> obstacle_counts = {0, 10, 20, 30, 40};   ///< corridor densities, drawn per world
-  std::vector<std::filesystem::path> mesh_worlds;           ///< mesh worlds mixed in, one world in four
+  std::string camera;                  ///< key of the scenario's depth sensor ("sensors.depth")
+  /// A key of the scenario's world plugin ("num_obstacles") and its values: one generator each, one
+  /// drawn per world. Empty key: the world as the scenario configures it.
+  std::string world_key;
+  std::vector<std::string> world_values;
+  std::vector<std::filesystem::path> mesh_worlds;  ///< mesh worlds mixed in, one world in four
   double robot_radius = 0.3;
   double voxel = 0.05;
   int previews = 0;  ///< write the first N depth / collision pairs as PNG too (previews/)
   std::filesystem::path out;
 };
 
-/// Writes the dataset; the camera is the scenario's depth sensor (`sensors.depth`), the corridors
-/// its world plugin's settings with the obstacle count drawn from `obstacle_counts`. Returns the
-/// number of images written.
+/// Writes the dataset: depth images of the scenario's sensor `camera` from random collision-free
+/// poses in worlds of the scenario's world plugin (with `world_key` drawn from `world_values`) and
+/// `mesh_worlds`. Returns the number of images written.
 int write_dce_dataset(const Scenario& scenario, const RobotModel& robot, const PluginRegistry& registry,
                       const DceDatasetOptions& options);
 
