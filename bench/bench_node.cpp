@@ -8,11 +8,12 @@
 //    depth image with a command of its stamp: DDS transport of the same messages, no processing.
 // 2. Rate under a flood. The child runs the shipped policy with trigger timer at 10 Hz; this process
 //    feeds it inputs at 20 Hz and receives its commands; measured: with a thread writing the
-//    odometry topic as fast as it can; baseline: without. Intervals between received commands.
+//    odometry topic, then the depth topic, as fast as it can; baseline: without. Intervals between
+//    received commands, and the child's holds (a flood on depth must not stale the odometry).
 //
 // A one-episode warm-up run comes first and is not reported.
 //
-//   build/bin/bench_node [--episodes N] [--seconds S]
+//   build/bin/bench_node [--episodes N] [--seconds S] [--watchdog-only | --flood-only]
 #include <fmt/format.h>
 
 #include <atomic>
@@ -230,17 +231,28 @@ struct FedNode {
   std::thread feeder;
 };
 
-Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
-  FedNode n(flood ? "rate_flood" : "rate");
+enum class Flood { kNone, kOdometry, kDepth };
+
+Rate measure_rate(Flood flood, double seconds, std::string& child_summary) {
+  FedNode n(flood == Flood::kNone ? "rate" : flood == Flood::kOdometry ? "rate_flood" : "rate_depth_flood");
   std::atomic<bool> flooding{false};
   std::atomic<std::uint64_t> flooded{0};
   std::thread flooder([&] {
-    D::Writer<nav_msgs_msg_dds__Odometry_> w(n.domain, n.topic(FedNode::s().topics.odometry), {true, 1, false});
+    // A second writer on the flooded topic, in this process: the node is in the child.
+    D::Writer<nav_msgs_msg_dds__Odometry_> odom(n.domain, n.topic(FedNode::s().topics.odometry), {true, 1, false});
+    D::Writer<sensor_msgs_msg_dds__Image_> depth(n.domain, n.topic(FedNode::s().topics.depth), {true, 1, false});
     D::OdometryMessage om;
+    D::ImageMessage im;
     while (!flooding && n.feeding) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     for (std::uint64_t i = 0; flooding; ++i) {
-      D::to_odometry(n.vehicle, 1e6 + 1e-6 * static_cast<double>(i), "odom", "base_link", om);
-      w.write(om.msg);
+      const double t = 1e6 + 1e-6 * static_cast<double>(i);
+      if (flood == Flood::kOdometry) {
+        D::to_odometry(n.vehicle, t, "odom", "base_link", om);
+        odom.write(om.msg);
+      } else {
+        D::to_image(n.frame, t, "camera", D::DepthEncoding::k32FC1, im);
+        depth.write(im.msg);
+      }
       ++flooded;
     }
   });
@@ -249,7 +261,7 @@ Rate measure_rate(bool flood, double seconds, std::string& child_summary) {
     if (n.velocity.take_all([](const auto&) {}) > 3) break;
     n.velocity.wait(0.1);
   }
-  flooding = flood;
+  flooding = flood != Flood::kNone;
   Rate r;
   const auto t0 = Clock::now();
   Clock::time_point last{};
@@ -298,17 +310,19 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--echo") return run_echo(argv[2]);
   int episodes = 3, watchdog_runs = 10;
   double seconds = 10;
-  bool watchdog_only = false;
+  bool watchdog_only = false, flood_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     const bool has_value = i + 1 < argc;
     if (k == "--help" || k == "-h") {
-      std::cout << "usage: bench_node [--episodes N] [--seconds S] [--watchdog-runs N] [--watchdog-only]\n"
+      std::cout << "usage: bench_node [--episodes N] [--seconds S] [--watchdog-runs N] [--watchdog-only | --flood-only]\n"
                    "  latency (N episodes per setup), command rate under a flood (S seconds each), and the\n"
                    "  watchdog: the last odometry -> the first zero-velocity command, over the wire\n";
       return 0;
     } else if (k == "--watchdog-only") {
       watchdog_only = true;
+    } else if (k == "--flood-only") {
+      flood_only = true;
     } else if (has_value && (k == "--episodes" || k == "--seconds" || k == "--watchdog-runs")) {
       const std::string v = argv[++i];
       if (k == "--episodes") episodes = std::atoi(v.c_str());
@@ -332,7 +346,27 @@ int main(int argc, char** argv) {
     watchdog();
     return 0;
   }
-  std::string base_log, shipped_log, calm_log, flood_log;
+  auto rates = [&] {
+    std::string calm_log, flood_log, depth_log;
+    const auto calm = measure_rate(Flood::kNone, seconds, calm_log);
+    const auto flood = measure_rate(Flood::kOdometry, seconds, flood_log);
+    const auto depth = measure_rate(Flood::kDepth, seconds, depth_log);
+    auto rate = [](const char* name, const Rate& r, const char* what) {
+      return fmt::format("{}: {:.2f} commands/s, interval p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms; flood {:.0f} {} msgs/s\n",
+                         name, static_cast<double>(r.intervals_s.size()) / r.seconds, 1e3 * D::percentile(r.intervals_s, 50),
+                         1e3 * D::percentile(r.intervals_s, 99), 1e3 * D::percentile(r.intervals_s, 100),
+                         static_cast<double>(r.flood_messages) / r.seconds, what);
+    };
+    std::cout << "policy node command rate, trigger timer at 10 Hz, inputs at 20 Hz\n"
+              << rate("  baseline (no flood)", calm, "no") << "  policy node (calm): " << calm_log
+              << rate("  flood on the odometry topic", flood, "odometry") << "  policy node (odometry flood): " << flood_log
+              << rate("  flood on the depth topic", depth, "depth") << "  policy node (depth flood): " << depth_log;
+  };
+  if (flood_only) {
+    rates();
+    return 0;
+  }
+  std::string base_log, shipped_log;
   // Warm-up (not reported): the first run in a process pays for first-touch pages and caches.
   (void)measure_latency(kHoverScenario, kHoverSets, 1, "warmup", base_log);
   std::string echo_log;
@@ -350,18 +384,7 @@ int main(int argc, char** argv) {
             << line("  policy node, hover policy (depth conversion, map, encoder, no network)", base)
             << line("  shipped policy (the same + the actor-critic network)", shipped)
             << "  policy node (shipped): " << shipped_log;
-
-  const auto calm = measure_rate(false, seconds, calm_log);
-  const auto flood = measure_rate(true, seconds, flood_log);
-  auto rate = [](const char* name, const Rate& r) {
-    return fmt::format("{}: {:.2f} commands/s, interval p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms; flood {:.0f} odometry msgs/s\n",
-                       name, static_cast<double>(r.intervals_s.size()) / r.seconds, 1e3 * D::percentile(r.intervals_s, 50),
-                       1e3 * D::percentile(r.intervals_s, 99), 1e3 * D::percentile(r.intervals_s, 100),
-                       static_cast<double>(r.flood_messages) / r.seconds);
-  };
-  std::cout << "policy node command rate, trigger timer at 10 Hz, inputs at 20 Hz\n"
-            << rate("  baseline (no flood)", calm) << rate("  flood on the odometry topic", flood)
-            << "  policy node (flooded): " << flood_log;
+  rates();
   watchdog();
   return 0;
 }

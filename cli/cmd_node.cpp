@@ -98,7 +98,8 @@ void add_node_command(CLI::App& app, const GlobalOptions& g) {
       node.run(g_stop, *duration > 0 ? *duration : 1e300);
       const auto st = node.stats();
       auto line = [](const char* name, const dds::InputCounters& c) {
-        return fmt::format("  {}: {} received, {} malformed, {} oversized\n", name, c.received, c.malformed, c.oversized);
+        return fmt::format("  {}: {} received, {} malformed, {} oversized, {} lost in transport\n", name, c.received, c.malformed,
+                           c.oversized, c.lost);
       };
       std::cout << fmt::format("apnav node policy: {} commands from the policy, {} holds, {} new goals; longest step {:.1f} ms\n",
                                st.actions, st.holds, st.resets, 1e3 * st.max_step_s)

@@ -12,6 +12,7 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
+#include <regex>
 #include <thread>
 
 #include "apnav/config/compose.hpp"
@@ -401,4 +402,70 @@ TEST(NodeCli, SimStopsAfterItsDuration) {
                                   std::to_string(::getpid()));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("apnav node sim: 0 episodes"));
+}
+
+TEST(NodeIntegration, ADepthFloodFromAnotherProcessStalesNothingAndOversizedImagesAreCounted) {
+  // The node in its own process (hover policy: no network needed); this process feeds it at 20 Hz,
+  // floods its depth topic from a second writer for 3 s, then sends images over policy.max_image_bytes
+  // from a reliable and from a best-effort writer. Without the image participant's own socket, 2 of
+  // 4 runs held for stale odometry (all of it arrived, late, behind the images); with it, 0 of 9.
+  test::TempDir dir;
+  D::NodeSettings s;
+  s.ros_namespace = unique_namespace("xflood");
+  const std::string log = (dir.path() / "policy.log").string();
+  const pid_t node = test::spawn({APNAV_CLI, "node", "policy", std::string(APNAV_SOURCE_DIR) + "/configs/variants/active_grid_nt.yaml",
+                                  "--set", "policy={plugin: apnav.policy.hover}", "-n", "namespace=" + s.ros_namespace, "-n",
+                                  "policy.max_image_bytes=150000"},
+                                 log);
+  FakeRobot robot(s, 240, 135);
+  Feeder feed(robot);
+  ASSERT_TRUE(eventually([&] {
+    robot.read_commands();
+    return robot.velocity_count > 5;
+  }, 30)) << test::read_text(log);
+  std::atomic<bool> flooding{true};
+  std::atomic<long> sent{0};
+  std::thread flood([&] {
+    D::Writer<sensor_msgs_msg_dds__Image_> w(robot.domain, s.topic(s.topics.depth), {false, 1, false});
+    D::ImageMessage im;
+    for (long i = 0; flooding; ++i, ++sent) {
+      D::to_image(robot.frame, 300.0 + 1e-5 * static_cast<double>(i), "camera", D::DepthEncoding::k32FC1, im);
+      w.write(im.msg);
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  flooding = false;
+  flood.join();
+  {
+    // 172,800 bytes: over the limit of 150,000 and within any socket's receive buffer.
+    DepthFrame big;
+    big.width = 320;
+    big.height = 135;
+    big.metres.assign(320 * 135, 2.0f);
+    D::ImageMessage im;
+    D::to_image(big, 400.0, "camera", D::DepthEncoding::k32FC1, im);
+    D::Writer<sensor_msgs_msg_dds__Image_> best_effort(robot.domain, s.topic(s.topics.depth), {false, 1, false});
+    D::Writer<sensor_msgs_msg_dds__Image_> reliable(robot.domain, s.topic(s.topics.depth), {true, 1, false});
+    ASSERT_TRUE(eventually([&] { return best_effort.matched() > 0 && reliable.matched() > 0; }));
+    for (int k = 0; k < 3; ++k) {
+      best_effort.write(im.msg);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    for (int k = 0; k < 3; ++k) {
+      reliable.write(im.msg);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+  kill(node, SIGTERM);
+  EXPECT_EQ(test::wait_for(node, 30), 0);
+  const std::string text = test::read_text(log);
+  EXPECT_GT(sent.load(), 1000);
+  EXPECT_THAT(text, HasSubstr(" 0 holds")) << text;
+  // Every image here travels best effort (the node's readers are); one may be lost on the way, but
+  // those that arrive are counted, whichever writer sent them (before: none, overwritten in a
+  // keep-last-1 history before the node's tick took them).
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("depth: [0-9]+ received, 0 malformed, ([0-9]+) oversized"))) << text;
+  EXPECT_GE(std::stoi(m[1]), 4) << text;
+  EXPECT_LE(std::stoi(m[1]), 6) << text;
 }

@@ -44,8 +44,9 @@ struct PolicyNode::Impl {
       : s(s),
         pipeline(scenario, robot, policy),
         domain(s.domain_id, s.dds_config),
+        image_domain(s.domain_id, s.dds_config),
         odom(domain, s.topic(s.topics.odometry), s.qos.sensors),
-        depth(domain, s.topic(s.topics.depth), s.qos.sensors),
+        depth(image_domain, s.topic(s.topics.depth), s.qos.sensors),
         joints(domain, s.topic(s.topics.camera_joint_states), s.qos.sensors),
         goal(domain, s.topic(s.topics.goal), s.qos.goal),
         velocity(domain, s.topic(s.topics.velocity_setpoint), s.qos.commands),
@@ -65,10 +66,12 @@ struct PolicyNode::Impl {
     waitset.attach(depth);
     waitset.attach(joints);
     waitset.attach(goal);
-    std::vector<dds_entity_t> readers{odom.entity(), depth.entity(), joints.entity(), goal.entity()};
+    std::vector<dds_entity_t> readers{odom.entity(), joints.entity(), goal.entity()};
     if (local_map) readers.push_back(local_map->entity());
     graph = announce_node(domain, s.ros_distro, "apnav_policy", s.ros_namespace, readers,
                           {velocity.entity(), camera.entity(), status.entity()});
+    // A ROS 2 node lives in one participant: the image reader's participant is a node of its own.
+    image_graph = announce_node(image_domain, s.ros_distro, "apnav_policy_images", s.ros_namespace, {depth.entity()}, {});
   }
 
   void drop(InputCounters& c, bool oversized, const std::string& reason) {
@@ -291,6 +294,9 @@ struct PolicyNode::Impl {
   NodeSettings s;
   OnboardPipeline pipeline;
   Domain domain;
+  // Depth images on a participant of their own: with ManySocketsMode many (apnav's DDS configuration)
+  // it has its own socket, so a flood of images cannot queue ahead of the odometry (issue 25).
+  Domain image_domain;
   Reader<nav_msgs_msg_dds__Odometry_> odom;
   Reader<sensor_msgs_msg_dds__Image_> depth;
   Reader<sensor_msgs_msg_dds__JointState_> joints;
@@ -300,7 +306,7 @@ struct PolicyNode::Impl {
   Writer<sensor_msgs_msg_dds__JointState_> camera;
   Writer<std_msgs_msg_dds__String_> status;
   WaitSet waitset;
-  std::unique_ptr<GraphAnnouncer> graph;  // the node in the ROS 2 graph (ros_discovery_info)
+  std::unique_ptr<GraphAnnouncer> graph, image_graph;  // the nodes in the ROS 2 graph (ros_discovery_info)
 
   Latest<VehicleState> odom_in;
   Latest<std::vector<float>> depth_in;
@@ -337,7 +343,13 @@ void PolicyNode::run(const std::atomic<bool>& stop, double duration_s) {
 
 PolicyNodeStats PolicyNode::stats() const {
   std::lock_guard lock(impl_->mutex);
-  return impl_->stats;
+  PolicyNodeStats st = impl_->stats;
+  st.odometry.lost = impl_->odom.lost();
+  st.depth.lost = impl_->depth.lost();
+  st.joints.lost = impl_->joints.lost();
+  st.goal.lost = impl_->goal.lost();
+  if (impl_->local_map) st.local_map.lost = impl_->local_map->lost();
+  return st;
 }
 
 }  // namespace apnav::dds

@@ -172,6 +172,13 @@ class Reader {
     dds_get_subscription_matched_status(reader_, &st);
     return static_cast<int>(st.current_count);
   }
+  /// Samples DDS knows it lost before they reached this reader (sequence gaps, incomplete fragments).
+  [[nodiscard]] std::uint64_t lost() const {
+    dds_sample_lost_status_t st{};
+    dds_get_sample_lost_status(reader_, &st);
+    lost_ += st.total_count_change;  // reading the status resets its change
+    return lost_;
+  }
   /// When the last sample arrived (steady clock); the epoch before the first.
   [[nodiscard]] std::chrono::steady_clock::time_point last_arrival() const {
     return std::chrono::steady_clock::time_point(std::chrono::steady_clock::duration(arrival_.load(std::memory_order_acquire)));
@@ -185,12 +192,14 @@ class Reader {
   std::string topic_name_;
   dds_entity_t reader_ = 0, waitset_ = 0, condition_ = 0;
   std::atomic<std::chrono::steady_clock::rep> arrival_{0};
+  mutable std::uint64_t lost_ = 0;
 };
 
 /// Waits on several readers at once (a node's inputs).
 class WaitSet {
  public:
-  explicit WaitSet(const Domain& d) : waitset_(check(dds_create_waitset(d.participant()), "waitset")) {}
+  // On the library, not a participant: it may wait on readers of several participants.
+  explicit WaitSet(const Domain&) : waitset_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "waitset")) {}
   ~WaitSet() { dds_delete(waitset_); }
   WaitSet(const WaitSet&) = delete;
   WaitSet& operator=(const WaitSet&) = delete;

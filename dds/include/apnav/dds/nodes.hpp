@@ -44,7 +44,7 @@ struct TopicNames {
 };
 
 struct NodeQos {
-  QosSettings sensors{false, 1, false};  ///< best effort matches any writer (ROS 2's sensor-data profile)
+  QosSettings sensors{false, 5, false};  ///< best effort, keep-last 5: ROS 2's sensor-data profile (an oversized image among the last 5 is still seen)
   QosSettings goal{true, 1, false};
   QosSettings commands{true, 10, false};  ///< rmw's default profile: reliable, keep-last 10, volatile
   template <class A>
@@ -145,6 +145,7 @@ struct InputCounters {
   std::uint64_t received = 0;
   std::uint64_t malformed = 0;
   std::uint64_t oversized = 0;
+  std::uint64_t lost = 0;       ///< lost in transport before they arrived (DDS's sample-lost status)
 };
 
 struct PolicyNodeStats {
