@@ -8,13 +8,14 @@ idlc_generate(TARGET apnav_ros_msgs
               INCLUDES ${_idl}
               DEFAULT_EXTENSIBILITY final
               WARNINGS no-implicit-extensibility)
-add_library(apnav_dds SHARED src/dds.cpp src/discovery.cpp src/ros_convert.cpp src/policy_node.cpp src/sim_node.cpp)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the ROS 2 type hashes
+add_library(apnav_dds SHARED src/dds.cpp src/type_hash.cpp src/discovery.cpp src/ros_convert.cpp src/policy_node.cpp src/sim_node.cpp)
 add_library(apnav::dds ALIAS apnav_dds)
 target_include_directories(apnav_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # The generated type code is compiled into libapnav_dds alone (idlc_generate's library hands its
 # sources to every target that links it: two copies of each type descriptor, an ODR violation
 # AddressSanitizer reports); its consumers get the headers and link the descriptors from here.
-target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc PRIVATE apnav_ros_msgs fmt::fmt)
+target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc PRIVATE apnav_ros_msgs fmt::fmt OpenSSL::Crypto)
 target_include_directories(apnav_dds PUBLIC $<TARGET_PROPERTY:apnav_ros_msgs,INTERFACE_INCLUDE_DIRECTORIES>)
 set_target_properties(apnav_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(apnav_dds PUBLIC APNAV_DDS_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml")

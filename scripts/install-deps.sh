@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libeigen3-dev libfcl-dev libccd-dev liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev libminizip-dev libassimp-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
-  cyclonedds-dev cyclonedds-tools
+  cyclonedds-dev cyclonedds-tools libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libopenblas-dev
   libembree-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev

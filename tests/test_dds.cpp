@@ -24,6 +24,7 @@
 #include "apnav/dds/discovery.hpp"
 #include "rmw_dds_common.h"
 #include "apnav/dds/ros_convert.hpp"
+#include "apnav/dds/type_hash.hpp"
 #include "apnav/error.hpp"
 
 using ::testing::HasSubstr;
@@ -536,4 +537,71 @@ TEST(RosGraph, ANodeIsAnnouncedAsRmwCycloneddsAnnouncesItInBothLayouts) {
   expect_announcement<apnav_rmw_iron_ParticipantEntitiesInfo_>(D::GraphLayout::kIron, 16);
   expect_announcement<apnav_rmw_humble_ParticipantEntitiesInfo_>(D::GraphLayout::kHumble, 24);
   EXPECT_THAT([] { D::graph_layout("foxy"); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("ros_distro 'foxy'")));
+}
+
+// ---------------------------------------------------------------- ROS 2 type hashes (REP-2011)
+TEST(TypeHash, MatchesTheHashesRosidlGenerates) {
+  // The hashes rosidl_generator_c writes into the *__description.c files of ROS 2 (Jazzy) packages.
+  const std::vector<std::pair<std::string, std::string>> known = {
+      {"std_msgs/msg/String", "df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"},
+      {"sensor_msgs/msg/Image", "d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47"},
+      {"builtin_interfaces/msg/Time", "b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197"},
+      {"std_msgs/msg/Header", "f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01"},
+      {"geometry_msgs/msg/Point", "6963084842a9b04494d6b2941d11444708d892da2f4b09843b9c43f42a7f6881"},
+      {"geometry_msgs/msg/Quaternion", "8a765f66778c8ff7c8ab94afcc590a2ed5325a1d9a076ffff38fbce36f458684"},
+      {"geometry_msgs/msg/Pose", "d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa"},
+      {"geometry_msgs/msg/PoseWithCovariance", "9a7c0fd234b7f45c6098745ecccd773ca1085670e64107135397aee31c02e1bb"},
+      {"geometry_msgs/msg/Vector3", "cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d"},
+      {"geometry_msgs/msg/Twist", "9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a"},
+      {"geometry_msgs/msg/TwistWithCovariance", "49f574f033f095d8b6cd1beaca5ca7925e296e84af1716d16c89d38b059c8c18"},
+      {"nav_msgs/msg/Odometry", "3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0"},
+      {"std_msgs/msg/MultiArrayDimension", "5e773a60a4c7fc8a54985f307c7837aa2994252a126c301957a24e31282c9cbe"},
+      {"std_msgs/msg/MultiArrayLayout", "4c66e6f78e740ac103a94cf63259f968e48c617e7699e829b63c21a5cb50dac6"},
+      {"std_msgs/msg/UInt8MultiArray", "5687e861b8d307a5e48b7515467ae7a5fc2daf805bd0ce6d8e9e604bade9f385"},
+      {"rmw_dds_common/msg/Gid", "ab6f21cfbb0a6dbb837161e1110c2051a2850ed9f9c53944d7115d9bcebedf71"},
+      {"rmw_dds_common/msg/NodeEntitiesInfo", "8ffef65ee2d088c63b1e8fcd31e800ba9fc8dbe0ee15ca60d1676de5218087a7"},
+      {"rmw_dds_common/msg/ParticipantEntitiesInfo", "91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e"},
+  };
+  for (const auto& [type, hash] : known) EXPECT_EQ(D::type_hash(type), "RIHS01_" + hash) << type;
+  EXPECT_THAT(D::type_description_json("std_msgs/msg/String"),
+              ::testing::StartsWith("{\"type_description\": {\"type_name\": \"std_msgs/msg/String\", \"fields\": [{\"name\": "
+                                    "\"data\", \"type\": {\"type_id\": 17, \"capacity\": 0, "));
+  EXPECT_THAT([] { D::type_hash("std_msgs/msg/Nope"); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("std_msgs/msg/Nope")));
+  EXPECT_EQ(D::type_hash_user_data("not::a::ros::type"), "");
+}
+
+TEST(TypeHash, EveryEndpointCarriesRmwsUserData) {
+  // What a peer sees in discovery (the built-in publication and subscription topics): apnav's writers
+  // and readers with "typehash=RIHS01_...;", as rmw_cyclonedds from Iron on.
+  D::Domain domain(0, "");
+  const std::string ns = "/typehash" + std::to_string(getpid());
+  D::Writer<nav_msgs_msg_dds__Odometry_> odom(domain, ns + "/odom", {false, 1, false});
+  D::Reader<sensor_msgs_msg_dds__Image_> image(domain, ns + "/image", {false, 1, false});
+  D::Domain peer(0, "");
+  auto user_data_of = [&](dds_entity_t builtin, const std::string& topic) {
+    const dds_entity_t reader = dds_create_reader(peer.participant(), builtin, nullptr, nullptr);
+    std::string found;
+    for (int attempt = 0; attempt < 200 && found.empty(); ++attempt) {
+      void* samples[16] = {};
+      dds_sample_info_t infos[16];
+      const int n = dds_read(reader, samples, infos, 16, 16);
+      for (int i = 0; i < n; ++i) {
+        const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+        void* data = nullptr;
+        size_t size = 0;
+        if (infos[i].valid_data && e->topic_name == topic && dds_qget_userdata(e->qos, &data, &size)) {
+          found.assign(static_cast<const char*>(data), size);
+          dds_free(data);
+        }
+      }
+      if (n > 0) dds_return_loan(reader, samples, n);
+      if (found.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    dds_delete(reader);
+    return found;
+  };
+  EXPECT_EQ(user_data_of(DDS_BUILTIN_TOPIC_DCPSPUBLICATION, "rt" + ns + "/odom"),
+            "typehash=RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0;");
+  EXPECT_EQ(user_data_of(DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, "rt" + ns + "/image"),
+            "typehash=RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47;");
 }

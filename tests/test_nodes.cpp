@@ -460,7 +460,9 @@ TEST(NodeIntegration, ADepthFloodFromAnotherProcessStalesNothingAndOversizedImag
   EXPECT_EQ(test::wait_for(node, 30), 0);
   const std::string text = test::read_text(log);
   EXPECT_GT(sent.load(), 1000);
-  EXPECT_THAT(text, HasSubstr(" 0 holds")) << text;
+  // Odometry never stops here: a hold for stale odometry would be the flood's doing (the holds
+  // before the first goal are not).
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("odometry stale"))) << text;
   // Every image here travels best effort (the node's readers are); one may be lost on the way, but
   // those that arrive are counted, whichever writer sent them (before: none, overwritten in a
   // keep-last-1 history before the node's tick took them).

@@ -1,4 +1,5 @@
 #include "apnav/dds/dds.hpp"
+#include "apnav/dds/type_hash.hpp"
 
 #include <cctype>
 #include <filesystem>
@@ -75,7 +76,7 @@ dds_entity_t make_topic(const Domain& d, const dds_topic_descriptor_t* desc, con
   return check(dds_create_topic(d.participant(), desc, dds_topic_name(ros_topic).c_str(), nullptr, nullptr), "topic " + ros_topic);
 }
 
-dds_qos_t* make_qos(const QosSettings& q) {
+dds_qos_t* make_qos(const QosSettings& q, const dds_topic_descriptor_t* type) {
   if (q.depth < 1) throw Error("DDS QoS: history depth must be >= 1, got " + std::to_string(q.depth));
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
@@ -83,6 +84,10 @@ dds_qos_t* make_qos(const QosSettings& q) {
   dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   // As rmw_cyclonedds: a writer going away does not dispose its instances (writers only; readers ignore it).
   dds_qset_writer_data_lifecycle(qos, false);
+  if (type != nullptr) {
+    const std::string user_data = type_hash_user_data(type->m_typename);
+    if (!user_data.empty()) dds_qset_userdata(qos, user_data.data(), user_data.size());
+  }
   return qos;
 }
 

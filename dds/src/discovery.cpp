@@ -1,4 +1,5 @@
 #include "apnav/dds/discovery.hpp"
+#include "apnav/dds/type_hash.hpp"
 
 #include <cstring>
 
@@ -100,6 +101,10 @@ GraphAnnouncer::GraphAnnouncer(const Domain& d, GraphLayout layout, std::string 
   const dds_entity_t topic = check(dds_create_topic(d.participant(), descriptor(layout), kTopic, nullptr, nullptr),
                                    "topic ros_discovery_info");
   dds_qos_t* q = graph_qos(false);
+  if (layout == GraphLayout::kIron) {  // Iron's rmw puts the type hash on this writer too; Humble's has none
+    const std::string user_data = "typehash=" + type_hash("rmw_dds_common/msg/ParticipantEntitiesInfo") + ";";
+    dds_qset_userdata(q, user_data.data(), user_data.size());
+  }
   writer_ = dds_create_writer(d.participant(), topic, q, nullptr);
   dds_delete_qos(q);
   check(writer_, "writer on ros_discovery_info");

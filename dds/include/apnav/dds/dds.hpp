@@ -84,14 +84,16 @@ class Domain {
 dds_entity_t check(dds_entity_t rc, const std::string& what);
 
 dds_entity_t make_topic(const Domain& d, const dds_topic_descriptor_t* desc, const std::string& ros_topic);
-dds_qos_t* make_qos(const QosSettings& q);
+/// The QoS of `q` for an endpoint of type `type`: with rmw's type-hash user data (Iron and later)
+/// when apnav describes the type.
+dds_qos_t* make_qos(const QosSettings& q, const dds_topic_descriptor_t* type = nullptr);
 
 template <class T>
 class Writer {
  public:
   Writer(const Domain& d, const std::string& ros_topic, const QosSettings& q = {}) : topic_name_(ros_topic) {
     const dds_entity_t topic = make_topic(d, MessageType<T>::descriptor(), ros_topic);
-    dds_qos_t* qos = make_qos(q);
+    dds_qos_t* qos = make_qos(q, MessageType<T>::descriptor());
     writer_ = dds_create_writer(d.participant(), topic, qos, nullptr);
     dds_delete_qos(qos);
     check(writer_, "writer on " + ros_topic);
@@ -119,7 +121,7 @@ class Reader {
  public:
   Reader(const Domain& d, const std::string& ros_topic, const QosSettings& q = {}) : topic_name_(ros_topic) {
     const dds_entity_t topic = make_topic(d, MessageType<T>::descriptor(), ros_topic);
-    dds_qos_t* qos = make_qos(q);
+    dds_qos_t* qos = make_qos(q, MessageType<T>::descriptor());
     // A listener stamps each arrival on Cyclone's receive thread, so that a node that takes its
     // inputs later (at its next tick) still knows how old they are.
     dds_listener_t* listener = dds_create_listener(this);
