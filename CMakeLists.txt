@@ -106,4 +106,4 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/apnavConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/apnavConfig.cmake ${PROJECT_BINARY_DIR}/apnavConfigVersion.cmake
   cmake/ApnavPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/apnav)
-install(DIRECTORY configs robots worlds DESTINATION ${CMAKE_INSTALL_DATADIR}/apnav)
+install(DIRECTORY configs robots worlds models DESTINATION ${CMAKE_INSTALL_DATADIR}/apnav)

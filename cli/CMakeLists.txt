@@ -2,7 +2,6 @@ add_executable(apnav main.cpp registry_setup.cpp cmd_plugins.cpp cmd_config.cpp 
 target_link_libraries(apnav PRIVATE apnav::core CLI11::CLI11 fmt::fmt)
 target_compile_options(apnav PRIVATE -Wall -Wextra)
 install(TARGETS apnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-target_compile_definitions(apnav PRIVATE APNAV_DATA_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET apnav_mpi)
   target_link_libraries(apnav PRIVATE apnav::mpi)
   target_compile_definitions(apnav PRIVATE APNAV_WITH_MPI)

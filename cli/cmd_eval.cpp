@@ -7,6 +7,7 @@
 #include <iostream>
 #include <tuple>
 
+#include "apnav/data_path.hpp"
 #include "apnav/error.hpp"
 #include "apnav/eval/evaluation.hpp"
 #include "cli.hpp"
@@ -15,12 +16,15 @@ namespace apnav::cli {
 namespace {
 
 // A scenario given by name is looked up as configs/variants/NAME.yaml, configs/NAME.yaml or
-// configs/worlds/NAME.yaml, a world as worlds/NAME.yaml: in the working directory first, then in apnav's own tree.
+// configs/worlds/NAME.yaml, a world as worlds/NAME.yaml: in the working directory first, then in
+// apnav's data directories (APNAV_DATA_PATH, the install's share/apnav).
 std::filesystem::path find_data(const std::string& value, const std::vector<std::string>& folders) {
   std::filesystem::path p(value);
   if (value.find('/') != std::string::npos || p.extension() == ".yaml") return p;
   std::string tried;
-  for (const std::filesystem::path& root : {std::filesystem::current_path(), std::filesystem::path(APNAV_DATA_DIR)})
+  std::vector<std::filesystem::path> roots = data_search_path();
+  roots.insert(roots.begin(), std::filesystem::current_path());
+  for (const auto& root : roots)
     for (const auto& folder : folders) {
       const auto candidate = root / folder / (value + ".yaml");
       if (std::filesystem::exists(candidate)) return candidate;

@@ -1,6 +1,7 @@
 add_library(apnav_core SHARED
   src/error.cpp
   src/files.cpp
+  src/data_path.cpp
   src/memory.cpp
   src/isolated.cpp
   src/communicator.cpp
@@ -57,3 +58,16 @@ install(TARGETS apnav_core EXPORT apnavTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# The data directory relative to the library's (the same in the build and install trees), so a moved
+# install finds its data; the build tree's share/apnav links to the checkout's folders.
+file(RELATIVE_PATH _apnav_data_from_lib /prefix/${CMAKE_INSTALL_LIBDIR} /prefix/${CMAKE_INSTALL_DATADIR}/apnav)
+set_source_files_properties(src/data_path.cpp PROPERTIES COMPILE_DEFINITIONS APNAV_DATA_FROM_LIB="${_apnav_data_from_lib}")
+set(_apnav_build_data ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/apnav)
+file(MAKE_DIRECTORY ${_apnav_build_data})
+foreach(_item configs robots worlds models dds/cyclonedds-loopback.xml)
+  get_filename_component(_name ${_item} NAME)
+  if(NOT EXISTS ${_apnav_build_data}/${_name})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${_item} ${_apnav_build_data}/${_name} SYMBOLIC)
+  endif()
+endforeach()

@@ -18,6 +18,5 @@ target_include_directories(apnav_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 target_link_libraries(apnav_dds PUBLIC apnav::core CycloneDDS::ddsc PRIVATE apnav_ros_msgs fmt::fmt OpenSSL::Crypto)
 target_include_directories(apnav_dds PUBLIC $<TARGET_PROPERTY:apnav_ros_msgs,INTERFACE_INCLUDE_DIRECTORIES>)
 set_target_properties(apnav_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_definitions(apnav_dds PUBLIC APNAV_DDS_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml")
 install(TARGETS apnav_dds LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES cyclonedds-loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/apnav)

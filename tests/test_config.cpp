@@ -218,6 +218,30 @@ TEST(Compose, ExtendsMergesBasesThenSelf) {
   EXPECT_THAT(n.find("m")->find("y")->origin().source, HasSubstr("mid.yaml"));
 }
 
+TEST(Compose, ABaseNotBesideTheFileIsLookedUpInTheDataDirectories) {
+  // Relative to the file first, then APNAV_DATA_PATH, then the share directory beside the library
+  // (in this build tree: linked to the checkout).
+  apnav::test::TempDir d, data;
+  data.write("configs/lab.yaml", "v: from_data\nonly_data: 1\n");
+  auto top = d.write("mine.yaml", "extends: configs/lab.yaml\nv: mine\n");
+  ::setenv("APNAV_DATA_PATH", data.path().c_str(), 1);
+  Node n = apnav::config::load_composed(top);
+  EXPECT_EQ(n.find("v")->value(), "mine");
+  EXPECT_EQ(n.find("only_data")->value(), "1");
+  d.write("configs/lab.yaml", "only_beside: 1\n");  // beside the file wins
+  n = apnav::config::load_composed(top);
+  EXPECT_NE(n.find("only_beside"), nullptr);
+  EXPECT_EQ(n.find("only_data"), nullptr);
+  // The shipped base is found from anywhere through the share directory.
+  auto shipped = d.write("other/overlay.yaml", "extends: configs/base.yaml\nname: overlay\n");
+  EXPECT_NE(apnav::config::load_composed(shipped).find("rewards"), nullptr);
+  auto missing = d.write("other/missing.yaml", "extends: configs/nope.yaml\n");
+  EXPECT_THAT([&] { apnav::config::load_composed(missing); },
+              ::testing::ThrowsMessage<ConfigError>(AllOf(HasSubstr("configs/nope.yaml"), HasSubstr("data directories"),
+                                                          HasSubstr(data.path().string()))));
+  ::unsetenv("APNAV_DATA_PATH");
+}
+
 TEST(Compose, ListOfBasesAppliesInOrder) {
   apnav::test::TempDir d;
   d.write("a.yaml", "v: a\nonly_a: 1\n");

@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include "test_support.hpp"
 
 using ::testing::HasSubstr;
@@ -40,24 +43,47 @@ TEST(OutOfTreePlugin, BuildsAgainstInstalledApnavAndLoadsByName) {
   EXPECT_EQ(check.exit_code, 0) << check.output;
 }
 
-TEST(OutOfTreePlugin, AUserRewardTermSwitchedOnFromAnOverlay) {
+namespace {
+/// The fenced block of docs/PLUGINS.md that starts with `first_line`, without its fences.
+std::string docs_block(const std::string& first_line) {
+  std::ifstream in(APNAV_SOURCE_DIR "/docs/PLUGINS.md");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("\n" + first_line + "\n");
+  if (at == std::string::npos) return {};
+  const auto end = text.find("\n```", at + 1);
+  return text.substr(at + 1, end - at);
+}
+}  // namespace
+
+TEST(OutOfTreePlugin, TheDocumentedRewardTermRunsFromAMovedInstallAsWritten) {
+  // docs/PLUGINS.md's example, its overlay and its command taken from the file itself, against an
+  // install that was moved after `cmake --install` (nothing in it may point at the build or the
+  // source tree: its data is found beside its library).
   apnav::test::TempDir d;
-  const std::string prefix = (d.path() / "prefix").string();
-  const std::string build = (d.path() / "build").string();
+  const std::string installed = (d.path() / "installed").string(), moved = (d.path() / "moved").string();
   const std::string cmake = APNAV_CMAKE;
-  ASSERT_EQ(apnav::test::run_command(cmake + " --install " APNAV_BINARY_DIR " --prefix " + prefix).exit_code, 0);
+  ASSERT_EQ(apnav::test::run_command(cmake + " --install " APNAV_BINARY_DIR " --prefix " + installed).exit_code, 0);
+  ASSERT_EQ(apnav::test::run_command("mv " + installed + " " + moved).exit_code, 0);
+  auto strings = apnav::test::run_command("strings " + moved + "/bin/apnav | grep -c -e " APNAV_SOURCE_DIR " -e " APNAV_BINARY_DIR);
+  EXPECT_EQ(strings.output, "0\n") << "the installed binary names the source or build tree";
+
+  const std::string build = (d.path() / "build").string();
   auto configure = apnav::test::run_command(cmake + " -S " APNAV_SOURCE_DIR "/examples/altitude_reward -B " + build +
-                                            " -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix);
+                                            " -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + moved);
   ASSERT_EQ(configure.exit_code, 0) << configure.output;
   auto compile = apnav::test::run_command(cmake + " --build " + build);
   ASSERT_EQ(compile.exit_code, 0) << compile.output;
 
-  // An overlay of the shipped base scenario adds the term.
-  d.write("with_altitude.yaml", "extends: " APNAV_SOURCE_DIR "/configs/base.yaml\nname: with_altitude\n"
-                                "rewards:\n  altitude:\n    plugin: mylab.reward.altitude\n    height: 2.0\n");
-  auto run = apnav::test::run_command("APNAV_PLUGIN_PATH=" + build + " " + prefix + "/bin/apnav run " +
-                                      (d.path() / "with_altitude.yaml").string() + " --policy expert --episodes 2 --envs 2 "
-                                      "--steps 200 --out " + (d.path() / "run").string());
+  const std::string overlay = docs_block("# with_altitude.yaml");
+  ASSERT_THAT(overlay, HasSubstr("extends: configs/base.yaml")) << "docs/PLUGINS.md has no such example";
+  d.write("with_altitude.yaml", overlay);
+  const std::string shown = docs_block("APNAV_PLUGIN_PATH=$PWD/build apnav run with_altitude.yaml --policy expert --episodes 20");
+  ASSERT_FALSE(shown.empty()) << "docs/PLUGINS.md has no such command";
+  const std::string command = shown.substr(0, shown.find('\n'));
+  auto run = apnav::test::run_command("cd " + d.path().string() + " && env -u APNAV_DATA_PATH PATH=" + moved +
+                                      "/bin:$PATH " + command);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_THAT(run.output, HasSubstr("altitude -"));  // its per-episode sum is reported, and negative
+  // The output line the docs show, as printed.
+  const auto sample = shown.substr(shown.rfind("mean episode sum per reward term:"));
+  EXPECT_THAT(run.output, HasSubstr(sample.substr(0, sample.find('\n')))) << run.output;
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "apnav/data_path.hpp"
 #include "apnav/error.hpp"
 
 namespace apnav::dds {
@@ -38,8 +39,9 @@ std::string dds_topic_name(std::string_view t) {
 }
 
 std::string Domain::default_config_file() {
-  const std::filesystem::path built = APNAV_DDS_DEFAULT_CONFIG;
-  return built.string();
+  if (const auto file = find_data_file("cyclonedds-loopback.xml")) return file->string();
+  throw Error("DDS: apnav's default configuration cyclonedds-loopback.xml is in none of its data directories (" +
+              data_search_path_text() + "); set APNAV_DATA_PATH or pass --dds-config");
 }
 
 Domain::Domain(int domain_id, const std::string& config) : domain_id_(domain_id) {

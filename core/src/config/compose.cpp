@@ -6,6 +6,7 @@
 
 #include "apnav/config/archive.hpp"
 #include "apnav/config/yaml.hpp"
+#include "apnav/data_path.hpp"
 #include "apnav/error.hpp"
 #include "apnav/files.hpp"
 
@@ -49,10 +50,19 @@ Node load_rec(const fs::path& file, std::vector<fs::path>& stack, int& loaded, s
 
   stack.push_back(canon);
   Node result = Node::map(self.origin());
-  for (const auto& [path, node] : bases) {
+  for (auto& [path, node] : bases) {
     std::error_code e2;
-    if (!fs::exists(path, e2))
-      throw_at(node->origin(), "extends", "base scenario '" + path.string() + "' not found");
+    if (!fs::exists(path, e2)) {
+      // Relative to the file first; then a name such as configs/base.yaml in apnav's data directories.
+      const auto shipped = fs::path(node->value()).is_relative() ? find_data_file(node->value()) : std::nullopt;
+      if (!shipped)
+        throw_at(node->origin(), "extends",
+                 "base scenario '" + path.string() + "' not found" +
+                     (fs::path(node->value()).is_relative()
+                          ? " (nor '" + node->value() + "' in apnav's data directories: " + data_search_path_text() + ")"
+                          : std::string()));
+      path = *shipped;
+    }
     merge_into(result, load_rec(path, stack, loaded, files));
   }
   stack.pop_back();

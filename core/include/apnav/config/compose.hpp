@@ -11,7 +11,8 @@
 namespace apnav::config {
 
 /// Loads a scenario file and every file it `extends:` (a path or a list of paths, relative to the
-/// file that names them). Bases are merged in the order listed, then the file itself on top
+/// file that names them; a relative one found nowhere there is looked up in apnav's data directories,
+/// so `extends: configs/base.yaml` works from anywhere). Bases are merged in the order listed, then the file itself on top
 /// (merge_into semantics). A cycle is a ConfigError showing the chain. `files` receives every
 /// file read, bases first.
 Node load_composed(const std::filesystem::path& file, std::vector<std::string>* files = nullptr);
