@@ -138,11 +138,11 @@ PpoLearner::Targets PpoLearner::targets(const Rollout& ro) {
   return t;
 }
 
-LearnStats PpoLearner::learn(Rollout& ro, int iteration, bool only_critic) {
+void PpoLearner::update_statistics(Rollout& ro, bool only_critic) {
   const int T = static_cast<int>(ro.rewards.size(0)), N = static_cast<int>(ro.rewards.size(1));
   const auto& p = s_.ppo;
-  // Normaliser statistics: inputs and returns, from this rollout, before the epochs. Critic-only
-  // iterations leave the actor's input statistics too, so the actor is exactly what it was.
+  // Inputs and returns, from this rollout, before the epochs. Critic-only iterations leave the
+  // actor's input statistics too, so the actor is exactly what it was.
   if (!only_critic) {
     update_normalizer(*net_->state_norm, ro.state.view({T * N, d_.state_dim}), comm_);
     if (d_.grid_cells > 0)
@@ -156,13 +156,66 @@ LearnStats PpoLearner::learn(Rollout& ro, int iteration, bool only_critic) {
                 p.gamma, p.gae_lambda, adv.data_ptr<float>(), ret.data_ptr<float>());
     update_normalizer(*net_->return_norm, ret.view({T * N, 1}), comm_);
   }
+}
+
+LossTerms PpoLearner::minibatch_loss(Rollout& r, const Targets& t, const Tensor& idx, bool only_critic) {
+  const int T = static_cast<int>(r.rewards.size(0)), B = static_cast<int>(idx.size(0));
+  const auto& p = s_.ppo;
+  auto sel = [&](const Tensor& x) { return x.index_select(1, idx); };
+  auto state = sel(r.state).reshape({T * B, d_.state_dim});
+  Tensor grid;
+  if (d_.grid_cells > 0) grid = sel(r.grid).reshape({T * B, d_.grid_cells});
+  auto feat = net_->features(state, grid).view({T, B, -1});
+  auto h = r.h0.index_select(0, idx);
+  auto dones = sel(r.dones).to(torch::kFloat);
+  std::vector<Tensor> hs;
+  hs.reserve(static_cast<std::size_t>(T));
+  for (int s = 0; s < T; ++s) {
+    if (s > 0) h = h * (1.0 - dones[s - 1]).unsqueeze(1);  // episode boundary: fresh state
+    h = net_->gru(feat[s], h);
+    hs.push_back(h);
+  }
+  auto H = torch::stack(hs).view({T * B, -1});
+  auto [mu, log_std] = net_->head(H);
+  LossInputs in;
+  in.mu = mu;
+  in.log_std = floored_log_std(log_std, p.min_action_std);
+  // Critic-only iterations: the value loss must not move the shared layers, so the actor stays.
+  in.value = net_->value(only_critic ? H.detach() : H,
+                         d_.critic_inputs > 0 ? sel(r.privileged.narrow(0, 0, T)).reshape({T * B, d_.critic_inputs}) : Tensor());
+  in.actions = sel(r.actions).reshape({T * B, kActionDim});
+  in.old_log_prob = sel(r.log_prob).reshape({T * B});
+  in.old_mu = sel(r.mu).reshape({T * B, kActionDim});
+  in.old_log_std = sel(r.log_std).reshape({T * B, kActionDim});
+  in.advantages = t.adv.index_select(1, idx).reshape({T * B});
+  in.old_value = t.old_v.index_select(1, idx).reshape({T * B});
+  in.returns = t.ret_n.index_select(1, idx).reshape({T * B});
+  if (r.imitation) in.expert_actions = sel(r.expert).reshape({T * B, kActionDim});
+  in.imitated_dims = imitated_dims();
+  const LossCoefficients coeff{p.clip_ratio, p.value_clip, p.value_loss_coeff, p.kl_loss_coeff, p.entropy_coeff};
+  auto terms = ppo_loss_terms(in, coeff);
+  if (only_critic) terms.total = terms.value;
+  return terms;
+}
+
+void PpoLearner::sgd_step(const LossTerms& terms) {
+  opt_.zero_grad();
+  terms.total.backward();
+  average_gradients();  // every rank then clips and steps the same gradient
+  torch::nn::utils::clip_grad_norm_(net_->parameters(), s_.ppo.max_grad_norm);
+  opt_.step();
+}
+
+LearnStats PpoLearner::learn(Rollout& ro, int iteration, bool only_critic) {
+  const int N = static_cast<int>(ro.rewards.size(1));
+  const auto& p = s_.ppo;
+  update_statistics(ro, only_critic);
   // Imitation trains on this rollout and the last few (DAgger's aggregated data set, bounded).
   std::vector<Rollout*> set{&ro};
   if (ro.imitation)
     for (auto& r : replay_) set.push_back(&r);
   std::vector<Targets> tg;
   for (auto* r : set) tg.push_back(targets(*r));
-  const LossCoefficients coeff{p.clip_ratio, p.value_clip, p.value_loss_coeff, p.kl_loss_coeff, p.entropy_coeff};
   const int per_mb = N / p.minibatches;
   // Per minibatch of the first rollout: policy, value, kl, entropy, imitation losses, policy lag.
   double sums[6] = {0, 0, 0, 0, 0, 0};
@@ -174,63 +227,19 @@ LearnStats PpoLearner::learn(Rollout& ro, int iteration, bool only_critic) {
   for (int epoch = 0; epoch < epochs; ++epoch) {
     double epoch_kl[2] = {0, 0};  // sum of the minibatches' KL, minibatches
     for (std::size_t k = 0; k < set.size(); ++k) {
-      Rollout& r = *set[k];
-      const Targets& t = tg[k];
       auto perm = torch::randperm(N, gen_, torch::kLong);
       for (int b = 0; b < p.minibatches; ++b) {
-        auto idx = perm.narrow(0, b * per_mb, per_mb);
-        const int B = per_mb;
-        auto sel = [&](const Tensor& x) { return x.index_select(1, idx); };
-        auto state = sel(r.state).reshape({T * B, d_.state_dim});
-        Tensor grid;
-        if (d_.grid_cells > 0) grid = sel(r.grid).reshape({T * B, d_.grid_cells});
-        auto feat = net_->features(state, grid).view({T, B, -1});
-        auto h = r.h0.index_select(0, idx);
-        auto dones = sel(r.dones).to(torch::kFloat);
-        std::vector<Tensor> hs;
-        hs.reserve(static_cast<std::size_t>(T));
-        for (int s = 0; s < T; ++s) {
-          if (s > 0) h = h * (1.0 - dones[s - 1]).unsqueeze(1);  // episode boundary: fresh state
-          h = net_->gru(feat[s], h);
-          hs.push_back(h);
-        }
-        auto H = torch::stack(hs).view({T * B, -1});
-        auto [mu, log_std] = net_->head(H);
-        LossInputs in;
-        in.mu = mu;
-        in.log_std = floored_log_std(log_std, p.min_action_std);
-        // Critic-only iterations: the value loss must not move the shared layers, so the actor stays.
-        in.value = net_->value(only_critic ? H.detach() : H,
-                               d_.critic_inputs > 0 ? sel(r.privileged.narrow(0, 0, T)).reshape({T * B, d_.critic_inputs})
-                                                    : Tensor());
-        in.actions = sel(r.actions).reshape({T * B, kActionDim});
-        in.old_log_prob = sel(r.log_prob).reshape({T * B});
-        in.old_mu = sel(r.mu).reshape({T * B, kActionDim});
-        in.old_log_std = sel(r.log_std).reshape({T * B, kActionDim});
-        in.advantages = t.adv.index_select(1, idx).reshape({T * B});
-        in.old_value = t.old_v.index_select(1, idx).reshape({T * B});
-        in.returns = t.ret_n.index_select(1, idx).reshape({T * B});
-        if (r.imitation) in.expert_actions = sel(r.expert).reshape({T * B, kActionDim});
-        in.imitated_dims = imitated_dims();
-        auto terms = ppo_loss_terms(in, coeff);
-        if (only_critic) terms.total = terms.value;
-        opt_.zero_grad();
-        terms.total.backward();
-        average_gradients();  // every rank then clips and steps the same gradient
-        torch::nn::utils::clip_grad_norm_(net_->parameters(), p.max_grad_norm);
-        opt_.step();
+        const LossTerms terms = minibatch_loss(*set[k], tg[k], perm.narrow(0, b * per_mb, per_mb), only_critic);
+        sgd_step(terms);
+        if (k != 0) continue;
         const double kl = terms.kl.item<double>();
-        if (k == 0) {
-          epoch_kl[0] += kl;
-          epoch_kl[1] += 1;
-          sums[0] += terms.policy.item<double>();
-          sums[1] += terms.value.item<double>();
-          sums[2] += kl;
-          sums[3] += terms.entropy.item<double>();
-          sums[4] += terms.imitation.item<double>();
-          sums[5] += lag_iterations * sgd_per_iteration + (epoch * p.minibatches + b);
-          ++n_mb;
-        }
+        epoch_kl[0] += kl;
+        epoch_kl[1] += 1;
+        const double values[6] = {terms.policy.item<double>(), terms.value.item<double>(), kl, terms.entropy.item<double>(),
+                                  terms.imitation.item<double>(),
+                                  static_cast<double>(lag_iterations * sgd_per_iteration + (epoch * p.minibatches + b))};
+        for (int v = 0; v < 6; ++v) sums[v] += values[v];
+        ++n_mb;
       }
     }
     if (!ro.imitation && !only_critic) {

@@ -9,6 +9,7 @@
 #include <deque>
 #include <optional>
 
+#include "ppo_loss.hpp"
 #include "actor_critic_net.hpp"
 #include "apnav/communicator.hpp"
 #include "apnav/plugin/policy.hpp"
@@ -67,6 +68,12 @@ class PpoLearner {
     torch::Tensor adv, ret_n, old_v;  // normalised advantages; returns and behaviour values in value-head units
   };
   Targets targets(const Rollout& ro);
+  /// The input, critic-input and return normalisers from this rollout (merged over the ranks).
+  void update_statistics(Rollout& ro, bool only_critic);
+  /// The losses of one minibatch (envs `idx` of rollout `r`, its GRU unrolled over the rollout).
+  LossTerms minibatch_loss(Rollout& r, const Targets& t, const torch::Tensor& idx, bool only_critic);
+  /// Backward, the ranks' gradients averaged, clipped, one Adam step.
+  void sgd_step(const LossTerms& terms);
   void set_learning_rate(double lr);
   /// Gradients summed over the ranks and divided by their number (no-op for one process).
   void average_gradients();

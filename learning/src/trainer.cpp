@@ -27,6 +27,7 @@
 #include "compute_threads.hpp"
 #include "policy_file.hpp"
 #include "ppo_learner.hpp"
+#include "run_directory.hpp"
 
 namespace apnav::learning {
 namespace fs = std::filesystem;
@@ -169,24 +170,6 @@ std::string describe_shape(const ActorCriticShape& s) {
                      s.blocks, list(s.mlp), s.gru, s.critic_inputs > 0 ? "privileged" : "shared");
 }
 
-std::string read_text(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// The first line where two texts differ, for messages.
-std::string first_difference(const std::string& a, const std::string& b) {
-  std::istringstream sa(a), sb(b);
-  std::string la, lb;
-  for (int line = 1;; ++line) {
-    const bool ha = static_cast<bool>(std::getline(sa, la)), hb = static_cast<bool>(std::getline(sb, lb));
-    if (!ha && !hb) return "";
-    if (!ha || !hb || la != lb) return fmt::format("line {}: run has '{}', now '{}'", line, ha ? la : "", hb ? lb : "");
-  }
-}
-
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   const auto t = static_cast<long>(s);
@@ -199,8 +182,45 @@ class Trainer {
   TrainResult run();
 
  private:
+  /// Threads of this rank: APPO gives the learner half and the collector (envs + inference) the rest,
+  /// running at the same time; PPO runs both stages on every thread in turn.
+  struct Schedule {
+    int threads = 1, learner_threads = 1;
+    bool appo = false;
+    [[nodiscard]] int collector_threads() const { return appo ? threads - learner_threads : threads; }
+  };
+  [[nodiscard]] Schedule plan_threads() const;
+  void seed_rank();
+  /// A one-env probe: the observation sizes and reward terms the network and metrics are built for.
+  void probe_sizes();
+  void build_networks();
+  /// A resumed run's checkpoint and metrics, or a new run's --init and header; then every rank
+  /// holds rank 0's network.
+  void restore_or_start(const RunDirectory& dir);
+  void start_expert();  ///< the warm start's expert, while its iterations last
+  void make_env();
+  TrainResult loop(const RunDirectory& dir);
+  /// One iteration's learning on `buf[cur]` and, when `more`, the next rollout's collection: at the
+  /// same time (APPO, the buffers then swap) or in turn (PPO).
+  void learn_and_collect(Rollout (&buf)[2], int& cur, double& collect_s, bool more, IterationMetrics& m);
+  /// After an iteration: its metrics, the best checkpoint, snapshots, the periodic checkpoint, progress.
+  void finish_iteration(IterationMetrics& m, const RunDirectory& dir, bool more);
+  [[nodiscard]] double now_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+  }
+
   /// Collects the rollout learned in `iteration` with `net`, which has seen `version` updates.
   void collect(Rollout& ro, ActorCriticNet& net, int iteration, int version);
+  /// Step t's actions from `net` with exploration noise, recorded in the rollout and clipped into `actions`.
+  void act(Rollout& ro, ActorCriticNet& net, int t, const ObservationBatch& obs, std::vector<float>& actions);
+  /// The warm start: each env executes the expert's (imitated part of the) action with probability beta.
+  void mix_expert(Rollout& ro, int t, const ObservationBatch& obs, double beta, std::vector<float>& actions);
+  /// Step t's rewards and episode ends into the rollout; finished episodes to the window.
+  void record_outcomes(Rollout& ro, int t);
+  /// The asymmetric critic's ground truth at step t, recorded in the rollout (undefined without one).
+  Tensor record_privileged(Rollout& ro, int t, const ObservationBatch& obs) const;
+  /// The value head's output in return units (the normalised head denormalised).
+  Tensor value_in_return_units(ActorCriticNet& net, const Tensor& h, const Tensor& priv) const;
   void learn(Rollout& ro, IterationMetrics& m);
   void save_checkpoint(const fs::path& file, double wall_total);
   void save_policy(const fs::path& file);
@@ -254,6 +274,9 @@ class Trainer {
   int state_dim_ = 0, grid_side_ = 0, grid_cells_ = 0, critic_inputs_ = 0;
   std::vector<IterationMetrics> history_;
   std::vector<std::string> term_names_;
+  Schedule schedule_;
+  std::chrono::steady_clock::time_point t_start_;
+  std::int64_t steps_at_start_ = 0;
 };
 
 double Trainer::beta(int iteration) const {
@@ -263,78 +286,84 @@ double Trainer::beta(int iteration) const {
   return w.beta_start + (w.beta_end - w.beta_start) * (iteration - 1) / (w.iterations - 1);
 }
 
+Tensor Trainer::record_privileged(Rollout& ro, int t, const ObservationBatch& obs) const {
+  if (critic_inputs_ == 0) return Tensor();
+  Tensor priv = ro.privileged[t];
+  float* p = priv.data_ptr<float>();
+  for (int i = 0; i < s_.num_envs; ++i) critic_features(obs.privileged[i], p + static_cast<std::ptrdiff_t>(i) * critic_inputs_);
+  return priv;
+}
+
+Tensor Trainer::value_in_return_units(ActorCriticNet& net, const Tensor& h, const Tensor& priv) const {
+  auto v = net->value(h, priv);
+  if (!s_.ppo.normalize_returns) return v;
+  const auto& rn = *net->return_norm;
+  return v * std::sqrt(rn.var.item<double>() + rn.eps_) + rn.mean.item<double>();
+}
+
+void Trainer::act(Rollout& ro, ActorCriticNet& net, int t, const ObservationBatch& obs, std::vector<float>& actions) {
+  const int N = s_.num_envs;
+  auto st = torch::from_blob(const_cast<float*>(obs.state), {N, state_dim_});
+  ro.state[t].copy_(st);
+  if (grid_cells_ > 0) ro.grid[t].copy_(torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8));
+  auto [mu, raw_log_std, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
+  const Tensor log_std = floored_log_std(raw_log_std, s_.ppo.min_action_std);
+  hidden_ = h;
+  auto a = mu + log_std.exp() * torch::randn(mu.sizes(), gen_);
+  ro.actions[t].copy_(a);
+  ro.mu[t].copy_(mu);
+  ro.log_std[t].copy_(log_std);
+  ro.log_prob[t].copy_(gaussian_log_prob(a, mu, log_std));
+  ro.values[t].copy_(value_in_return_units(net, h, record_privileged(ro, t, obs)));
+  auto clipped = torch::clamp(a, -1.0, 1.0).contiguous();
+  std::copy_n(clipped.data_ptr<float>(), actions.size(), actions.begin());
+}
+
+void Trainer::mix_expert(Rollout& ro, int t, const ObservationBatch& obs, double beta, std::vector<float>& actions) {
+  expert_->act(obs, expert_actions_);
+  ro.expert[t].copy_(torch::from_blob(expert_actions_.data(), {s_.num_envs, kActionDim}));
+  const int taken = imitated_dims();  // the camera stays the student's with imitate: motion
+  for (int i = 0; i < s_.num_envs; ++i)
+    if (mix_rng_.bernoulli(beta)) std::copy_n(expert_actions_.begin() + i * kActionDim, taken, actions.begin() + i * kActionDim);
+}
+
+void Trainer::record_outcomes(Rollout& ro, int t) {
+  const int N = s_.num_envs;
+  const auto& rw = env_->rewards();
+  auto* rp = ro.rewards[t].data_ptr<float>();
+  for (int i = 0; i < N; ++i)
+    rp[i] = static_cast<float>(std::clamp(rw[static_cast<std::size_t>(i)] * s_.ppo.reward_scale, -s_.ppo.reward_clip, s_.ppo.reward_clip));
+  auto* dp = ro.dones[t].data_ptr<std::uint8_t>();
+  std::fill(dp, dp + N, std::uint8_t{0});
+  const float* vp = ro.values[t].data_ptr<float>();
+  for (const EpisodeResult& e : env_->finished()) {
+    dp[e.env] = 1;
+    // Every episode the time limit cut, a success under the at_timeout rule too (the reference
+    // bootstraps on truncation): the robot hovering at the goal would go on collecting reward.
+    if (e.truncated && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(s_.ppo.gamma) * vp[e.env];
+    hidden_[e.env].zero_();
+    if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
+    finished_.push_back({e.outcome, e.episode_return, e.term_sums, !imitated_[static_cast<std::size_t>(e.env)]});
+    imitated_[static_cast<std::size_t>(e.env)] = ro.imitation;  // the next episode's first step
+  }
+}
+
 void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int version) {
   torch::NoGradGuard ng;
   const int T = s_.rollout, N = s_.num_envs;
   ro.imitation = iteration <= s_.warm_start.iterations;
   ro.behaviour_iteration = version;
   const double b = ro.imitation ? beta(iteration) : 0.0;
-  const double gamma = s_.ppo.gamma;
   ro.h0.copy_(hidden_);
   imitated_.resize(static_cast<std::size_t>(N), 0);
   if (ro.imitation) std::fill(imitated_.begin(), imitated_.end(), 1);
   std::vector<float> actions(static_cast<std::size_t>(N) * kActionDim);
-  // The asymmetric critic's ground truth at step t, recorded in the rollout (undefined without one).
-  auto record_privileged = [&](int t, const ObservationBatch& obs) {
-    if (critic_inputs_ == 0) return Tensor();
-    Tensor priv = ro.privileged[t];
-    float* p = priv.data_ptr<float>();
-    for (int i = 0; i < N; ++i) critic_features(obs.privileged[i], p + static_cast<std::ptrdiff_t>(i) * critic_inputs_);
-    return priv;
-  };
-  auto value_of = [&](const Tensor& h, const Tensor& priv) {  // normalised value head -> return units
-    auto v = net->value(h, priv);
-    if (!s_.ppo.normalize_returns) return v;
-    const auto& rn = *net->return_norm;
-    return v * std::sqrt(rn.var.item<double>() + rn.eps_) + rn.mean.item<double>();
-  };
   for (int t = 0; t < T; ++t) {
     const ObservationBatch obs = env_->observations();
-    auto st = torch::from_blob(const_cast<float*>(obs.state), {N, state_dim_});
-    ro.state[t].copy_(st);
-    Tensor grid;
-    if (grid_cells_ > 0) {
-      grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8);
-      ro.grid[t].copy_(grid);
-    }
-    auto [mu, raw_log_std, h] = net->step(net->features(ro.state[t], grid_cells_ > 0 ? ro.grid[t] : Tensor()), hidden_);
-    const Tensor log_std = floored_log_std(raw_log_std, s_.ppo.min_action_std);
-    hidden_ = h;
-    auto a = mu + log_std.exp() * torch::randn(mu.sizes(), gen_);
-    ro.actions[t].copy_(a);
-    ro.mu[t].copy_(mu);
-    ro.log_std[t].copy_(log_std);
-    ro.log_prob[t].copy_(gaussian_log_prob(a, mu, log_std));
-    ro.values[t].copy_(value_of(h, record_privileged(t, obs)));
-    auto clipped = torch::clamp(a, -1.0, 1.0).contiguous();
-    std::copy_n(clipped.data_ptr<float>(), actions.size(), actions.begin());
-    if (ro.imitation) {
-      expert_->act(obs, expert_actions_);
-      ro.expert[t].copy_(torch::from_blob(expert_actions_.data(), {N, kActionDim}));
-      const int taken = imitated_dims();  // the camera stays the student's with imitate: motion
-      for (int i = 0; i < N; ++i)
-        if (mix_rng_.bernoulli(b))
-          std::copy_n(expert_actions_.begin() + i * kActionDim, taken, actions.begin() + i * kActionDim);
-    }
+    act(ro, net, t, obs, actions);
+    if (ro.imitation) mix_expert(ro, t, obs, b, actions);
     env_->step(actions);
-    const auto& rw = env_->rewards();
-    auto r = ro.rewards[t];
-    auto* rp = r.data_ptr<float>();
-    for (int i = 0; i < N; ++i)
-      rp[i] = static_cast<float>(std::clamp(rw[static_cast<std::size_t>(i)] * s_.ppo.reward_scale, -s_.ppo.reward_clip, s_.ppo.reward_clip));
-    auto* dp = ro.dones[t].data_ptr<std::uint8_t>();
-    std::fill(dp, dp + N, std::uint8_t{0});
-    const float* vp = ro.values[t].data_ptr<float>();
-    for (const EpisodeResult& e : env_->finished()) {
-      dp[e.env] = 1;
-      // Every episode the time limit cut, a success under the at_timeout rule too (the reference
-      // bootstraps on truncation): the robot hovering at the goal would go on collecting reward.
-      if (e.truncated && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(gamma) * vp[e.env];
-      hidden_[e.env].zero_();
-      if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
-      finished_.push_back({e.outcome, e.episode_return, e.term_sums, !imitated_[static_cast<std::size_t>(e.env)]});
-      imitated_[static_cast<std::size_t>(e.env)] = ro.imitation;  // the next episode's first step
-    }
+    record_outcomes(ro, t);
   }
   // Bootstrap values of the states after the rollout.
   const ObservationBatch obs = env_->observations();
@@ -342,7 +371,7 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
   Tensor grid;
   if (grid_cells_ > 0) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {N, grid_cells_}, torch::kUInt8).clone();
   auto [mu, log_std, h] = net->step(net->features(st, grid), hidden_);
-  ro.values[T].copy_(value_of(h, record_privileged(T, obs)));
+  ro.values[T].copy_(value_in_return_units(net, h, record_privileged(ro, T, obs)));
 }
 
 void Trainer::learn(Rollout& ro, IterationMetrics& m) {
@@ -631,10 +660,7 @@ void Trainer::window_stats(IterationMetrics& m) const {
   for (double& v : m.term_returns) v /= n;
 }
 
-TrainResult Trainer::run() {
-  if (!req_.scenario || !req_.robot || !req_.registry) throw Error("train_policy: scenario, robot and registry are required");
-  if (auto err = s_.validate(); !err.empty()) throw ConfigError("train: " + err);
-  if (auto err = s_.network.validate(); !err.empty()) throw ConfigError("train.network: " + err);
+Trainer::Schedule Trainer::plan_threads() const {
   // The ranks on one machine share its cores; a rank a launcher bound to cores has those.
   const int allowed = ThreadPool::hardware_threads(), machine = ThreadPool::machine_threads();
   const int cores = allowed < machine ? allowed : std::max(1, allowed / comm_.local_size());
@@ -642,44 +668,15 @@ TrainResult Trainer::run() {
     std::cerr << fmt::format("apnav train: this process may run on {} of the machine's {} cores (bound by taskset or the "
                              "MPI launcher); under mpirun with fewer ranks than cores, add --bind-to none\n",
                              allowed, machine);
-  const int threads = std::clamp(s_.threads > 0 ? s_.threads : cores, 1, cores);
-  const bool root = comm_.is_root();
-  const bool appo = s_.mode == "appo" && threads >= 2;
-  // APPO: the learner gets half the threads, the collector (envs + inference) the rest, running at
-  // the same time; PPO: both stages use every thread in turn. Never more compute threads than cores.
-  const int learner_threads = std::max(1, threads / 2);
-  set_compute_threads(appo ? threads - learner_threads : threads);
+  Schedule sc;
+  sc.threads = std::clamp(s_.threads > 0 ? s_.threads : cores, 1, cores);
+  sc.appo = s_.mode == "appo" && sc.threads >= 2;
+  sc.learner_threads = std::max(1, sc.threads / 2);  // never more compute threads than cores
+  return sc;
+}
 
-  const fs::path out = req_.out;
-  const fs::path latest = out / "checkpoint_latest.pt";
-  const std::string scenario_text = config::to_yaml(req_.scenario->resolved());
-  const std::string train_text = config::to_yaml(config::Writer::write(s_));
-  // Rank 0 alone checks and writes the run directory; the others read its checkpoint on --resume
-  // once it has (the directory must be one every rank sees).
-  if (!root) {
-    comm_.barrier();
-    if (req_.resume && !fs::exists(latest))
-      throw Error(fmt::format("{}: rank {} cannot see the checkpoint rank 0 resumes from: --out must be on a file system "
-                              "every rank sees", latest.string(), comm_.rank()));
-  } else if (req_.resume) {
-    make_directories(out);
-    if (!fs::exists(latest)) throw Error(latest.string() + ": nothing to resume (no checkpoint yet)");
-    for (const auto& [name, text] : {std::pair{"scenario.yaml", scenario_text}, std::pair{"train.yaml", train_text}}) {
-      const auto saved = read_text(out / name);
-      if (saved != text)
-        throw Error(fmt::format("{}: the run was started with other settings than now ({}); resume with the same "
-                                "scenario and --set values, or start a new --out",
-                                (out / name).string(), first_difference(saved, text)));
-    }
-  } else {
-    make_directories(out);
-    if (fs::exists(latest)) throw Error(latest.string() + " exists: resume the run with --resume, or choose another --out");
-    write_file_atomically(out / "scenario.yaml", scenario_text);
-    write_file_atomically(out / "train.yaml", train_text);
-  }
-  if (root) comm_.barrier();
-
-  // Every rank starts from the same network (rank 0's, broadcast below) and draws its own noise,
+void Trainer::seed_rank() {
+  // Every rank starts from the same network (rank 0's, broadcast later) and draws its own noise,
   // minibatches and episodes (rank r of K: episodes r, r + K, ...). Rank 0 draws what one process does.
   const int rank = comm_.rank();
   auto rank_seed = [&](std::uint64_t s) { return rank == 0 ? s : derive_seed(s, 1000 + static_cast<std::uint64_t>(rank)); };
@@ -687,48 +684,60 @@ TrainResult Trainer::run() {
   gen_ = at::detail::createCPUGenerator(rank_seed(s_.seed));
   mix_rng_.seed(rank_seed(derive_seed(s_.seed, 77)));
   first_episode_ = static_cast<std::uint64_t>(rank);
+}
 
-  // A probe env gives the observation sizes before the network is built.
-  {
-    VecEnv::Options probe;
-    probe.num_envs = 1;
-    probe.threads = 1;
-    VecEnv e(*req_.scenario, *req_.robot, probe);
-    e.reset();
-    const auto obs = e.observations();
-    state_dim_ = obs.state_dim;
-    grid_cells_ = obs.grid ? obs.grid_cells : 0;
-    grid_side_ = static_cast<int>(std::lround(std::cbrt(static_cast<double>(grid_cells_))));
-    if (s_.network.critic == "privileged" && obs.privileged == nullptr)
-      throw ConfigError("train.network.critic: privileged needs the simulator's ground truth, which this env does not give");
-    term_names_ = e.reward_terms();
-  }
+void Trainer::probe_sizes() {
+  VecEnv::Options probe;
+  probe.num_envs = 1;
+  probe.threads = 1;
+  VecEnv e(*req_.scenario, *req_.robot, probe);
+  e.reset();
+  const auto obs = e.observations();
+  state_dim_ = obs.state_dim;
+  grid_cells_ = obs.grid ? obs.grid_cells : 0;
+  grid_side_ = static_cast<int>(std::lround(std::cbrt(static_cast<double>(grid_cells_))));
+  if (s_.network.critic == "privileged" && obs.privileged == nullptr)
+    throw ConfigError("train.network.critic: privileged needs the simulator's ground truth, which this env does not give");
+  term_names_ = e.reward_terms();
+}
+
+void Trainer::build_networks() {
+  const int rank = comm_.rank();
+  const std::uint64_t minibatch_seed = derive_seed(s_.seed, 78);
   learner_ = ActorCriticNet(shape_for(s_.network, state_dim_, grid_side_));
   critic_inputs_ = learner_->shape.critic_inputs;
-  behaviour_ = appo ? ActorCriticNet(learner_->shape) : learner_;
+  behaviour_ = schedule_.appo ? ActorCriticNet(learner_->shape) : learner_;
   ppo_ = std::make_unique<PpoLearner>(learner_, s_, PpoLearner::Dims{state_dim_, grid_side_, grid_cells_, critic_inputs_},
-                                      comm_, rank_seed(derive_seed(s_.seed, 78)));
+                                      comm_, rank == 0 ? minibatch_seed : derive_seed(minibatch_seed, 1000 + static_cast<std::uint64_t>(rank)));
+}
+
+void Trainer::restore_or_start(const RunDirectory& dir) {
+  const bool root = comm_.is_root();
   if (req_.resume) {
-    load_checkpoint(latest);
-    if (root) history_ = reload_metrics(out / "metrics.csv", iteration_, term_names_);
+    load_checkpoint(dir.latest_checkpoint());
+    if (root) history_ = reload_metrics(dir.metrics(), iteration_, term_names_);
   } else {
     if (!req_.init.empty()) init_network(req_.init);
     if (root) write_metrics_header();
   }
   broadcast_network();
-  if (!req_.resume && req_.snapshot_every > 0 && root) save_snapshot(out);  // iteration 0: the network the run starts from
-  if (appo) copy_network(behaviour_, learner_);
+  if (!req_.resume && req_.snapshot_every > 0 && root) save_snapshot(dir.root());  // iteration 0: the network the run starts from
+  if (schedule_.appo) copy_network(behaviour_, learner_);
+}
 
-  if (s_.warm_start.iterations > iteration_) {
-    config::Node cfg = config::Node::map({"train settings: warm_start"});
-    if (!s_.warm_start.expert_camera.empty()) cfg.set("camera", config::Node::scalar(s_.warm_start.expert_camera));
-    select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_, cfg);
-    expert_->configure(s_.num_envs);
-    expert_actions_.assign(static_cast<std::size_t>(s_.num_envs) * kActionDim, 0.0f);
-  }
+void Trainer::start_expert() {
+  if (s_.warm_start.iterations <= iteration_) return;
+  config::Node cfg = config::Node::map({"train settings: warm_start"});
+  if (!s_.warm_start.expert_camera.empty()) cfg.set("camera", config::Node::scalar(s_.warm_start.expert_camera));
+  select_policy(*req_.scenario, *req_.registry, s_.warm_start.expert, expert_, cfg);
+  expert_->configure(s_.num_envs);
+  expert_actions_.assign(static_cast<std::size_t>(s_.num_envs) * kActionDim, 0.0f);
+}
+
+void Trainer::make_env() {
   VecEnv::Options vo;
   vo.num_envs = s_.num_envs;
-  vo.threads = appo ? threads - learner_threads : threads;
+  vo.threads = schedule_.collector_threads();
   vo.first_episode = first_episode_;
   vo.episode_stride = static_cast<std::uint64_t>(comm_.size());
   // Maps whose products neither the rewards, the observation nor the expert read (the measures an
@@ -736,7 +745,7 @@ TrainResult Trainer::run() {
   vo.skip_unread_mappers = true;
   vo.extra_reads = expert_ ? expert_->reads() : perception_product::kNone;
   env_ = std::make_unique<VecEnv>(*req_.scenario, *req_.robot, vo);
-  if (root && req_.progress && !env_->skipped_mappers().empty()) {
+  if (comm_.is_root() && req_.progress && !env_->skipped_mappers().empty()) {
     std::string names;
     for (const auto& m : env_->skipped_mappers()) names += (names.empty() ? "" : ", ") + m;
     std::cerr << "apnav train: not run while training (nothing the run learns from reads them): " << names << "\n";
@@ -745,13 +754,31 @@ TrainResult Trainer::run() {
   for (int i = 0; i < s_.num_envs; ++i)
     if (expert_) expert_->reset(i, env_->policy_seed(i));
   hidden_ = torch::zeros({s_.num_envs, s_.network.gru});
+}
 
+TrainResult Trainer::run() {
+  if (!req_.scenario || !req_.robot || !req_.registry) throw Error("train_policy: scenario, robot and registry are required");
+  if (auto err = s_.validate(); !err.empty()) throw ConfigError("train: " + err);
+  if (auto err = s_.network.validate(); !err.empty()) throw ConfigError("train.network: " + err);
+  schedule_ = plan_threads();
+  set_compute_threads(schedule_.collector_threads());
+  RunDirectory dir(req_.out, comm_);
+  dir.open(req_.resume, config::to_yaml(req_.scenario->resolved()), config::to_yaml(config::Writer::write(s_)));
+  seed_rank();
+  probe_sizes();
+  build_networks();
+  restore_or_start(dir);
+  start_expert();
+  make_env();
+  return loop(dir);
+}
+
+TrainResult Trainer::loop(const RunDirectory& dir) {
   const std::int64_t per_iteration = static_cast<std::int64_t>(s_.rollout) * s_.num_envs * comm_.size();  // all ranks'
   Rollout buf[2];
   for (auto& b : buf) b.allocate(s_.rollout, s_.num_envs, state_dim_, grid_cells_, s_.network.gru, critic_inputs_);
-  const auto t_start = std::chrono::steady_clock::now();
-  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
-  const std::int64_t steps_at_start = env_steps_;
+  t_start_ = std::chrono::steady_clock::now();
+  steps_at_start_ = env_steps_;
   int cur = 0;
   double collect_s = 0;
   {
@@ -760,7 +787,6 @@ TrainResult Trainer::run() {
     collect_s = now_s() - t0;
   }
   int done_here = 0;
-  TrainResult result;
   while (env_steps_ < s_.env_steps && (req_.max_iterations < 0 || done_here < req_.max_iterations)) {
     ++iteration_;
     ++done_here;
@@ -772,50 +798,7 @@ TrainResult Trainer::run() {
     const double t_iter = now_s();
     const bool more = env_steps_ + per_iteration < s_.env_steps &&
                       (req_.max_iterations < 0 || done_here < req_.max_iterations);
-    if (appo) {
-      // Learn on this rollout while the next is collected with the current behaviour policy.
-      std::exception_ptr learn_error;
-      double learn_s = 0;
-      std::thread learner([&] {
-        try {
-          set_compute_threads(learner_threads);  // this thread's LibTorch team
-          const double t0 = now_s();
-          learn(buf[cur], m);
-          learn_s = now_s() - t0;
-        } catch (...) {
-          learn_error = std::current_exception();
-        }
-      });
-      double c_s = 0;
-      std::exception_ptr collect_error;
-      if (more) {
-        try {
-          const double t0 = now_s();
-          collect(buf[1 - cur], behaviour_, iteration_ + 1, iteration_ - 1);
-          c_s = now_s() - t0;
-        } catch (...) {
-          collect_error = std::current_exception();
-        }
-      }
-      learner.join();
-      if (learn_error) std::rethrow_exception(learn_error);
-      if (collect_error) std::rethrow_exception(collect_error);
-      copy_network(behaviour_, learner_);
-      m.collect_s = collect_s;
-      m.learn_s = learn_s;
-      collect_s = c_s;
-      cur = 1 - cur;
-    } else {
-      const double t0 = now_s();
-      learn(buf[cur], m);
-      m.learn_s = now_s() - t0;
-      m.collect_s = collect_s;
-      if (more) {
-        const double t1 = now_s();
-        collect(buf[cur], behaviour_, iteration_ + 1, iteration_);
-        collect_s = now_s() - t1;
-      }
-    }
+    learn_and_collect(buf, cur, collect_s, more, m);
     if (expert_ && iteration_ >= s_.warm_start.iterations) expert_.reset();  // imitation over
     env_steps_ += per_iteration;
     m.env_steps = env_steps_;
@@ -823,50 +806,102 @@ TrainResult Trainer::run() {
     // Steady state: one iteration's wall time covers learning one rollout and collecting the next.
     // The last iteration collects nothing, so its rollout's collection time is added back.
     double iteration_wall = now_s() - t_iter;
-    if (!more) iteration_wall = appo ? std::max(iteration_wall, m.collect_s) : iteration_wall + m.collect_s;
+    if (!more) iteration_wall = schedule_.appo ? std::max(iteration_wall, m.collect_s) : iteration_wall + m.collect_s;
     m.env_steps_per_s = static_cast<double>(per_iteration) / std::max(1e-9, iteration_wall);
     m.learning_rate = m.phase == "dagger" ? s_.warm_start.learning_rate : ppo_->rl_learning_rate();
-    merge_finished();
-    m.episodes = episodes_this_iteration_;
-    window_stats(m);
-    if (root) {
-      history_.push_back(m);
-      append_metrics(m);
-    }
-    // Best: the highest success rate over a full window (ties: the higher return), counted only
-    // once the window holds no episode that the expert took part in.
-    const bool full = static_cast<int>(window_.size()) >= s_.stats_window && own_episodes_ >= s_.stats_window;
-    if (full && (m.success_rate > best_success_ || (m.success_rate == best_success_ && m.episode_return > best_return_))) {
-      best_success_ = m.success_rate;
-      best_return_ = m.episode_return;
-      save_checkpoint(out / "checkpoint_best.pt", wall_before_ + now_s());
-      if (root) save_policy(out / "policy_best.pt");
-    }
-    const bool last = !more;
-    if (root && req_.snapshot_every > 0 && iteration_ % req_.snapshot_every == 0) save_snapshot(out);
-    if (iteration_ % s_.checkpoint_every == 0 || last) {
-      save_checkpoint(latest, wall_before_ + now_s());
-      if (root) {
-        save_policy(out / "policy.pt");
-        write_curves();
-      }
-    }
-    if (req_.on_iteration) req_.on_iteration(m);
-    if (req_.progress && root) {
-      const double rate = static_cast<double>(env_steps_ - steps_at_start) / std::max(1e-9, now_s());
-      const double eta = static_cast<double>(s_.env_steps - env_steps_) / std::max(1e-9, rate);
-      std::cerr << fmt::format("iter {} [{}] {}/{} env steps ({:.1f} %)  {:.0f} steps/s  success {:.1f} % crash {:.1f} % "
-                               "return {:.2f}  kl {:.4f} lr {:.1e}  ETA {}\n",
-                               iteration_, m.phase, env_steps_, s_.env_steps, 100.0 * env_steps_ / s_.env_steps, rate,
-                               100 * m.success_rate, 100 * m.crash_rate, m.episode_return, m.kl, m.learning_rate,
-                               format_duration(eta));
-    }
+    finish_iteration(m, dir, more);
   }
+  TrainResult result;
   result.iterations = iteration_;
   result.env_steps = env_steps_;
   result.best_success = best_success_;
-  result.policy = out / "policy.pt";
+  result.policy = dir.policy();
   return result;
+}
+
+void Trainer::learn_and_collect(Rollout (&buf)[2], int& cur, double& collect_s, bool more, IterationMetrics& m) {
+  if (!schedule_.appo) {
+    const double t0 = now_s();
+    learn(buf[cur], m);
+    m.learn_s = now_s() - t0;
+    m.collect_s = collect_s;
+    if (more) {
+      const double t1 = now_s();
+      collect(buf[cur], behaviour_, iteration_ + 1, iteration_);
+      collect_s = now_s() - t1;
+    }
+    return;
+  }
+  // Learn on this rollout while the next is collected with the current behaviour policy.
+  std::exception_ptr learn_error;
+  double learn_s = 0;
+  std::thread learner([&] {
+    try {
+      set_compute_threads(schedule_.learner_threads);  // this thread's LibTorch team
+      const double t0 = now_s();
+      learn(buf[cur], m);
+      learn_s = now_s() - t0;
+    } catch (...) {
+      learn_error = std::current_exception();
+    }
+  });
+  double c_s = 0;
+  std::exception_ptr collect_error;
+  if (more) {
+    try {
+      const double t0 = now_s();
+      collect(buf[1 - cur], behaviour_, iteration_ + 1, iteration_ - 1);
+      c_s = now_s() - t0;
+    } catch (...) {
+      collect_error = std::current_exception();
+    }
+  }
+  learner.join();
+  if (learn_error) std::rethrow_exception(learn_error);
+  if (collect_error) std::rethrow_exception(collect_error);
+  copy_network(behaviour_, learner_);
+  m.collect_s = collect_s;
+  m.learn_s = learn_s;
+  collect_s = c_s;
+  cur = 1 - cur;
+}
+
+void Trainer::finish_iteration(IterationMetrics& m, const RunDirectory& dir, bool more) {
+  const bool root = comm_.is_root();
+  merge_finished();
+  m.episodes = episodes_this_iteration_;
+  window_stats(m);
+  if (root) {
+    history_.push_back(m);
+    append_metrics(m);
+  }
+  // Best: the highest success rate over a full window (ties: the higher return), counted only
+  // once the window holds no episode that the expert took part in.
+  const bool full = static_cast<int>(window_.size()) >= s_.stats_window && own_episodes_ >= s_.stats_window;
+  if (full && (m.success_rate > best_success_ || (m.success_rate == best_success_ && m.episode_return > best_return_))) {
+    best_success_ = m.success_rate;
+    best_return_ = m.episode_return;
+    save_checkpoint(dir.best_checkpoint(), wall_before_ + now_s());
+    if (root) save_policy(dir.best_policy());
+  }
+  if (root && req_.snapshot_every > 0 && iteration_ % req_.snapshot_every == 0) save_snapshot(dir.root());
+  if (iteration_ % s_.checkpoint_every == 0 || !more) {
+    save_checkpoint(dir.latest_checkpoint(), wall_before_ + now_s());
+    if (root) {
+      save_policy(dir.policy());
+      write_curves();
+    }
+  }
+  if (req_.on_iteration) req_.on_iteration(m);
+  if (req_.progress && root) {
+    const double rate = static_cast<double>(env_steps_ - steps_at_start_) / std::max(1e-9, now_s());
+    const double eta = static_cast<double>(s_.env_steps - env_steps_) / std::max(1e-9, rate);
+    std::cerr << fmt::format("iter {} [{}] {}/{} env steps ({:.1f} %)  {:.0f} steps/s  success {:.1f} % crash {:.1f} % "
+                             "return {:.2f}  kl {:.4f} lr {:.1e}  ETA {}\n",
+                             iteration_, m.phase, env_steps_, s_.env_steps, 100.0 * env_steps_ / s_.env_steps, rate,
+                             100 * m.success_rate, 100 * m.crash_rate, m.episode_return, m.kl, m.learning_rate,
+                             format_duration(eta));
+  }
 }
 
 }  // namespace
