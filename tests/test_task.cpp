@@ -434,3 +434,23 @@ TEST(VecEnv, TrainingLeavesOutTheMapsNothingReadsAndNothingElseChanges) {
   // An expert that reads the ground truth's seen voxels keeps it.
   EXPECT_EQ(skipped_and_same("active_grid", {}, apnav::perception_product::kObserved), (V{"mapping.reference_map"}));
 }
+
+TEST(VecEnv, ASecondDepthCameraIsRefusedNotHalfUsed) {
+  // Perception holds one depth frame: two cameras would overwrite each other (issue 24), so the
+  // scenario is refused with both names; disabling one is the way out.
+  const std::string base = std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml";
+  const std::vector<std::string> two = {"sensors.rear={plugin: apnav.sensor.depth_camera}"};
+  apnav::Scenario sc = apnav::Scenario::load(base, two, apnav::test::builtin_registry());
+  apnav::RobotModel robot = apnav::RobotModel::load(sc.spec().robot);
+  apnav::VecEnv::Options o;
+  o.num_envs = 1;
+  o.threads = 1;
+  EXPECT_THAT([&] { apnav::VecEnv env(sc, robot, o); },
+              ::testing::ThrowsMessage<apnav::ConfigError>(::testing::AllOf(
+                  ::testing::HasSubstr("sensors.depth and sensors.rear are both depth cameras"), ::testing::HasSubstr("enabled: false"))));
+  std::vector<std::string> one = two;
+  one.push_back("sensors.rear.enabled=false");
+  apnav::Scenario ok = apnav::Scenario::load(base, one, apnav::test::builtin_registry());
+  apnav::VecEnv env(ok, robot, o);
+  EXPECT_EQ(env.num_envs(), 1);
+}

@@ -123,6 +123,20 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   controller_->bind(robot);
   if (actuator_ != nullptr) actuator_->bind(robot);
   for (Sensor* x : sensors_) x->bind(robot);
+  {
+    // One depth frame per env (Perception::depth): a second camera would overwrite the first, so it
+    // is refused rather than half used.
+    std::vector<std::string> cameras;
+    DepthFrame probe;
+    for (const auto& sp : scenario.plugins())
+      if (sp.slot == "sensors" && sp.enabled &&
+          dynamic_cast<Sensor*>(sp.plugin.get())->describe_frame(VehicleState{}, GimbalState{}, probe))
+        cameras.push_back(sp.key_path);
+    if (cameras.size() > 1)
+      throw ConfigError("scenario '" + scenario.spec().name + "': " + cameras[0] + " and " + cameras[1] +
+                        " are both depth cameras; apnav's perception holds one depth frame per robot (one camera: "
+                        "disable the other with enabled: false)");
+  }
   for (Mapper* x : mappers_) x->bind(robot);
   for (ActionFilter* f : filters_) f->bind(robot);
 
