@@ -11,10 +11,11 @@ import os
 import sys
 
 VARIANTS = ["static", "static_fov", "static_grid", "static_grid_fov", "active", "active_fov", "active_grid",
-            "active_grid_fov", "active_grid_nt"]
+            "active_grid_fov", "active_grid_nt", "active_grid_nt_dce"]
 LABELS = {"static": "Static", "static_fov": "Static+FOV", "static_grid": "Static+Grid",
           "static_grid_fov": "Static+Grid+FOV", "active": "Active", "active_fov": "Active+FOV",
-          "active_grid": "Active+Grid", "active_grid_fov": "Active+Grid+FOV", "active_grid_nt": "Active+Grid+n_t"}
+          "active_grid": "Active+Grid", "active_grid_fov": "Active+Grid+FOV", "active_grid_nt": "Active+Grid+n_t",
+          "active_grid_nt_dce": "Active+Grid+n_t, DCE latent"}
 # The paper's Table I: (success, timeout, crash) at 0/10/20/30 obstacles, exploration at 30.
 PAPER = {
     "static": [(99.3, 0.1, 0.6), (82.4, 7.2, 10.4), (70.7, 4.8, 24.5), (65.3, 2.3, 32.4), 26.5],
@@ -27,6 +28,7 @@ PAPER = {
     "active_grid_fov": [(99.8, 0.2, 0.0), (98.2, 1.5, 0.3), (95.9, 2.0, 2.1), (95.0, 2.5, 2.5), 42.6],
     "active_grid_nt": [(99.9, 0.1, 0.0), (97.4, 1.5, 1.1), (96.0, 1.7, 2.3), (94.3, 2.8, 2.9), 63.4],
 }
+PAPER["active_grid_nt_dce"] = PAPER["active_grid_nt"]  # the paper's method is the DCE pipeline
 DENSITIES = [0, 10, 20, 30]
 
 
