@@ -1,9 +1,11 @@
 // apnav plugins: what the registry finds, with kinds, libraries and config keys.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 
 #include "apnav/error.hpp"
+#include "apnav/stages.hpp"
 #include "cli.hpp"
 
 namespace apnav::cli {
@@ -30,13 +32,19 @@ void add_plugins_command(CLI::App& app, const GlobalOptions& g) {
     std::string kind;
     std::string name;
     bool brief = false;
+    bool stages = false;
   };
   auto opts = std::make_shared<Opts>();
   cmd->add_option("name", opts->name, "show only this plugin");
   cmd->add_option("--library", opts->libraries, "also load this library (errors are fatal)");
   cmd->add_option("--kind", opts->kind, "show only plugins of this kind");
   cmd->add_flag("--brief", opts->brief, "one line per plugin, no config keys");
+  cmd->add_flag("--stages", opts->stages, "the scenario's plugin stages in the order they run (Markdown), and exit");
   cmd->callback([opts, &g] {
+    if (opts->stages) {
+      std::cout << stage_table_markdown();
+      return;
+    }
     auto registry = make_registry(g);
     for (const auto& lib : opts->libraries) registry->load_library(lib);
     if (!opts->kind.empty() && !is_plugin_kind(opts->kind)) {
@@ -54,6 +62,8 @@ void add_plugins_command(CLI::App& app, const GlobalOptions& g) {
         if (!opts->name.empty() && p.name != opts->name) continue;
         ++shown;
         std::cout << fmt::format("{}  [{}]  {}\n", p.name, p.kind, p.description);
+        if (!std::any_of(stages().begin(), stages().end(), [&](const Stage& s) { return p.kind == s.kind; }))
+          std::cout << "  (no scenario stage holds this kind: the application that registered it creates it)\n";
         if (opts->brief) continue;
         std::cout << fmt::format("  library: {}\n", p.library.string());
         if (p.schema.empty()) std::cout << "  config: (no keys)\n";

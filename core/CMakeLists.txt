@@ -2,6 +2,7 @@ add_library(apnav_core SHARED
   src/error.cpp
   src/files.cpp
   src/data_path.cpp
+  src/stages.cpp
   src/memory.cpp
   src/isolated.cpp
   src/communicator.cpp

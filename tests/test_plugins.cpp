@@ -2,10 +2,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include "apnav/config/yaml.hpp"
 #include "apnav/plugin/policy.hpp"
 #include "apnav/plugin/registry.hpp"
+#include "apnav/plugin/sim_plugins.hpp"
+#include "apnav/plugin/task_plugins.hpp"
 #include "apnav/scenario.hpp"
+#include "apnav/stages.hpp"
+#include "sim_support.hpp"
 #include "test_support.hpp"
 
 using apnav::PluginError;
@@ -202,4 +209,48 @@ TEST(Scenario, TopLevelUnknownKeyIsNamed) {
   } catch (const apnav::ConfigError& e) {
     EXPECT_THAT(e.what(), AllOf(HasSubstr("s.yaml:2:9"), HasSubstr("rewrds"), HasSubstr("did you mean 'rewards'")));
   }
+}
+
+// ---------------------------------------------------------------- the stage table
+TEST(Stages, TheDocumentedTableIsTheOneApnavPrints) {
+  const auto r = apnav::test::run_apnav("plugins --stages");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, apnav::stage_table_markdown());
+  std::ifstream in(std::string(APNAV_SOURCE_DIR) + "/docs/PLUGINS.md");
+  const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(docs, ::testing::HasSubstr(apnav::stage_table_markdown()))
+      << "docs/PLUGINS.md: paste the output of `apnav plugins --stages`";
+}
+
+TEST(Stages, DriveTheScenarioKeysAndTheKinds) {
+  // Every stage is a scenario key (with its doc) and a built-in kind; a scenario's plugins are
+  // created stage by stage in the table's order, a list stage checked like a one-plugin stage.
+  apnav::Scenario sc = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
+  const auto resolved = sc.resolved();
+  std::vector<std::string> kinds;
+  for (const auto& k : apnav::plugin_kinds()) kinds.push_back(k.name);
+  std::size_t last = 0;
+  for (const auto& st : apnav::stages()) {
+    EXPECT_THAT(kinds, ::testing::Contains(std::string(st.kind)));
+    if (std::string_view(st.key) == "policy") continue;  // base.yaml's is hover, fine either way
+    EXPECT_NE(resolved.find(st.key), nullptr) << st.key;
+  }
+  for (const auto& p : sc.plugins()) {
+    const auto* st = apnav::find_stage(p.slot);
+    ASSERT_NE(st, nullptr) << p.slot;
+    const auto at = static_cast<std::size_t>(st - apnav::stages().data());
+    EXPECT_GE(at, last) << p.key_path;
+    last = at;
+  }
+  EXPECT_EQ(apnav::stage_plugins<apnav::RewardTerm>(sc, "rewards").size(), 4u);  // info_gain is disabled
+  EXPECT_THROW(apnav::stage_plugins<apnav::RewardTerm>(sc, "sensors"), std::logic_error);
+  EXPECT_THAT([&] { apnav::stage_plugin<apnav::CameraActuator>(apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) +
+                                                                  "/configs/base.yaml", {"camera_actuator=~"},
+                                                                  apnav::test::builtin_registry()),
+                                                              "camera_actuator", "the test"); },
+              ::testing::ThrowsMessage<apnav::ConfigError>(::testing::HasSubstr("has no enabled 'camera_actuator' plugin, which the test needs")));
+  // A plugin of another kind in a list stage is refused with both kinds.
+  EXPECT_THAT([] { apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
+                                         {"rewards.odd={plugin: apnav.sensor.depth_camera}"}, apnav::test::builtin_registry()); },
+              ::testing::ThrowsMessage<apnav::PluginError>(::testing::HasSubstr("is a sensor plugin, but 'rewards' takes reward plugins")));
 }

@@ -10,31 +10,29 @@ namespace apnav {
 OnboardPipeline::OnboardPipeline(const Scenario& scenario, const RobotModel& robot, Policy& policy)
     : robot_(robot), policy_(policy) {
   const std::string where = "scenario '" + scenario.spec().name + "'";
-  const auto sensors = scenario.enabled("sensors");
+  const auto sensors = stage_plugins<Sensor>(scenario, "sensors");
   if (sensors.size() > 1) throw ConfigError(where + ": a robot node takes one depth camera; the scenario enables " +
                                             std::to_string(sensors.size()) + " sensors");
   if (!sensors.empty()) {
-    sensor_ = dynamic_cast<Sensor*>(sensors.front());
+    sensor_ = sensors.front();
     sensor_->bind(robot);
     if (!sensor_->describe_frame(VehicleState{}, GimbalState{}, frame_))
       throw ConfigError(where + ": sensor plugin '" + sensor_->plugin_name() +
                         "' cannot describe a real camera's frame (it needs describe_frame)");
   }
-  for (Plugin* p : scenario.enabled("mapping")) {
-    auto* m = dynamic_cast<Mapper*>(p);
+  for (Mapper* m : stage_plugins<Mapper>(scenario, "mapping")) {
     if (m->needs_world()) continue;  // privileged bookkeeping: no world on a robot
     m->bind(robot);
     mappers_.push_back(m);
     mapper_states_.push_back(m->make_state());
   }
-  for (Plugin* p : scenario.enabled("action_filters")) {
-    auto* f = dynamic_cast<ActionFilter*>(p);
+  for (ActionFilter* f : stage_plugins<ActionFilter>(scenario, "action_filters")) {
     f->bind(robot);
     filters_.push_back(f);
   }
-  encoder_ = dynamic_cast<DepthEncoder*>(scenario.find("encoder"));
+  encoder_ = stage_plugin<DepthEncoder>(scenario, "encoder");
   if (encoder_ != nullptr && sensor_ == nullptr) throw ConfigError(where + ": the encoder needs a depth sensor");
-  has_actuator_ = scenario.find("camera_actuator") != nullptr;
+  has_actuator_ = stage_plugin<CameraActuator>(scenario, "camera_actuator") != nullptr;
   grid_ = scenario.spec().observation.grid;
   control_dt_ = 1.0 / scenario.spec().env.control_rate_hz;
   success_radius_ = scenario.spec().env.success_radius;

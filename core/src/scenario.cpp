@@ -1,6 +1,7 @@
 #include "apnav/scenario.hpp"
 
 #include <fstream>
+#include <stdexcept>
 
 #include "apnav/config/compose.hpp"
 #include "apnav/config/yaml.hpp"
@@ -10,38 +11,27 @@
 namespace apnav {
 namespace fs = std::filesystem;
 
-const std::vector<ScenarioSlot>& scenario_slots() {
-  static const std::vector<ScenarioSlot> slots = {
-      {"world", "world", false},           {"dynamics", "dynamics", false},
-      {"controller", "controller", false}, {"camera_actuator", "actuator", false},
-      {"sensors", "sensor", true},         {"mapping", "mapping", true},
-      {"rewards", "reward", true},         {"action_filters", "action_filter", true},
-      {"encoder", "encoder", false},       {"policy", "policy", false},
-  };
-  return slots;
+namespace detail {
+const Stage& checked_stage(std::string_view key, std::string_view kind) {
+  const Stage* st = find_stage(key);
+  if (st == nullptr || kind != st->kind)
+    throw std::logic_error("apnav: stage '" + std::string(key) + "' wired as a " + std::string(kind) + " stage");
+  return *st;
 }
+void plugin_without_interface(const std::string& key_path, const Plugin& plugin, const char* interface) {
+  throw PluginError(key_path + ": plugin '" + plugin.plugin_name() + "' does not implement " + interface);
+}
+}  // namespace detail
 
 namespace {
-// The PluginRefs of the spec, by slot, in slot order.
-std::vector<std::pair<std::string, const config::PluginRef*>> refs_of(const ScenarioSpec& s, const ScenarioSlot& slot) {
+// The PluginRefs of one stage of the spec, with their key paths.
+std::vector<std::pair<std::string, const config::PluginRef*>> refs_of(const ScenarioSpec& s, const Stage& stage) {
   std::vector<std::pair<std::string, const config::PluginRef*>> out;
-  auto one = [&](const std::optional<config::PluginRef>& r) {
-    if (r) out.emplace_back(std::string(slot.key), &*r);
-  };
-  auto many = [&](const config::Named<config::PluginRef>& m) {
-    for (const auto& [k, r] : m) out.emplace_back(config::join_path(slot.key, k), &r);
-  };
-  const std::string_view k = slot.key;
-  if (k == "world") one(s.world);
-  else if (k == "dynamics") one(s.dynamics);
-  else if (k == "controller") one(s.controller);
-  else if (k == "camera_actuator") one(s.camera_actuator);
-  else if (k == "sensors") many(s.sensors);
-  else if (k == "mapping") many(s.mapping);
-  else if (k == "rewards") many(s.rewards);
-  else if (k == "action_filters") many(s.action_filters);
-  else if (k == "encoder") one(s.encoder);
-  else if (k == "policy") one(s.policy);
+  if (stage.is_list()) {
+    for (const auto& [k, r] : s.*stage.many) out.emplace_back(config::join_path(stage.key, k), &r);
+  } else if (const auto& r = s.*stage.one) {
+    out.emplace_back(stage.key, &*r);
+  }
   return out;
 }
 }  // namespace
@@ -58,7 +48,7 @@ Scenario Scenario::from_tree(const config::Node& tree, const PluginRegistry& reg
   Scenario s;
   s.files_ = std::move(files);
   s.spec_ = config::parse<ScenarioSpec>(tree, "");
-  for (const auto& slot : scenario_slots()) {
+  for (const Stage& slot : stages()) {
     for (const auto& [key_path, ref] : refs_of(s.spec_, slot)) {
       const PluginInfo* info = registry.find(ref->plugin);
       if (info == nullptr) {
@@ -111,7 +101,7 @@ config::Node Scenario::resolved() const {
     *entry = std::move(fresh);
   }
   // Empty named slots and unset optional slots carry no information.
-  for (const auto& slot : scenario_slots()) {
+  for (const Stage& slot : stages()) {
     const config::Node* n = root.find(slot.key);
     if (n != nullptr && (n->is_null() || (n->is_map() && n->entries().empty()))) root.erase(slot.key);
   }

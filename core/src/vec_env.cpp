@@ -73,45 +73,29 @@ std::uint64_t stream_seed(std::uint64_t scenario_seed, std::uint64_t episode, St
   return derive_seed(scenario_seed, episode, static_cast<std::uint64_t>(stream));
 }
 
-namespace {
-template <class T>
-T* require(const Scenario& s, const char* slot) {
-  Plugin* p = s.find(slot);
-  if (p == nullptr)
-    throw ConfigError(std::string("scenario '") + s.spec().name + "' has no enabled '" + slot +
-                      "' plugin, which the simulator needs");
-  auto* typed = dynamic_cast<T*>(p);
-  if (typed == nullptr) throw PluginError(std::string(slot) + ": plugin does not implement the expected interface");
-  return typed;
-}
-}  // namespace
-
 VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options options)
     : robot_(robot),
       seed_(scenario.spec().seed),
       options_(options),
       pool_(options.threads >= 0 ? options.threads : scenario.spec().env.threads) {
   if (options_.episode_stride == 0) throw Error("VecEnv: episode_stride must be at least 1");
-  world_gen_ = require<WorldGenerator>(scenario, "world");
-  dynamics_ = require<Dynamics>(scenario, "dynamics");
-  controller_ = require<Controller>(scenario, "controller");
-  for (Plugin* p : scenario.enabled("action_filters")) filters_.push_back(dynamic_cast<ActionFilter*>(p));
-  actuator_ = dynamic_cast<CameraActuator*>(scenario.find("camera_actuator"));
-  for (Plugin* p : scenario.enabled("sensors")) sensors_.push_back(dynamic_cast<Sensor*>(p));
-  for (const auto& sp : scenario.plugins()) {
-    if (sp.slot != "rewards" || !sp.enabled) continue;
-    reward_terms_.push_back(dynamic_cast<RewardTerm*>(sp.plugin.get()));
-    reward_names_.push_back(sp.key_path.substr(std::string("rewards.").size()));
+  world_gen_ = stage_plugin<WorldGenerator>(scenario, "world", "the simulator");
+  dynamics_ = stage_plugin<Dynamics>(scenario, "dynamics", "the simulator");
+  controller_ = stage_plugin<Controller>(scenario, "controller", "the simulator");
+  filters_ = stage_plugins<ActionFilter>(scenario, "action_filters");
+  actuator_ = stage_plugin<CameraActuator>(scenario, "camera_actuator");
+  sensors_ = stage_plugins<Sensor>(scenario, "sensors");
+  for (const auto& [key_path, term] : stage_entries<RewardTerm>(scenario, "rewards")) {
+    reward_terms_.push_back(term);
+    reward_names_.push_back(key_path.substr(std::string("rewards.").size()));
   }
-  encoder_ = dynamic_cast<DepthEncoder*>(scenario.find("encoder"));
+  encoder_ = stage_plugin<DepthEncoder>(scenario, "encoder");
   obs_settings_ = scenario.spec().observation;
   PerceptionProducts read = options_.extra_reads | (obs_settings_.grid ? perception_product::kLocalGrid : 0u);
   for (const RewardTerm* r : reward_terms_) read |= r->reads();
-  for (const auto& sp : scenario.plugins()) {
-    if (sp.slot != "mapping" || !sp.enabled) continue;
-    auto* m = dynamic_cast<Mapper*>(sp.plugin.get());
+  for (const auto& [key_path, m] : stage_entries<Mapper>(scenario, "mapping")) {
     if (options_.skip_unread_mappers && (m->writes() & read) == 0)
-      skipped_mappers_.push_back(sp.key_path);
+      skipped_mappers_.push_back(key_path);
     else
       mappers_.push_back(m);
   }
@@ -128,10 +112,8 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
     // is refused rather than half used.
     std::vector<std::string> cameras;
     DepthFrame probe;
-    for (const auto& sp : scenario.plugins())
-      if (sp.slot == "sensors" && sp.enabled &&
-          dynamic_cast<Sensor*>(sp.plugin.get())->describe_frame(VehicleState{}, GimbalState{}, probe))
-        cameras.push_back(sp.key_path);
+    for (const auto& [key_path, sensor] : stage_entries<Sensor>(scenario, "sensors"))
+      if (sensor->describe_frame(VehicleState{}, GimbalState{}, probe)) cameras.push_back(key_path);
     if (cameras.size() > 1)
       throw ConfigError("scenario '" + scenario.spec().name + "': " + cameras[0] + " and " + cameras[1] +
                         " are both depth cameras; apnav's perception holds one depth frame per robot (one camera: "

@@ -70,7 +70,7 @@ class ServoActuator final : public CameraActuator {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
 
   void reset(PluginState& ps, GimbalState& g, Rng& rng) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     if (c_.rise_time) {
       s.tau_pitch = s.tau_yaw = *c_.rise_time / 2.2;
     } else {
@@ -89,7 +89,7 @@ class ServoActuator final : public CameraActuator {
 
   void step(PluginState& ps, GimbalState& g, double pitch_sp, double yaw_sp, double dt) const override {
     if (static_) return;
-    const auto& s = static_cast<const State&>(ps);
+    const auto& s = state_as<State>(ps);
     g.pitch = axis(g.pitch, pitch_sp, s.tau_pitch, pitch_lo_, pitch_hi_, dt);
     g.yaw = axis(g.yaw, yaw_sp, s.tau_yaw, yaw_lo_, yaw_hi_, dt);
   }

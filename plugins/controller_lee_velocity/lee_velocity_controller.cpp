@@ -47,7 +47,7 @@ class LeeVelocityController final : public Controller {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
 
   void reset(PluginState& ps, Rng& rng) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     const double r = c_.randomization;
     for (int k = 0; k < 3; ++k) {
       s.k_vel[k] = c_.k_vel[k] * rng.uniform(1.0 - r, 1.0 + r);
@@ -57,7 +57,7 @@ class LeeVelocityController final : public Controller {
   }
 
   Wrench compute(PluginState& ps, const VehicleState& v, const Command& cmd) const override {
-    const auto& s = static_cast<const State&>(ps);
+    const auto& s = state_as<State>(ps);
     const Mat3 R = v.attitude.toRotationMatrix();
     const Vec3 euler = euler_from_quat(v.attitude);
     const double roll = euler.x(), pitch = euler.y(), yaw = euler.z();

@@ -125,7 +125,7 @@ class QuadrotorDynamics final : public Dynamics {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
 
   void reset(PluginState& ps, VehicleState& v, Rng& rng) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     for (int i = 0; i < 4; ++i) {
       s.tau_up[i] = rng.uniform(c_.motor_time_constant_up[0], c_.motor_time_constant_up[1]);
       s.thrust[i] = random_start_ ? rng.uniform(c_.thrust_min, c_.thrust_max)
@@ -138,7 +138,7 @@ class QuadrotorDynamics final : public Dynamics {
   }
 
   void step(PluginState& ps, VehicleState& v, const Wrench& cmd, double dt, Rng& rng) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     // Motor references from the commanded collective thrust and torques.
     const Eigen::Vector4d ref = alloc_inv_ * Eigen::Vector4d(cmd.force.z(), cmd.torque.x(), cmd.torque.y(), cmd.torque.z());
     Eigen::Vector4d f;
@@ -184,7 +184,7 @@ class QuadrotorDynamics final : public Dynamics {
   }
 
   double total_thrust(const PluginState& ps) const override {
-    const auto& s = static_cast<const State&>(ps);
+    const auto& s = state_as<State>(ps);
     return s.thrust[0] + s.thrust[1] + s.thrust[2] + s.thrust[3];
   }
 

@@ -36,13 +36,13 @@ class GroundTruth final : public Mapper {
   bool needs_world() const override { return true; }
 
   void reset(PluginState& ps, const MappingContext& ctx, Rng& /*rng*/) const override {
-    static_cast<State&>(ps).grid.reset(ctx.layout->bounds, c_.rays.resolution);
+    state_as<State>(ps).grid.reset(ctx.layout->bounds, c_.rays.resolution);
   }
 
   PerceptionProducts writes() const override { return perception_product::kExploration | perception_product::kObserved; }
 
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
     io.exploration.new_voxels = s.grid.integrate(s.rays, c_.rays.merge_run);
     io.exploration.observed_voxels = s.grid.observed();

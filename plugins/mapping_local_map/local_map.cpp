@@ -61,7 +61,7 @@ class LocalMap final : public Mapper {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(c_); }
 
   void reset(PluginState& ps, const MappingContext& /*ctx*/, Rng& /*rng*/) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     s.map.reset();
     s.drift_p.setZero();
     s.drift_yaw = 0.0;
@@ -70,7 +70,7 @@ class LocalMap final : public Mapper {
   PerceptionProducts writes() const override { return perception_product::kLocalGrid | perception_product::kOwnMap; }
 
   void update(PluginState& ps, const MappingContext& ctx, Perception& io, Rng& rng) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     const auto& d = c_.odometry_drift;
     // On a robot the odometry has its own error; the simulated drift is for simulation only.
     if (!ctx.measured_odometry) {

@@ -94,13 +94,13 @@ class ReferenceMapPlugin final : public Mapper {
     s.hit_range = static_cast<float>(c_.hit_range);
     s.no_hit_distance = static_cast<float>(c_.no_hit_distance);
     s.samples = c_.samples;
-    static_cast<State&>(ps).map.reset(s);
+    state_as<State>(ps).map.reset(s);
   }
 
   PerceptionProducts writes() const override { return perception_product::kExplorationReference; }
 
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
-    auto& m = static_cast<State&>(ps).map;
+    auto& m = state_as<State>(ps).map;
     io.exploration_reference.new_voxels = m.integrate(io.depth, io.depth.T_W_C, c_.pixel_stride);
     io.exploration_reference.observed_voxels = m.known();
     io.exploration_reference.total_voxels = m.total();

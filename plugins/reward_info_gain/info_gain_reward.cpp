@@ -38,7 +38,7 @@ class InfoGainReward final : public RewardTerm {
     double pending_fraction = 0.0;  // what the last frame revealed, paid next step (reference form)
   };
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
-  void reset(PluginState* s) const override { static_cast<State*>(s)->pending_fraction = 0.0; }
+  void reset(PluginState* s) const override { state_as<State>(*s).pending_fraction = 0.0; }
 
   PerceptionProducts reads() const override { return reference_map_ ? perception_product::kExplorationReference : perception_product::kExploration; }
 
@@ -49,7 +49,7 @@ class InfoGainReward final : public RewardTerm {
                             : "rewards: apnav.reward.info_gain needs the apnav.mapping.ground_truth mapping plugin");
     const auto& e = reference_map_ ? x.perception->exploration_reference : x.perception->exploration;
     if (paper_) return {c_.lambda_g * static_cast<double>(e.new_voxels), false, 0};
-    auto* s = static_cast<State*>(ps);
+    auto* s = &state_as<State>(*ps);
     const double total = e.total_voxels == 0 ? 1.0 : static_cast<double>(e.total_voxels);
     // The first step is paid the episode's first frame (taken at reset): everything observed
     // before this step's frame.

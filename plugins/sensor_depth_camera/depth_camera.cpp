@@ -111,7 +111,7 @@ class DepthCamera final : public Sensor {
   std::unique_ptr<PluginState> make_state() const override { return std::make_unique<State>(); }
 
   void reset(PluginState& ps, Rng& rng) const override {
-    auto& s = static_cast<State&>(ps);
+    auto& s = state_as<State>(ps);
     const double p = c_.mount_position_noise, r = c_.mount_rotation_noise_deg * kPi / 180.0;
     s.mount_delta = Pose::Identity();
     s.mount_delta.translation() = Vec3(rng.uniform(-p, p), rng.uniform(-p, p), rng.uniform(-p, p));
@@ -149,7 +149,7 @@ class DepthCamera final : public Sensor {
   }
 
   void render(PluginState& ps, const SensorContext& ctx, Perception& out, Rng& rng) const override {
-    const auto& s = static_cast<const State&>(ps);
+    const auto& s = state_as<State>(ps);
     DepthFrame& f = out.depth;
     fill_frame(*ctx.vehicle, *ctx.gimbal, s.mount_delta, f);
     f.metres.resize(static_cast<std::size_t>(c_.width) * static_cast<std::size_t>(c_.height));

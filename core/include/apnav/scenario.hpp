@@ -14,7 +14,9 @@
 
 #include "apnav/config/archive.hpp"
 #include "apnav/config/node.hpp"
+#include "apnav/error.hpp"
 #include "apnav/plugin/registry.hpp"
+#include "apnav/stages.hpp"
 
 namespace apnav {
 
@@ -102,27 +104,20 @@ struct ScenarioSpec {
     a("seed", seed, "base random seed; every environment and episode derives its own from it");
     a("robot", robot, "robot URDF, relative to the file that names it", file_path);
     a("env", env, "vectorised environment timing");
-    a("world", world, "world plugin (generator or mesh)");
-    a("dynamics", dynamics, "vehicle dynamics plugin");
-    a("controller", controller, "velocity controller plugin");
-    a("camera_actuator", camera_actuator, "camera gimbal actuator plugin");
-    a("sensors", sensors, "named sensor plugins");
-    a("mapping", mapping, "named mapping plugins");
-    a("rewards", rewards, "named reward-term plugins; the reward is their sum");
-    a("action_filters", action_filters, "named action filters, applied in the order written");
-    a("encoder", encoder, "depth encoder plugin: the latent part of the observation");
-    a("observation", observation, "observation contents and noise");
-    a("policy", policy, "default policy plugin");
+    // The plugin stages from the stage table (apnav/stages.hpp), in its order; the observation
+    // settings keep their place before the policy.
+    for (const Stage& st : stages()) {
+      if (std::string_view(st.key) == "policy") a("observation", observation, "observation contents and noise");
+      if (st.is_list())
+        a(st.key, this->*st.many, st.doc);
+      else
+        a(st.key, this->*st.one, st.doc);
+    }
   }
 };
 
 /// One scenario slot: the YAML key, the plugin kind it takes, whether it is a named map.
-struct ScenarioSlot {
-  std::string_view key;
-  std::string_view kind;
-  bool named;
-};
-const std::vector<ScenarioSlot>& scenario_slots();
+
 
 /// A plugin created for one slot entry.
 struct SlotPlugin {
@@ -164,6 +159,51 @@ class Scenario {
   std::vector<SlotPlugin> plugins_;
   std::vector<std::string> files_;
 };
+
+namespace detail {
+/// The stage `key`, which must hold plugins of `kind` (a wiring mistake in apnav otherwise: logic_error).
+const Stage& checked_stage(std::string_view key, std::string_view kind);
+[[noreturn]] void plugin_without_interface(const std::string& key_path, const Plugin& plugin, const char* interface);
+}  // namespace detail
+
+/// An enabled plugin of a stage with its key path ("rewards.progress").
+template <class T>
+struct StageEntry {
+  std::string key_path;
+  T* plugin;
+};
+
+/// The enabled plugins of stage `key` as their interface T, in the scenario's order; a plugin that
+/// does not implement T is an error naming it (one-plugin and list stages are checked alike).
+template <class T>
+std::vector<StageEntry<T>> stage_entries(const Scenario& s, const char* key) {
+  const Stage& st = detail::checked_stage(key, T::kKind);
+  std::vector<StageEntry<T>> out;
+  for (const auto& sp : s.plugins()) {
+    if (sp.slot != st.key || !sp.enabled) continue;
+    auto* typed = dynamic_cast<T*>(sp.plugin.get());
+    if (typed == nullptr) detail::plugin_without_interface(sp.key_path, *sp.plugin, st.interface);
+    out.push_back({sp.key_path, typed});
+  }
+  return out;
+}
+
+template <class T>
+std::vector<T*> stage_plugins(const Scenario& s, const char* key) {
+  std::vector<T*> out;
+  for (const auto& e : stage_entries<T>(s, key)) out.push_back(e.plugin);
+  return out;
+}
+
+/// The plugin of a one-plugin stage, or nullptr when it is unset or disabled; with `needed_by`, its
+/// absence is an error saying who needs it.
+template <class T>
+T* stage_plugin(const Scenario& s, const char* key, const char* needed_by = nullptr) {
+  const auto entries = stage_entries<T>(s, key);
+  if (entries.empty() && needed_by != nullptr)
+    throw ConfigError("scenario '" + s.spec().name + "' has no enabled '" + key + "' plugin, which " + needed_by + " needs");
+  return entries.empty() ? nullptr : entries.front().plugin;
+}
 
 class Policy;
 

@@ -71,7 +71,9 @@ struct Writer {
 int write_dce_dataset(const Scenario& scenario, const RobotModel& robot, const PluginRegistry& registry,
                       const DceDatasetOptions& o) {
   if (o.camera.empty()) throw ConfigError("dce dataset: no camera given (the key of a depth sensor in the scenario, such as sensors.NAME)");
-  auto* camera = dynamic_cast<Sensor*>(scenario.find(o.camera));
+  Sensor* camera = nullptr;
+  for (const auto& [key_path, sensor] : stage_entries<Sensor>(scenario, "sensors"))
+    if (key_path == o.camera) camera = sensor;
   if (camera == nullptr)
     throw ConfigError("dce dataset: scenario '" + scenario.spec().name + "' has no enabled sensor '" + o.camera + "'");
   camera->bind(robot);

@@ -2,6 +2,7 @@
 #include <mutex>
 
 #include "apnav/plugin/plugin.hpp"
+#include "apnav/stages.hpp"
 
 namespace apnav {
 
@@ -9,18 +10,12 @@ Plugin::~Plugin() = default;
 
 namespace {
 std::vector<PluginKind>& kinds_table() {
-  static std::vector<PluginKind> kinds = {
-      {"world", "builds the environment: obstacles, bounds, start and goal"},
-      {"dynamics", "integrates the vehicle's rigid-body state over the physics substeps"},
-      {"controller", "turns velocity and yaw-rate commands into a body wrench"},
-      {"actuator", "moves the camera gimbal toward its setpoints"},
-      {"sensor", "renders observations of the world (depth images)"},
-      {"mapping", "builds occupancy maps and exploration bookkeeping"},
-      {"reward", "one term of the reward"},
-      {"action_filter", "transforms the policy's raw action before it is applied"},
-      {"encoder", "compresses depth images into the latent vector the policy observes"},
-      {"policy", "chooses actions from observations"},
-  };
+  // The kinds the scenario's stages hold (apnav/stages.hpp), then any an application registers.
+  static std::vector<PluginKind> kinds = [] {
+    std::vector<PluginKind> k;
+    for (const Stage& s : stages()) k.push_back({s.kind, s.kind_doc});
+    return k;
+  }();
   return kinds;
 }
 std::mutex& kinds_mutex() {

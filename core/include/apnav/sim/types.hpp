@@ -1,6 +1,8 @@
 // Typed data exchanged between the simulation plugins.
 #pragma once
 
+#include <cassert>
+
 #include <array>
 #include <memory>
 
@@ -46,5 +48,18 @@ struct Command {
 struct PluginState {
   virtual ~PluginState();
 };
+
+/// A plugin's own state type from the handle the host passes back (what its make_state() made);
+/// checked in debug builds, a plain cast in release ones.
+template <class S>
+S& state_as(PluginState& s) {
+  assert(dynamic_cast<S*>(&s) != nullptr);
+  return static_cast<S&>(s);
+}
+template <class S>
+const S& state_as(const PluginState& s) {
+  assert(dynamic_cast<const S*>(&s) != nullptr);
+  return static_cast<const S&>(s);
+}
 
 }  // namespace apnav
