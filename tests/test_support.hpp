@@ -14,9 +14,9 @@
 
 namespace apnav::test {
 
-/// Built with AddressSanitizer (scripts/sanitize.sh asan): its shadow memory cannot live under an
-/// address-space limit (`ulimit -v`), so tests that set one leave it out.
-#if defined(__SANITIZE_ADDRESS__)
+/// Built with AddressSanitizer or ThreadSanitizer (scripts/sanitize.sh): their shadow memory cannot
+/// live under an address-space limit (`ulimit -v`), so tests that set one leave it out.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 inline constexpr bool kAddressSanitizer = true;
 #else
 inline constexpr bool kAddressSanitizer = false;

@@ -15,11 +15,12 @@
 
 #include "apnav/error.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define APNAV_ASAN 1
+// The sanitizers reserve terabytes of address space for their shadow memory: no RLIMIT_AS under them.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define APNAV_SANITIZER_SHADOW 1
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define APNAV_ASAN 1
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define APNAV_SANITIZER_SHADOW 1
 #endif
 #endif
 
@@ -40,7 +41,7 @@ void write_all(int fd, const char* p, std::size_t n) {
   // A crash ends the child by its signal, not by a handler inherited from the parent (a fuzzer's,
   // a sanitizer's), and the alarm kills it.
   for (int s : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGALRM}) ::signal(s, SIG_DFL);
-#ifndef APNAV_ASAN  // AddressSanitizer reserves terabytes of address space for its shadow
+#ifndef APNAV_SANITIZER_SHADOW
   const rlimit mem{limits.memory_bytes, limits.memory_bytes};
   ::setrlimit(RLIMIT_AS, &mem);
 #endif

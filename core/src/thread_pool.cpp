@@ -4,9 +4,11 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 namespace apnav {
 
@@ -43,12 +45,32 @@ void ThreadPool::parallel_for(int n, const std::function<void(int)>& fn) {
       if (!error) error = std::current_exception();
     }
   };
+#if defined(__SANITIZE_THREAD__)
+  // ThreadSanitizer cannot see libgomp's futex barriers (every hand-over between OpenMP threads
+  // would be a race to it): the same loop on std::threads, whose joins it does see.
+  thread_local bool inside = false;
+  if (threads_ == 1 || n == 1 || inside) {
+    for (int i = 0; i < n; ++i) call(i);
+  } else {
+    std::atomic<int> next{0};
+    auto worker = [&] {
+      inside = true;
+      for (int i; (i = next.fetch_add(1)) < n;) call(i);
+      inside = false;
+    };
+    std::vector<std::thread> team;
+    for (int t = 1; t < std::min(threads_, n); ++t) team.emplace_back(worker);
+    worker();
+    for (auto& t : team) t.join();
+  }
+#else
   if (threads_ == 1 || n == 1 || omp_in_parallel() != 0) {
     for (int i = 0; i < n; ++i) call(i);
   } else {
 #pragma omp parallel for num_threads(std::min(threads_, n)) schedule(dynamic, 1)
     for (int i = 0; i < n; ++i) call(i);
   }
+#endif
   if (error) std::rethrow_exception(error);
 }
 

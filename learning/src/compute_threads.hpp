@@ -14,6 +14,9 @@ namespace apnav::learning {
 /// env steps/s end to end with it at 1). Other BLAS libraries lack the symbol and are left alone.
 inline void set_compute_threads(int threads) {
   install_caching_cpu_allocator();  // every LibTorch user here comes through this function first
+#if defined(__SANITIZE_THREAD__)
+  threads = 1;  // LibTorch's OpenMP team synchronises where ThreadSanitizer cannot see (thread_pool.cpp)
+#endif
   if (threads > 0) torch::set_num_threads(threads);
   using SetThreads = void (*)(int);
   void* sym = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
