@@ -68,8 +68,17 @@ struct FakeRobot {
   }
   void publish_odometry(double stamp) {
     D::OdometryMessage m;
-    D::to_odometry(vehicle, stamp, "odom", "base_link", m);
+    D::to_odometry(vehicle_now(), stamp, "odom", "base_link", m);
     odom.write(m.msg);
+  }
+  /// The vehicle, read and moved under a lock: a Feeder publishes it from its own thread.
+  VehicleState vehicle_now() {
+    std::lock_guard lock(vehicle_mutex);
+    return vehicle;
+  }
+  void move_to(const Vec3& p) {
+    std::lock_guard lock(vehicle_mutex);
+    vehicle.position = p;
   }
   void publish_camera(double stamp) {
     D::JointStateMessage j;
@@ -101,6 +110,7 @@ struct FakeRobot {
   D::Reader<sensor_msgs_msg_dds__JointState_> camera;
   D::Reader<std_msgs_msg_dds__String_> status;
   DepthFrame frame;
+  std::mutex vehicle_mutex;
   VehicleState vehicle;
   Vec3 last_velocity = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   std::array<double, 2> last_camera{};
@@ -225,10 +235,10 @@ TEST(PolicyNode, MalformedAndOversizedMessagesAreCountedAndDropped) {
   {
     // Odometry with a NaN, and with a quaternion that is not a rotation.
     D::OdometryMessage m;
-    D::to_odometry(robot.vehicle, 1.0, "odom", "base_link", m);
+    D::to_odometry(robot.vehicle_now(), 1.0, "odom", "base_link", m);
     m.msg.pose_.pose_.position_.y_ = std::numeric_limits<double>::quiet_NaN();
     robot.odom.write(m.msg);
-    D::to_odometry(robot.vehicle, 1.0, "odom", "base_link", m);
+    D::to_odometry(robot.vehicle_now(), 1.0, "odom", "base_link", m);
     m.msg.pose_.pose_.orientation_.w_ = 3.0;
     robot.odom.write(m.msg);
     // A colour image, an image whose buffer is shorter than step x height, one over the size limit.
@@ -325,7 +335,7 @@ TEST(PolicyNode, ANewGoalResetsThePolicysMemory) {
   robot.publish_goal(Vec3(5, 2, 1.5), 100.0);
   ASSERT_TRUE(eventually([&] { return n.node->stats().resets == 2; }));
   // Arriving: within the success radius of the goal the node holds and says so.
-  robot.vehicle.position = Vec3(8.2, 0.1, 1.5);
+  robot.move_to(Vec3(8.2, 0.1, 1.5));
   ASSERT_TRUE(eventually([&] { return n.status() == "arrived"; })) << "last status: " << n.status();
 }
 
@@ -423,6 +433,8 @@ TEST(NodeIntegration, ADepthFloodFromAnotherProcessStalesNothingAndOversizedImag
     robot.read_commands();
     return robot.velocity_count > 5;
   }, 30)) << test::read_text(log);
+  robot.read_commands();
+  robot.statuses.clear();  // from here on, the flood's doing
   std::atomic<bool> flooding{true};
   std::atomic<long> sent{0};
   std::thread flood([&] {
@@ -460,9 +472,10 @@ TEST(NodeIntegration, ADepthFloodFromAnotherProcessStalesNothingAndOversizedImag
   EXPECT_EQ(test::wait_for(node, 30), 0);
   const std::string text = test::read_text(log);
   EXPECT_GT(sent.load(), 1000);
-  // Odometry never stops here: a hold for stale odometry would be the flood's doing (the holds
-  // before the first goal are not).
-  EXPECT_THAT(text, ::testing::Not(HasSubstr("odometry stale"))) << text;
+  // Odometry never stops here: a hold for stale odometry once the node flew would be the flood's
+  // doing (what the node says on its status topic, which changes only with its state).
+  robot.read_commands();
+  for (const auto& st : robot.statuses) EXPECT_THAT(st, ::testing::Not(HasSubstr("odometry stale"))) << text;
   // Every image here travels best effort (the node's readers are); one may be lost on the way, but
   // those that arrive are counted, whichever writer sent them (before: none, overwritten in a
   // keep-last-1 history before the node's tick took them).
