@@ -35,8 +35,8 @@ endfunction()
 set(CORE ${APNAV_ROOT}/core/src)
 apnav_fuzzer(fuzz_scenario
   SOURCES ${CORE}/error.cpp ${CORE}/files.cpp ${CORE}/config/node.cpp ${CORE}/config/yaml.cpp ${CORE}/config/archive.cpp
-          ${CORE}/config/compose.cpp
-  LIBS yaml-cpp nlohmann_json::nlohmann_json)
+          ${CORE}/config/compose.cpp ${CORE}/data_path.cpp
+  LIBS yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 apnav_fuzzer(fuzz_urdf
   SOURCES ${CORE}/error.cpp ${CORE}/files.cpp ${CORE}/robot_model.cpp
   LIBS urdfdom::urdfdom_model ${TINYXML_LIBRARY})

@@ -6,6 +6,11 @@
 #include <string>
 #include <string_view>
 
+// Set by core/CMakeLists.txt from the install layout; the usual layout for builds that do not (fuzz/).
+#ifndef APNAV_DATA_FROM_LIB
+#define APNAV_DATA_FROM_LIB "../share/apnav"
+#endif
+
 namespace apnav {
 namespace fs = std::filesystem;
 
