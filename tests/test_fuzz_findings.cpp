@@ -29,7 +29,7 @@ std::vector<fs::path> findings(const char* harness) {
 }  // namespace
 
 TEST(FuzzFindings, EveryKeptInputEndsInAResultOrAnError) {
-  for (const char* h : {"scenario", "mesh"}) {
+  for (const char* h : {"scenario", "mesh", "urdf"}) {
     const auto files = findings(h);
     EXPECT_FALSE(files.empty()) << h;
     for (const auto& f : files) {
@@ -37,6 +37,7 @@ TEST(FuzzFindings, EveryKeptInputEndsInAResultOrAnError) {
       const std::string bytes = read(f);
       if (std::string(h) == "scenario") apnav::fuzz::scenario_input(bytes);
       if (std::string(h) == "mesh") apnav::fuzz::mesh_input(bytes);
+      if (std::string(h) == "urdf") apnav::fuzz::urdf_input(bytes);
     }
   }
 }

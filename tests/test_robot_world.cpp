@@ -353,3 +353,24 @@ TEST(Collision, MeshAndPrimitiveAgree) {
   EXPECT_FALSE(c.collides(tri, at(0.76)));
   EXPECT_TRUE(c.collides(tri, at(0.74)));
 }
+
+TEST(RobotModel, JointsThatFormALoopAreRefusedNamingALink) {
+  // A joint whose parent is its own child, and a ring of two: fuzzing found the first (an endless
+  // walk to the root, and urdfdom's model a cycle of shared pointers).
+  const std::string head = "<robot name=\"r\"><link name=\"base\"><inertial><mass value=\"1\"/>"
+                           "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
+                           "<link name=\"a\"/><link name=\"b\"/>";
+  auto joint = [](const char* name, const char* parent, const char* child) {
+    return std::string("<joint name=\"") + name + "\" type=\"fixed\"><parent link=\"" + parent + "\"/><child link=\"" +
+           child + "\"/></joint>";
+  };
+  for (const std::string& joints : {joint("j", "base", "a") + joint("self", "b", "b"),
+                                    joint("j", "base", "a") + joint("ab", "a", "b") + joint("ba", "b", "a")}) {
+    try {
+      apnav::RobotModel::parse(head + joints + "</robot>", "loop.urdf");
+      FAIL() << "no error for " << joints;
+    } catch (const apnav::Error& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("loop.urdf: the joints form a loop through link"));
+    }
+  }
+}

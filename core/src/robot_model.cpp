@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <locale>
+#include <map>
 #include <mutex>
 #include <sstream>
 
@@ -108,6 +109,34 @@ void check_robot_xml(const std::string& xml, const std::string& source) {
     if (++links > limits::kRobotLinks)
       throw ModelError(fmt::format("{}: more than {} links; apnav reads robots of at most {}", source,
                                    limits::kRobotLinks, limits::kRobotLinks));
+  // The joints must make the links a tree: a joint whose parent is its own child, or a ring of
+  // joints, would leave urdfdom's model a cycle of shared pointers (never freed) and the chain to
+  // the root endless (both found by fuzzing). Each chain is walked once (visited links are done).
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    const char* pl = p != nullptr ? p->Attribute("link") : nullptr;
+    const char* cl = c != nullptr ? c->Attribute("link") : nullptr;
+    if (pl != nullptr && cl != nullptr) parent_of[cl] = pl;
+  }
+  std::map<std::string, int> state;  // 1: on the chain being walked, 2: leads to a root
+  for (const auto& [child, parent] : parent_of) {
+    std::vector<std::string> chain;
+    for (std::string cur = child;;) {
+      int& st = state[cur];
+      if (st == 2) break;
+      if (st == 1)
+        throw ModelError(fmt::format("{}: the joints form a loop through link '{}'; a URDF's links must form a tree",
+                                     source, cur));
+      st = 1;
+      chain.push_back(cur);
+      const auto up = parent_of.find(cur);
+      if (up == parent_of.end()) break;
+      cur = up->second;
+    }
+    for (const auto& l : chain) state[l] = 2;
+  }
   // Depth-first over every element, without recursion.
   std::vector<const TiXmlElement*> todo{robot};
   while (!todo.empty()) {
@@ -129,7 +158,12 @@ RobotModel RobotModel::load(const std::filesystem::path& urdf) {
                urdf.string());
 }
 
-RobotModel RobotModel::parse(const std::string& xml, const std::string& source) {
+RobotModel RobotModel::parse(const std::string& text, const std::string& source) {
+  // TinyXML 2.6 (under urdfdom too) steps over a UTF-8 lead byte's whole sequence, past the string's
+  // end when the text stops inside one (fuzzing found the over-read): NUL padding keeps that inside
+  // the buffer, and the parsers stop at the first NUL as before.
+  std::string xml = text;
+  xml.append(64, '\0');
   check_robot_xml(xml, source);
   urdf::ModelInterfaceSharedPtr model;
   {
@@ -219,7 +253,7 @@ RobotModel RobotModel::parse(const std::string& xml, const std::string& source) 
   for (std::size_t i = 0; i < n_links; ++i) {
     std::size_t cur = i;
     while (!known[cur] && r.links_[cur].name != r.base_link_ && !r.links_[cur].parent_joint.empty()) {
-      walk.push_back(cur);
+      walk.push_back(cur);  // ends: check_robot_xml refused loops
       cur = index_of(r.joint(r.links_[cur].parent_joint).parent);
     }
     known[cur] = 1;
