@@ -65,7 +65,8 @@ TEST(OutOfTreePlugin, TheDocumentedRewardTermRunsFromAMovedInstallAsWritten) {
   ASSERT_EQ(apnav::test::run_command(cmake + " --install " APNAV_BINARY_DIR " --prefix " + installed).exit_code, 0);
   ASSERT_EQ(apnav::test::run_command("mv " + installed + " " + moved).exit_code, 0);
   auto strings = apnav::test::run_command("strings " + moved + "/bin/apnav | grep -c -e " APNAV_SOURCE_DIR " -e " APNAV_BINARY_DIR);
-  EXPECT_EQ(strings.output, "0\n") << "the installed binary names the source or build tree";
+  // (A sanitizer build embeds its sources' paths for its reports: the check is the normal build's.)
+  if (!apnav::test::kAddressSanitizer) EXPECT_EQ(strings.output, "0\n") << "the installed binary names the source or build tree";
 
   const std::string build = (d.path() / "build").string();
   auto configure = apnav::test::run_command(cmake + " -S " APNAV_SOURCE_DIR "/examples/altitude_reward -B " + build +
