@@ -80,13 +80,6 @@ Plugin* Scenario::find(std::string_view key_path) const {
   return nullptr;
 }
 
-std::vector<Plugin*> Scenario::enabled(std::string_view slot) const {
-  std::vector<Plugin*> out;
-  for (const auto& p : plugins_)
-    if (p.slot == slot && p.enabled) out.push_back(p.plugin.get());
-  return out;
-}
-
 config::Node Scenario::resolved() const {
   config::Node root = config::to_node(spec_);
   for (const auto& p : plugins_) {
@@ -127,7 +120,7 @@ Policy& select_policy(const Scenario& scenario, const PluginRegistry& registry, 
     owned = registry.create_as<Policy>(full, config, "--policy");
     return *owned;
   }
-  auto* p = dynamic_cast<Policy*>(scenario.find("policy"));
+  auto* p = stage_plugin<Policy>(scenario, "policy");
   if (p == nullptr)
     throw ConfigError("scenario '" + scenario.spec().name + "' has no enabled policy plugin; give one with --policy");
   return *p;

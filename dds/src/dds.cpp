@@ -1,5 +1,4 @@
 #include "apnav/dds/dds.hpp"
-#include "apnav/dds/type_hash.hpp"
 
 #include <cctype>
 #include <filesystem>
@@ -7,6 +6,7 @@
 #include <sstream>
 
 #include "apnav/data_path.hpp"
+#include "apnav/dds/type_hash.hpp"
 #include "apnav/error.hpp"
 
 namespace apnav::dds {

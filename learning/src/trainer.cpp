@@ -191,6 +191,11 @@ class Trainer {
   };
   [[nodiscard]] Schedule plan_threads() const;
   void seed_rank();
+  /// This rank's seed for a stream: rank 0 draws what one process does, rank r its own.
+  [[nodiscard]] std::uint64_t rank_seed(std::uint64_t s) const {
+    const int rank = comm_.rank();
+    return rank == 0 ? s : derive_seed(s, 1000 + static_cast<std::uint64_t>(rank));
+  }
   /// A one-env probe: the observation sizes and reward terms the network and metrics are built for.
   void probe_sizes();
   void build_networks();
@@ -678,12 +683,10 @@ Trainer::Schedule Trainer::plan_threads() const {
 void Trainer::seed_rank() {
   // Every rank starts from the same network (rank 0's, broadcast later) and draws its own noise,
   // minibatches and episodes (rank r of K: episodes r, r + K, ...). Rank 0 draws what one process does.
-  const int rank = comm_.rank();
-  auto rank_seed = [&](std::uint64_t s) { return rank == 0 ? s : derive_seed(s, 1000 + static_cast<std::uint64_t>(rank)); };
   torch::manual_seed(s_.seed);
   gen_ = at::detail::createCPUGenerator(rank_seed(s_.seed));
   mix_rng_.seed(rank_seed(derive_seed(s_.seed, 77)));
-  first_episode_ = static_cast<std::uint64_t>(rank);
+  first_episode_ = static_cast<std::uint64_t>(comm_.rank());
 }
 
 void Trainer::probe_sizes() {
@@ -702,13 +705,11 @@ void Trainer::probe_sizes() {
 }
 
 void Trainer::build_networks() {
-  const int rank = comm_.rank();
-  const std::uint64_t minibatch_seed = derive_seed(s_.seed, 78);
   learner_ = ActorCriticNet(shape_for(s_.network, state_dim_, grid_side_));
   critic_inputs_ = learner_->shape.critic_inputs;
   behaviour_ = schedule_.appo ? ActorCriticNet(learner_->shape) : learner_;
   ppo_ = std::make_unique<PpoLearner>(learner_, s_, PpoLearner::Dims{state_dim_, grid_side_, grid_cells_, critic_inputs_},
-                                      comm_, rank == 0 ? minibatch_seed : derive_seed(minibatch_seed, 1000 + static_cast<std::uint64_t>(rank)));
+                                      comm_, rank_seed(derive_seed(s_.seed, 78)));
 }
 
 void Trainer::restore_or_start(const RunDirectory& dir) {

@@ -116,9 +116,6 @@ struct ScenarioSpec {
   }
 };
 
-/// One scenario slot: the YAML key, the plugin kind it takes, whether it is a named map.
-
-
 /// A plugin created for one slot entry.
 struct SlotPlugin {
   std::string key_path;  ///< "rewards.progress"
@@ -145,8 +142,6 @@ class Scenario {
 
   /// The enabled plugin at `key_path` ("dynamics", "rewards.progress"), or nullptr.
   [[nodiscard]] Plugin* find(std::string_view key_path) const;
-  /// Enabled plugins of one slot, in order.
-  [[nodiscard]] std::vector<Plugin*> enabled(std::string_view slot) const;
 
   /// The fully resolved scenario: every key, every plugin's config with its defaults filled in.
   /// Loading it again gives the same scenario.

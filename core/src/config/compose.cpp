@@ -54,13 +54,13 @@ Node load_rec(const fs::path& file, std::vector<fs::path>& stack, int& loaded, s
     std::error_code e2;
     if (!fs::exists(path, e2)) {
       // Relative to the file first; then a name such as configs/base.yaml in apnav's data directories.
-      const auto shipped = fs::path(node->value()).is_relative() ? find_data_file(node->value()) : std::nullopt;
+      const bool relative = fs::path(node->value()).is_relative();
+      const auto shipped = relative ? find_data_file(node->value()) : std::nullopt;
       if (!shipped)
         throw_at(node->origin(), "extends",
                  "base scenario '" + path.string() + "' not found" +
-                     (fs::path(node->value()).is_relative()
-                          ? " (nor '" + node->value() + "' in apnav's data directories: " + data_search_path_text() + ")"
-                          : std::string()));
+                     (relative ? " (nor '" + node->value() + "' in apnav's data directories: " + data_search_path_text() + ")"
+                               : std::string()));
       path = *shipped;
     }
     merge_into(result, load_rec(path, stack, loaded, files));

@@ -174,12 +174,11 @@ class Reader {
     dds_get_subscription_matched_status(reader_, &st);
     return static_cast<int>(st.current_count);
   }
-  /// Samples DDS knows it lost before they reached this reader (sequence gaps, incomplete fragments).
+  /// Samples DDS knows it lost before they reached this reader (its cumulative sample-lost count).
   [[nodiscard]] std::uint64_t lost() const {
     dds_sample_lost_status_t st{};
     dds_get_sample_lost_status(reader_, &st);
-    lost_ += st.total_count_change;  // reading the status resets its change
-    return lost_;
+    return st.total_count;
   }
   /// When the last sample arrived (steady clock); the epoch before the first.
   [[nodiscard]] std::chrono::steady_clock::time_point last_arrival() const {
@@ -194,13 +193,13 @@ class Reader {
   std::string topic_name_;
   dds_entity_t reader_ = 0, waitset_ = 0, condition_ = 0;
   std::atomic<std::chrono::steady_clock::rep> arrival_{0};
-  mutable std::uint64_t lost_ = 0;
 };
 
 /// Waits on several readers at once (a node's inputs).
 class WaitSet {
  public:
-  // On the library, not a participant: it may wait on readers of several participants.
+  // On the library, not a participant: it may wait on readers of several participants (the domain
+  // it is given keeps the library initialised).
   explicit WaitSet(const Domain&) : waitset_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "waitset")) {}
   ~WaitSet() { dds_delete(waitset_); }
   WaitSet(const WaitSet&) = delete;
