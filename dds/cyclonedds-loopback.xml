@@ -10,11 +10,6 @@
       </Interfaces>
       <AllowMulticast>false</AllowMulticast>
     </General>
-    <Compatibility>
-      <!-- A socket per participant: the policy node reads depth images on a participant of its own,
-           so a flood of images fills that socket's buffer, not the odometry's. -->
-      <ManySocketsMode>many</ManySocketsMode>
-    </Compatibility>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>64</MaxAutoParticipantIndex>

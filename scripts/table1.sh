@@ -64,10 +64,15 @@ for arm in "${arms[@]}"; do
     echo "== $(date +%H:%M) $name: training, $done of $iterations iterations done ($run)"
     # The commit whose trainer ran (a run resumed in a later session keeps its first one).
     [[ -f $run.commit ]] || git rev-parse --short HEAD > "$run.commit"
-    if (( done < iterations )); then
+    # Until the run has all its iterations: a run killed after an iteration's metrics row but before
+    # its checkpoint resumes from the checkpoint (the row is dropped), one iteration short.
+    for attempt in 1 2 3; do
+      (( done < iterations )) || break
       nice "${launch[@]}" build/bin/apnav train "$scenario" "${common[@]}" -t "seed=$seed" --out "$run" "${resume[@]}" \
         --iterations $((iterations - done)) -q
-    fi
+      resume=(--resume)
+      done=$(tail -n 1 "$run/metrics.csv" | cut -d, -f1)
+    done
     snapshot=$(printf '%s/snapshots/policy_%06d.pt' "$run" "$iterations")
     cp "$snapshot" "$model.tmp" && mv "$model.tmp" "$model"
     last=$(tail -n 1 "$run/metrics.csv")

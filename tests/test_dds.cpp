@@ -286,6 +286,46 @@ TEST(DdsLoopback, ReachesAnotherProcess) {
   EXPECT_EQ(child_frame, "base_link");
 }
 
+// A participant in a Cyclone instance of its own (the policy node's depth reader): another local
+// domain, its own sockets, and the same domain on the wire, so it talks to the shared instance.
+TEST(DdsDomain, AnInstanceOfItsOwnIsTheSameDomainOnTheWire) {
+  D::Domain shared(38);
+  D::Domain own(38, "", D::Domain::Instance::own);
+  dds_domainid_t shared_id = 0, own_id = 0;
+  ASSERT_EQ(dds_get_domainid(shared.participant(), &shared_id), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_get_domainid(own.participant(), &own_id), DDS_RETCODE_OK);
+  EXPECT_EQ(shared_id, 38u);
+  EXPECT_GE(own_id, 233u);  // a private local id, above ROS 2's range
+  EXPECT_EQ(own.domain_id(), 38);
+  D::Domain second_own(38, "", D::Domain::Instance::own);  // each takes an id of its own
+  dds_domainid_t second_id = 0;
+  ASSERT_EQ(dds_get_domainid(second_own.participant(), &second_id), DDS_RETCODE_OK);
+  EXPECT_NE(second_id, own_id);
+  D::Writer<nav_msgs_msg_dds__Odometry_> w(shared, "/apnav_test/own_instance", {true, 1, false});
+  D::Reader<nav_msgs_msg_dds__Odometry_> r(own, "/apnav_test/own_instance", {true, 1, false});
+  const std::string frame = "odom", child = "base_link";
+  nav_msgs_msg_dds__Odometry_ m{};
+  m.header_ = header(frame);
+  m.child_frame_id_ = cstr(child);
+  int got = 0;
+  for (int i = 0; i < 100 && got == 0; ++i) {  // until discovery has matched them (10 s at most)
+    w.write(m);
+    r.wait(0.1);
+    got += r.take_all([](const nav_msgs_msg_dds__Odometry_&) {});
+  }
+  EXPECT_GE(got, 1) << "the instance of its own never heard the shared one";
+}
+
+TEST(DdsDomain, AConfigurationWithManySocketsModeManyIsWarnedAbout) {
+  ::testing::internal::CaptureStderr();
+  {
+    D::Domain d(41, "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+                    "<AllowMulticast>false</AllowMulticast></General><Compatibility><ManySocketsMode>many</ManySocketsMode>"
+                    "</Compatibility></Domain></CycloneDDS>");
+  }
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(), HasSubstr("ManySocketsMode many can crash Cyclone DDS 0.10"));
+}
+
 // ---------------------------------------------------------------- conversions (REP-103/105/118)
 TEST(RosConvert, DepthImagesKeepTheirValuesInBothEncodings) {
   apnav::DepthFrame f;

@@ -228,7 +228,9 @@ TEST(PolicyNode, WatchdogHoldsWhenOdometryStopsAndReleasesWhenItReturns) {
 }
 
 TEST(PolicyNode, MalformedAndOversizedMessagesAreCountedAndDropped) {
-  NodeUnderTest n("malformed", {"policy.max_image_bytes=1000000"});
+  // The limit above the 240 x 135 frames (129,600 bytes), the oversized image (160,000) a burst the
+  // image reader's socket takes whole: it travels over the network (its own Cyclone instance).
+  NodeUnderTest n("malformed", {"policy.max_image_bytes=150000"});
   FakeRobot robot(n.settings, 240, 135);
   Feeder feed(robot);
   ASSERT_TRUE(eventually([&] { return n.status() == "active"; })) << "last status: " << n.status();
@@ -251,8 +253,8 @@ TEST(PolicyNode, MalformedAndOversizedMessagesAreCountedAndDropped) {
     im.msg.data_._length -= 4;
     robot.depth.write(im.msg);
     DepthFrame big;
-    big.width = big.height = 1000;
-    big.metres.assign(1000000, 2.0f);
+    big.width = big.height = 200;
+    big.metres.assign(200 * 200, 2.0f);
     D::to_image(big, 1.0, "camera", D::DepthEncoding::k32FC1, im);
     robot.depth.write(im.msg);
     // Joint states without the camera's joints; a goal at NaN.
@@ -267,7 +269,8 @@ TEST(PolicyNode, MalformedAndOversizedMessagesAreCountedAndDropped) {
     const auto st = n.node->stats();
     return st.odometry.malformed == 2 && st.depth.malformed == 2 && st.depth.oversized == 1 && st.joints.malformed == 1 &&
            st.goal.malformed == 1;
-  })) << "last dropped: " << n.node->stats().last_drop_reason;
+  })) << "last dropped: " << n.node->stats().last_drop_reason << "; malformed odometry " << n.node->stats().odometry.malformed
+         << ", depth " << n.node->stats().depth.malformed << ", oversized depth " << n.node->stats().depth.oversized;
   // Dropped, not used: the node goes on flying on the valid inputs that keep coming.
   const auto acted = n.node->stats().actions;
   ASSERT_TRUE(eventually([&] { return n.node->stats().actions > acted + 3; }));
@@ -307,22 +310,50 @@ TEST(PolicyNode, AFloodOfDepthImagesDoesNotStaleTheOdometry) {
   Feeder feed(robot);
   ASSERT_TRUE(eventually([&] { return n.status() == "active"; })) << "last status: " << n.status();
   const auto holds = n.node->stats().holds, acted = n.node->stats().actions;
+  // 1,000 images and at least 20 commands (2 s at 10 Hz), however long either takes (a sanitizer
+  // build writes fewer images per second): the node flies through all of it without a hold.
   std::atomic<bool> flooding{true};
-  std::atomic<long> sent{0};
   std::thread flood([&] {
     D::Writer<sensor_msgs_msg_dds__Image_> w(robot.domain, n.settings.topic(n.settings.topics.depth), {true, 1, false});
     D::ImageMessage im;
-    for (long i = 0; flooding; ++i, ++sent) {
+    for (long i = 0; i < 1000 || flooding; ++i) {
       D::to_image(robot.frame, 300.0 + 1e-5 * static_cast<double>(i), "camera", D::DepthEncoding::k32FC1, im);
       w.write(im.msg);
     }
   });
-  const bool commanded = eventually([&] { return n.node->stats().actions > acted + 20; });  // 2 s at 10 Hz
+  const bool commanded = eventually([&] { return n.node->stats().actions > acted + 20; });
   flooding = false;
   flood.join();
   EXPECT_TRUE(commanded);
-  EXPECT_GT(sent.load(), 1000);
   EXPECT_EQ(n.node->stats().holds, holds) << "last status: " << n.status();
+}
+
+// Participants deleted while data flows to them, both ways round: the node while the robot feeds it,
+// the robot while the node commands it. With Cyclone 0.10's ManySocketsMode many this was a
+// use-after-free of the deleted participant's socket in the receive thread (ASan-built libddsc:
+// heap-use-after-free in do_packet, the conn freed by gc_delete_participant); apnav's configuration
+// no longer uses it (docs/DDS.md, "Flood isolation").
+TEST(PolicyNode, NodesAndPeersTornDownWhileDataFlowsEndCleanly) {
+  for (int round = 0; round < 3; ++round) {
+    {
+      NodeUnderTest n("teardown_node");
+      FakeRobot robot(n.settings, 240, 135);
+      Feeder feed(robot);
+      ASSERT_TRUE(eventually([&] { return n.node->stats().actions > 3; })) << "round " << round << ": " << n.status();
+      // The robot and its feeder go first, while the node still commands them.
+    }
+    {
+      D::NodeSettings settings;
+      settings.ros_namespace = unique_namespace("teardown_robot");
+      FakeRobot robot(settings, 240, 135);
+      Feeder feed(robot);
+      {
+        NodeUnderTest n("teardown_robot");
+        ASSERT_TRUE(eventually([&] { return n.node->stats().actions > 3; })) << "round " << round << ": " << n.status();
+      }  // the node goes first, while the robot still feeds it
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
 }
 
 TEST(PolicyNode, ANewGoalResetsThePolicysMemory) {

@@ -1,8 +1,11 @@
 #include "apnav/dds/dds.hpp"
 
+#include <atomic>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <regex>
 #include <sstream>
 
 #include "apnav/data_path.hpp"
@@ -44,28 +47,64 @@ std::string Domain::default_config_file() {
               data_search_path_text() + "); set APNAV_DATA_PATH or pass --dds-config");
 }
 
-Domain::Domain(int domain_id, const std::string& config) : domain_id_(domain_id) {
+namespace {
+
+std::string read_config(const std::string& config) {
+  if (!config.empty() && config.front() == '<') return config;
+  const std::string file = config.empty() ? Domain::default_config_file() : config;
+  std::ifstream in(file);
+  if (!in) throw Error(file + ": DDS configuration file not found");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Local ids of instances of their own: above ROS 2's domain range, so no application domain of
+// the process is taken; the wire id is the ExternalDomainId.
+constexpr int kFirstOwnInstanceId = 233;
+constexpr int kOwnInstanceIds = 1024;
+
+// Cyclone 0.10 frees a deleted participant's socket under its receive thread in this mode (docs/DDS.md).
+void warn_about_many_sockets(const std::string& xml, const std::string& source) {
+  static std::atomic<bool> warned{false};
+  static const std::regex many(R"(<\s*ManySocketsMode\s*>\s*many\s*<)", std::regex::icase);
+  if (std::regex_search(xml, many) && !warned.exchange(true))
+    std::cerr << "apnav: warning: " << source << ": Compatibility/ManySocketsMode many can crash Cyclone DDS 0.10 when a "
+              << "participant is deleted while data arrives for it; apnav isolates its depth reader without it (docs/DDS.md)\n";
+}
+
+}  // namespace
+
+Domain::Domain(int domain_id, const std::string& config, Instance instance) : domain_id_(domain_id) {
   if (domain_id < 0 || domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + ": expected 0..232 (ROS_DOMAIN_ID range)");
-  std::string xml = config;
-  if (config.empty() || config.front() != '<') {
-    const std::string file = config.empty() ? default_config_file() : config;
-    std::ifstream in(file);
-    if (!in) throw Error(file + ": DDS configuration file not found");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    xml = ss.str();
+  const std::string xml = read_config(config);
+  warn_about_many_sockets(xml, config.empty() ? default_config_file() : config.front() == '<' ? "the DDS configuration" : config);
+  dds_domainid_t local_id = static_cast<dds_domainid_t>(domain_id);
+  if (instance == Instance::shared) {
+    domain_ = dds_create_domain(local_id, xml.c_str());
+    // An existing domain of this process (another Domain object) is shared; any other failure is an error.
+    if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET)
+      throw Error("DDS: cannot create domain " + std::to_string(domain_id) + " with the given configuration: " + dds_strretcode(domain_));
+    if (domain_ < 0) domain_ = 0;
+  } else {
+    // The configuration's own sources come first; the override is appended (a later source wins).
+    const std::string own = xml + ",<Discovery><ExternalDomainId>" + std::to_string(domain_id) + "</ExternalDomainId></Discovery>";
+    domain_ = DDS_RETCODE_PRECONDITION_NOT_MET;
+    for (int id = kFirstOwnInstanceId; id < kFirstOwnInstanceId + kOwnInstanceIds && domain_ == DDS_RETCODE_PRECONDITION_NOT_MET; ++id) {
+      local_id = static_cast<dds_domainid_t>(id);
+      domain_ = dds_create_domain(local_id, own.c_str());  // PRECONDITION_NOT_MET: that id is taken
+    }
+    if (domain_ < 0)
+      throw Error("DDS: cannot create an instance of its own for domain " + std::to_string(domain_id) +
+                  " with the given configuration: " + dds_strretcode(domain_));
   }
-  domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
-  // An existing domain of this process (another Domain object) is shared; any other failure is an error.
-  if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET)
-    throw Error("DDS: cannot create domain " + std::to_string(domain_id) + " with the given configuration: " + dds_strretcode(domain_));
-  if (domain_ < 0) domain_ = 0;
   // rmw_cyclonedds' participant user data: the graph groups participants by their enclave.
   dds_qos_t* qos = dds_create_qos();
   static constexpr char kUserData[] = "enclave=/;";
   dds_qset_userdata(qos, kUserData, sizeof kUserData - 1);
-  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos, nullptr);
+  participant_ = dds_create_participant(local_id, qos, nullptr);
   dds_delete_qos(qos);
+  if (participant_ < 0 && domain_ > 0) dds_delete(domain_);
   check(participant_, "participant");
 }
 

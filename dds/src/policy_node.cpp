@@ -44,7 +44,7 @@ struct PolicyNode::Impl {
       : s(s),
         pipeline(scenario, robot, policy),
         domain(s.domain_id, s.dds_config),
-        image_domain(s.domain_id, s.dds_config),
+        image_domain(s.domain_id, s.dds_config, Domain::Instance::own),
         odom(domain, s.topic(s.topics.odometry), s.qos.sensors),
         depth(image_domain, s.topic(s.topics.depth), s.qos.sensors),
         joints(domain, s.topic(s.topics.camera_joint_states), s.qos.sensors),
@@ -294,8 +294,8 @@ struct PolicyNode::Impl {
   NodeSettings s;
   OnboardPipeline pipeline;
   Domain domain;
-  // Depth images on a participant of their own: with ManySocketsMode many (apnav's DDS configuration)
-  // it has its own socket, so a flood of images cannot queue ahead of the odometry (issue 25).
+  // Depth images on a participant in a Cyclone instance of its own (the same domain on the wire): its
+  // own sockets and receive threads, so a flood of images cannot queue ahead of the odometry (issue 25).
   Domain image_domain;
   Reader<nav_msgs_msg_dds__Odometry_> odom;
   Reader<sensor_msgs_msg_dds__Image_> depth;

@@ -65,12 +65,18 @@ std::string dds_topic_name(std::string_view ros_topic);
 /// (traffic on the loopback interface only, dds/cyclonedds-loopback.xml).
 class Domain {
  public:
-  explicit Domain(int domain_id = 0, const std::string& config = "");
+  /// Where the participant lives in this process. `shared`: in the process's Cyclone instance of
+  /// the domain (its sockets and receive threads serve every participant of the process). `own`: in
+  /// an instance of its own (Cyclone's ExternalDomainId: a private local id, the same domain on the
+  /// wire), so its traffic has its own sockets and receive threads: a flood of it cannot queue
+  /// ahead of the others' (the policy node's depth reader, issue 25).
+  enum class Instance { shared, own };
+  explicit Domain(int domain_id = 0, const std::string& config = "", Instance instance = Instance::shared);
   ~Domain();
   Domain(const Domain&) = delete;
   Domain& operator=(const Domain&) = delete;
   [[nodiscard]] dds_entity_t participant() const { return participant_; }
-  [[nodiscard]] int domain_id() const { return domain_id_; }
+  [[nodiscard]] int domain_id() const { return domain_id_; }  ///< the domain on the wire
   /// The default configuration file (installed beside apnav's data).
   static std::string default_config_file();
 
