@@ -31,7 +31,8 @@ void add_policy_command(CLI::App& app, const GlobalOptions& g) {
     std::cout << fmt::format("{}: the mean of {} policies\n", o->out, files.size());
   });
 #else
-  avg->callback([] { throw Error("this apnav was built without LibTorch (install libtorch-dev and rebuild)"); });
+  // Holds the options CLI11 writes into, as the LibTorch callback does (ASan: a use after free).
+  avg->callback([o] { throw Error("this apnav was built without LibTorch (install libtorch-dev and rebuild)"); });
 #endif
 }
 

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # The test suite under sanitizers (issue 23):
 #   asan: AddressSanitizer + UndefinedBehaviorSanitizer, the whole suite (build-asan/)
+#   asan-core: the same over everything that needs no LibTorch (build-asan-core/, configured without
+#         it: parsers, robot and worlds, physics, perception, task, eval, plugins, CLI, DDS); the
+#         subset scripts/test.sh (and so CI) runs: the whole ASan suite would about triple CI's time
 #   tsan: ThreadSanitizer, the threaded tests: thread pool, vectorised envs, eval, APPO, nodes (build-tsan/)
 #   scripts/sanitize.sh [asan|tsan ...]        (default: asan tsan)
 # LibTorch, OpenBLAS and the other Debian libraries are not instrumented; the suppressions in
@@ -14,15 +17,19 @@ here=$PWD/scripts/sanitizers
 status=0
 for m in "${modes[@]}"; do
   case $m in
-    asan) flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+    asan|asan-core) flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
           filter="" ;;
     tsan) flags="-fsanitize=thread -fno-omit-frame-pointer"
           # The tests whose code runs on more than one thread.
           filter="ThreadPool|VecEnv|Eval|Appo|APPO|Train|Node|Dds|Parallel|Threads" ;;
-    *) echo "sanitize.sh: unknown mode '$m' (asan or tsan)" >&2; exit 2 ;;
+    *) echo "sanitize.sh: unknown mode '$m' (asan, asan-core or tsan)" >&2; exit 2 ;;
   esac
   dir=build-$m
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPNAV_BUILD_BENCH=OFF \
+  without=()
+  # CI's subset: -O1 and line tables only halve the compile time (reports keep their file:line).
+  [[ $m == asan-core ]] && without=(-DCMAKE_DISABLE_FIND_PACKAGE_Torch=ON
+                                    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPNAV_BUILD_BENCH=OFF "${without[@]}" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
     -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache > /dev/null
   cmake --build "$dir" -j "$(nproc)"

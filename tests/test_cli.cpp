@@ -138,6 +138,17 @@ TEST(Cli, NodeSettingsAreStrictAndPrintable) {
   EXPECT_THAT(r.output, AllOf(HasSubstr("domain_id: 5"), HasSubstr("odometry: /drone1/odom"), HasSubstr("max_input_age_s: 0.25")));
 }
 
+#ifndef APNAV_WITH_TORCH
+// A build without LibTorch refuses the commands that need it with a clear message, after CLI11 has
+// parsed their options into storage that is still alive (an ASan+UBSan finding: a use after free).
+TEST(Cli, CommandsThatNeedLibTorchSaySoInABuildWithoutIt) {
+  for (const std::string command : {"policy average a.pt b.pt --out c.pt", "train configs/base.yaml --out x", "dce train d --out r"}) {
+    auto r = run_apnav(command);
+    EXPECT_NE(r.exit_code, 0) << command;
+    EXPECT_THAT(r.output, HasSubstr("built without LibTorch")) << command;
+  }
+}
+#else
 TEST(Cli, PolicyAverageOfTheShippedPolicyWithItselfIsAPolicy) {
   apnav::test::TempDir d;
   const std::string model = std::string(APNAV_SOURCE_DIR) + "/models/policy_active_grid_nt_fast_tuned.pt";
@@ -200,6 +211,7 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("--out is required"));
 }
+#endif  // APNAV_WITH_TORCH
 
 // ------------------------------------------------------------------ robots, meshes, worlds
 TEST(Cli, CheckRobotsAndMeshWorlds) {
