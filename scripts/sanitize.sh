@@ -3,9 +3,9 @@
 #   asan: AddressSanitizer + UndefinedBehaviorSanitizer, the whole suite (build-asan/)
 #   asan-core: the same over everything that needs no LibTorch (build-asan-core/, configured without
 #         it: parsers, robot and worlds, physics, perception, task, eval, plugins, CLI, DDS); the
-#         subset scripts/test.sh (and so CI) runs: the whole ASan suite would about triple CI's time
+#         subset scripts/test.sh (and so CI) runs (docs/LIMITS.md: why not the whole suite)
 #   tsan: ThreadSanitizer, the threaded tests: thread pool, vectorised envs, eval, APPO, nodes (build-tsan/)
-#   scripts/sanitize.sh [asan|tsan ...]        (default: asan tsan)
+#   scripts/sanitize.sh [asan|asan-core|tsan ...]        (default: asan tsan)
 # LibTorch, OpenBLAS and the other Debian libraries are not instrumented; the suppressions in
 # scripts/sanitizers/ name the reports that come from inside them, each with its reason.
 set -euo pipefail
@@ -25,11 +25,11 @@ for m in "${modes[@]}"; do
     *) echo "sanitize.sh: unknown mode '$m' (asan, asan-core or tsan)" >&2; exit 2 ;;
   esac
   dir=build-$m
-  without=()
+  extra=()
   # CI's subset: -O1 and line tables only halve the compile time (reports keep their file:line).
-  [[ $m == asan-core ]] && without=(-DCMAKE_DISABLE_FIND_PACKAGE_Torch=ON
-                                    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPNAV_BUILD_BENCH=OFF "${without[@]}" \
+  [[ $m == asan-core ]] && extra=(-DCMAKE_DISABLE_FIND_PACKAGE_Torch=ON
+                                  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPNAV_BUILD_BENCH=OFF "${extra[@]}" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
     -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache > /dev/null
   cmake --build "$dir" -j "$(nproc)"

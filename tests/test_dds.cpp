@@ -88,6 +88,9 @@ TEST(DdsMessages, BadTopicNamesDomainsAndConfigsAreRefused) {
               ::testing::ThrowsMessage<apnav::Error>(HasSubstr("/nonexistent/cyclone.xml: DDS configuration file not found")));
   EXPECT_THAT([] { D::Domain d(8, "<CycloneDDS><Domain><General><NoSuchSetting>1</NoSuchSetting></General></Domain></CycloneDDS>"); },
               ::testing::ThrowsMessage<apnav::Error>(HasSubstr("cannot create domain 8")));
+  EXPECT_THAT([] { D::Domain d(8, "<CycloneDDS><Domain><General><NoSuchSetting>1</NoSuchSetting></General></Domain></CycloneDDS>",
+                               D::Domain::Instance::own); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("cannot create an instance of its own for domain 8")));
   EXPECT_THAT([] { D::make_qos({true, 0, false}); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("depth must be >= 1")));
 }
 

@@ -49,14 +49,19 @@ std::string Domain::default_config_file() {
 
 namespace {
 
-std::string read_config(const std::string& config) {
-  if (!config.empty() && config.front() == '<') return config;
+/// The configuration's XML text and where it came from (for messages).
+struct ConfigText {
+  std::string xml, source;
+};
+
+ConfigText read_config(const std::string& config) {
+  if (!config.empty() && config.front() == '<') return {config, "the DDS configuration"};
   const std::string file = config.empty() ? Domain::default_config_file() : config;
   std::ifstream in(file);
   if (!in) throw Error(file + ": DDS configuration file not found");
   std::stringstream ss;
   ss << in.rdbuf();
-  return ss.str();
+  return {ss.str(), file};
 }
 
 // Local ids of instances of their own: above ROS 2's domain range, so no application domain of
@@ -77,8 +82,8 @@ void warn_about_many_sockets(const std::string& xml, const std::string& source) 
 
 Domain::Domain(int domain_id, const std::string& config, Instance instance) : domain_id_(domain_id) {
   if (domain_id < 0 || domain_id > 232) throw Error("DDS domain id " + std::to_string(domain_id) + ": expected 0..232 (ROS_DOMAIN_ID range)");
-  const std::string xml = read_config(config);
-  warn_about_many_sockets(xml, config.empty() ? default_config_file() : config.front() == '<' ? "the DDS configuration" : config);
+  const auto [xml, source] = read_config(config);
+  warn_about_many_sockets(xml, source);
   dds_domainid_t local_id = static_cast<dds_domainid_t>(domain_id);
   if (instance == Instance::shared) {
     domain_ = dds_create_domain(local_id, xml.c_str());
