@@ -15,7 +15,8 @@
 namespace apnav::cli {
 namespace {
 
-// A scenario given by name is looked up as configs/variants/NAME.yaml, configs/NAME.yaml or
+// A scenario given by name is looked up as configs/table1/NAME.yaml (a Table I variant with its
+// shipped policy), configs/variants/NAME.yaml (a variant's definition), configs/NAME.yaml or
 // configs/worlds/NAME.yaml, a world as worlds/NAME.yaml: in the working directory first, then in
 // apnav's data directories (APNAV_DATA_PATH, the install's share/apnav).
 std::filesystem::path find_data(const std::string& value, const std::vector<std::string>& folders) {
@@ -63,7 +64,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
     bool no_progress = false;
   };
   auto x = std::make_shared<Opts>();
-  cmd->add_option("--scenarios", x->scenarios, "scenario files or variant names (configs/variants/NAME.yaml), comma-separated")
+  cmd->add_option("--scenarios", x->scenarios, "scenario files or names: a Table I variant with its shipped policy (configs/table1/NAME.yaml), "
+                  "configs/variants/NAME.yaml, configs/NAME.yaml, configs/worlds/NAME.yaml; comma-separated")
       ->delimiter(',');
   auto* obstacles = cmd->add_option("--obstacles", x->obstacles,
                                     "shorthand for --sweep world.num_obstacles=...; applied to the scenarios that have "
@@ -91,7 +93,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g) {
     eval::Options o = x->o;
     auto registry = make_registry(g);
     eval::Grid grid;
-    for (const auto& s : x->scenarios) grid.scenarios.push_back(find_data(s, {"configs/variants", "configs", "configs/worlds"}));
+    for (const auto& s : x->scenarios) grid.scenarios.push_back(find_data(s, {"configs/table1", "configs/variants", "configs", "configs/worlds"}));
     grid.policies = x->policies;
     grid.sets = o.sets;
     if (!x->sweep.empty()) {

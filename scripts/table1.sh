@@ -3,14 +3,14 @@
 # budget, seed by seed, each evaluated on the same 1,000 fresh episodes at 0/10/20/30 obstacles.
 # Resumable at every step: run it again after an interruption; a finished training or evaluation is
 # skipped, an interrupted one continues from its checkpoint (apnav train/eval --resume).
-#   [RANKS=2] [ITERATIONS=200] [EPISODES=1000] scripts/table1.sh [VARIANT[@SEED] ...]
+#   [RANKS=2] [ITERATIONS=200] [EPISODES=1000] [NT_SCALE=2000] scripts/table1.sh [VARIANT[@SEED] ...]
 # Default: the nine variants at seed 0, Active+Grid+n_t with the DCE latent (active_grid_nt_dce), then
 # Static and Active+Grid+n_t at seeds 1 and 2.
 # The recipe is the camera study's (docs/LEARNING.md, scripts/camera_study.sh, arm `motion`): the fast
 # setup (configs/fast/VARIANT.yaml), the reference's 15.1 s episode with success at the time limit,
-# the reference's proximity form and n_t on the authors' map where the variant has n_t, crash
-# penalty -100, the learning rate capped at 1.5e-4, the action-std floor 0.25, 60 DAgger iterations
-# imitating the expert's motion only (the camera, where the variant moves it, is the student's own;
+# the reference's proximity form, crash penalty -100, n_t (where the variant has it) on the authors'
+# map at 20 times their scale (NT_SCALE, below), the learning rate capped at 1.5e-4, the action-std
+# floor 0.25, 60 DAgger iterations imitating the expert's motion only (the camera, where the variant moves it, is the student's own;
 # the student observes and acts under its variant's constraints throughout), then PPO; 128 envs x 32
 # steps per iteration in all (RANKS data-parallel ranks of 128 / RANKS envs each), stopped after
 # ITERATIONS iterations (default 200: 819,200 env steps; the run is set up for 1,228,800).
@@ -24,8 +24,9 @@ iterations=${ITERATIONS:-200}
 episodes=${EPISODES:-1000}
 budget=1228800
 arms=("$@")
-(( ${#arms[@]} )) || arms=(static static_fov static_grid static_grid_fov active active_fov active_grid active_grid_fov
-                         active_grid_nt active_grid_nt_dce static@1 active_grid_nt@1 static@2 active_grid_nt@2)
+# Active+Grid and Active+Grid+n_t before Active+Grid+FOV: the pair that measures n_t lands first.
+(( ${#arms[@]} )) || arms=(static static_fov static_grid static_grid_fov active active_fov active_grid active_grid_nt
+                         active_grid_fov active_grid_nt_dce static@1 active_grid_nt@1 static@2 active_grid_nt@2)
 (( 128 % ranks == 0 )) || { echo "table1.sh: RANKS ($ranks) must divide the 128 envs" >&2; exit 2; }
 [[ -x build/bin/apnav ]] || bash scripts/build.sh
 export OMP_WAIT_POLICY=PASSIVE
@@ -39,9 +40,13 @@ if (( ranks > 1 )); then
   launch=(mpirun --bind-to none -np "$ranks")
 fi
 episode=(--set env.success_rule=at_timeout --set env.episode_timeout_s=15.1)
+# n_t's scale, where the variant has n_t (it changes nothing in the others): 2000, 20 times the
+# authors' 100, the best of 100 / 500 / 2000 in the camera study (docs/LEARNING.md, "The scale of
+# n_t"). The variants trained before this line was added have no n_t, so it is theirs too.
+nt_scale=${NT_SCALE:-2000}
 common=(--set 'policy=~' "${episode[@]}" --set rewards.proximity.form=reference
         --set rewards.collision.crash_penalty=-100
-        --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference
+        --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set "rewards.info_gain.scale=$nt_scale"
         --config configs/train/active_grid_nt_fast_large_batch.yaml -t num_envs=$((128 / ranks))
         -t ppo.lr_max=1.5e-4 -t ppo.min_action_std=0.25 -t "env_steps=$budget" -t warm_start.imitate=motion
         --snapshots $(( iterations % 50 == 0 ? 50 : iterations )))

@@ -2,7 +2,11 @@
 """Prints Table I (docs/RESULTS.md) from the campaign's evaluations (scripts/table1.sh): for every
 variant and seed in docs/results/table1/VARIANT_seedS.json, success / time-out / crash at 0, 10, 20
 and 30 obstacles with 95 % Wilson intervals, and at 30 obstacles both exploration measures; the
-paper's row under each variant. Variants not evaluated yet are listed as pending.
+paper's row under each variant. Variants not evaluated yet are listed as pending. Then the paper's
+four conclusions, each checked on seed 0's evaluations at 30 obstacles: for every pair of variants
+the conclusion compares, apnav's two figures with their 95 % intervals and a verdict (reproduced:
+the paper's direction and the intervals separate; not reproduced: they overlap; reversed: the other
+direction and they separate).
   scripts/table1_table.py [RESULTS_DIR]   (default docs/results/table1)
 """
 import glob
@@ -47,6 +51,87 @@ def cells_by_density(summary):
     return out
 
 
+# The paper's four conclusions from Table I (section IV-A) and the pairs of variants each rests on:
+# (better, worse, measure, the paper's claim): measure "crash" is lower-is-better, "success" and
+# "exploration_reference" higher-is-better; claim "not_lower": the first must not be worse
+# (the paper: n_t "does not compromise navigation performance").
+CONCLUSIONS = [
+    ("An actuated camera makes flight safer than a body-fixed one", [
+        ("active", "static", "crash", "better"), ("active_fov", "static_fov", "crash", "better"),
+        ("active_grid", "static_grid", "crash", "better"), ("active_grid_fov", "static_grid_fov", "crash", "better")]),
+    ("An actuated camera explores more than a body-fixed one", [
+        ("active", "static", "exploration_reference", "better"),
+        ("active_fov", "static_fov", "exploration_reference", "better"),
+        ("active_grid", "static_grid", "exploration_reference", "better"),
+        ("active_grid_fov", "static_grid_fov", "exploration_reference", "better")]),
+    ("The local grid lowers crashes in every ablation", [
+        ("static_grid", "static", "crash", "better"), ("static_grid_fov", "static_fov", "crash", "better"),
+        ("active_grid", "active", "crash", "better"), ("active_grid_fov", "active_fov", "crash", "better")]),
+    ("Constraining the motion to the camera's field of view gives modest gains without the grid", [
+        ("static_fov", "static", "success", "better"), ("active_fov", "active", "success", "better")]),
+    ("n_t raises exploration without costing success", [
+        ("active_grid_nt", "active_grid", "exploration_reference", "better"),
+        ("active_grid_nt", "active_grid", "success", "not_lower")]),
+]
+MEASURE = {"crash": ("crash", 2), "success": ("success", 0), "exploration_reference": ("explored (authors')", 4)}
+
+
+def figure(cell, measure):
+    """(value, low, high) in % of a cell's measure."""
+    r = cell[measure]
+    v = r["rate"] if "rate" in r else r["mean"]
+    return 100 * v, 100 * r["ci95_low"], 100 * r["ci95_high"]
+
+
+def paper_figure(variant, measure):
+    p = PAPER[variant]
+    return p[4] if measure == "exploration_reference" else p[3][MEASURE[measure][1]]
+
+
+def verdict(a, b, measure, claim):
+    """a, b: (value, low, high); the paper says a is better than b (or, 'not_lower', not worse)."""
+    lower_better = measure == "crash"
+    a_better = a[0] < b[0] if lower_better else a[0] > b[0]
+    separate = a[2] < b[1] or b[2] < a[1]
+    if claim == "not_lower":
+        return "reversed" if separate and not a_better else "reproduced"
+    if not separate:
+        return "not reproduced"
+    return "reproduced" if a_better else "reversed"
+
+
+def conclusions(folder):
+    lines = ["### The paper's conclusions, checked (seed 0, 30 obstacles)", ""]
+    for claim_text, pairs in CONCLUSIONS:
+        parts, verdicts = [], []
+        for a, b, measure, claim in pairs:
+            fa, fb = (os.path.join(folder, f"{v}_seed0.json") for v in (a, b))
+            if not (os.path.exists(fa) and os.path.exists(fb)):
+                parts.append(f"{LABELS[a]} against {LABELS[b]}: pending")
+                continue
+            ca, cb = (cells_by_density(json.load(open(f))).get(30) for f in (fa, fb))
+            if ca is None or cb is None:
+                parts.append(f"{LABELS[a]} against {LABELS[b]}: no 30-obstacle cell")
+                continue
+            x, y = figure(ca, measure), figure(cb, measure)
+            v = verdict(x, y, measure, claim)
+            verdicts.append(v)
+            parts.append(f"{LABELS[a]} {x[0]:.1f} [{x[1]:.1f}, {x[2]:.1f}] against {LABELS[b]} "
+                         f"{y[0]:.1f} [{y[1]:.1f}, {y[2]:.1f}] % {MEASURE[measure][0]} "
+                         f"(paper {paper_figure(a, measure):.1f} against {paper_figure(b, measure):.1f}): **{v}**")
+        if not verdicts:
+            overall = "pending"
+        elif all(v == "reproduced" for v in verdicts):
+            overall = "reproduced" + ("" if len(verdicts) == len(pairs) else " so far")
+        elif all(v == "reversed" for v in verdicts):
+            overall = "reversed" + ("" if len(verdicts) == len(pairs) else " so far")
+        else:
+            overall = "mixed: " + ", ".join(f"{verdicts.count(k)} {k}" for k in ("reproduced", "not reproduced", "reversed")
+                                           if verdicts.count(k))
+        lines.append(f"- **{claim_text}**: {overall}. " + "; ".join(parts) + ".")
+    return lines
+
+
 def main(args):
     folder = args[0] if args else "docs/results/table1"
     header = ["variant"]
@@ -88,6 +173,8 @@ def main(args):
         print("| " + " | ".join(row) + " |")
     if pending:
         print(f"\nNot evaluated yet: {', '.join(pending)} (scripts/table1.sh).")
+    print()
+    print("\n".join(conclusions(folder)))
     return 0
 
 

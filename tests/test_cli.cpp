@@ -426,6 +426,35 @@ TEST(Cli, TheShippedPolicyScenarioLoadsItsModels) {
                        (std::filesystem::temp_directory_path() / "apnav_shipped_run").string());
   EXPECT_EQ(run.exit_code, 0) << run.output;
 }
+
+TEST(Cli, ATableIVariantByNameIsEvaluatedWithItsShippedPolicy) {
+  // configs/table1/NAME.yaml: the variant as the campaign trained it, with its policy. `check` binds
+  // the policy to the scenario, so each shipped model is loaded and its inputs match its variant's.
+  const std::filesystem::path dir = std::filesystem::path(APNAV_SOURCE_DIR) / "configs" / "table1";
+  std::string present;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string n = e.path().stem().string();
+    if (std::filesystem::exists(std::filesystem::path(APNAV_SOURCE_DIR) / "models" / "table1" / ("policy_" + n + "_seed0.pt")))
+      present += " " + e.path().string();
+  }
+  ASSERT_THAT(present, HasSubstr("static.yaml")) << "models/table1/policy_static_seed0.pt is shipped";
+  auto check = run_apnav("check" + present);
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  // A name is looked up in configs/table1 first: `--scenarios static` is the trained Static.
+  apnav::test::TempDir d;
+  auto e = run_apnav("eval --scenarios static --obstacles 0 --episodes 2 --envs 2 --threads 1 --no-progress --out " +
+                     (d.path() / "e").string());
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  std::ifstream in(d.path() / "e" / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(summary, HasSubstr("configs/table1/static.yaml"));
+  // A variant whose model is not there (not trained yet, or a wrong path) is refused, naming it.
+  d.write("untrained.yaml", "extends: " + (dir / "static.yaml").string() + "\npolicy: {model: policy_not_trained.pt}\n");
+  auto missing = run_apnav("check " + (d.path() / "untrained.yaml").string());
+  EXPECT_EQ(missing.exit_code, 1) << missing.output;
+  EXPECT_THAT(missing.output, AllOf(HasSubstr("untrained.yaml:2:"), HasSubstr("policy.model (plugin 'apnav.policy.actor_critic'): "),
+                                    HasSubstr("policy_not_trained.pt: policy file not found")));
+}
 #endif
 
 TEST(Cli, CheckBindsThePluginsToTheRobot) {

@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include <c10/core/CPUAllocator.h>
@@ -438,6 +440,54 @@ TEST(Train, CheckpointRoundTripIsBitIdentical) {
   fs::copy_file(req.out / "policy.pt", req.out / "checkpoint_latest.pt", fs::copy_options::overwrite_existing);
   req.resume = true;
   EXPECT_THAT([&] { L::train_policy(req); }, ::testing::ThrowsMessage<apnav::Error>(HasSubstr("not a training checkpoint")));
+}
+
+namespace {
+
+// The episodes of a checkpoint's statistics window: (count, successes).
+std::pair<int, int> checkpoint_window(const fs::path& ckpt) {
+  auto ar = L::open_policy_archive(ckpt);
+  torch::Tensor bytes;
+  ar.read("window", bytes, true);
+  const auto c = bytes.contiguous();
+  std::vector<double> v(static_cast<std::size_t>(c.numel()) / sizeof(double));
+  std::memcpy(v.data(), c.data_ptr<std::uint8_t>(), v.size() * sizeof(double));
+  int n = 0, successes = 0;
+  for (std::size_t i = 0; i + 4 <= v.size(); i += 4 + static_cast<std::size_t>(v[i + 3]), ++n)
+    successes += static_cast<int>(v[i]) == static_cast<int>(apnav::Outcome::kSuccess);
+  return {n, successes};
+}
+
+double metrics_column(const std::string& row, int column) {
+  std::stringstream in(row);
+  std::string cell;
+  for (int k = 0; k <= column; ++k) std::getline(in, cell, ',');
+  return std::stod(cell);
+}
+
+}  // namespace
+
+TEST(Train, AResumedRunKeepsItsStatisticsWindow) {
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.settings.stats_window = 100000;  // never full here: the window holds every episode
+  req.max_iterations = 2;
+  L::train_policy(req);
+  const auto before = checkpoint_window(req.out / "checkpoint_latest.pt");
+  auto rows = lines_of(req.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  ASSERT_GT(before.first, 0) << "no episode finished in two iterations: the test would show nothing";
+  EXPECT_EQ(before.first, metrics_column(rows[1], 5) + metrics_column(rows[2], 5));  // column 5: episodes
+  req.resume = true;
+  req.max_iterations = 1;
+  L::train_policy(req);
+  rows = lines_of(req.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  // The resumed iteration's window is the earlier episodes and its own, and its success rate
+  // (column 6) averages all of them.
+  const auto after = checkpoint_window(req.out / "checkpoint_latest.pt");
+  EXPECT_EQ(after.first, before.first + metrics_column(rows[3], 5));
+  EXPECT_NEAR(metrics_column(rows[3], 6), static_cast<double>(after.second) / after.first, 1e-4);
 }
 
 TEST(Train, InitStartsANewRunFromAPolicysNetwork) {

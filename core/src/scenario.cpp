@@ -67,7 +67,25 @@ Scenario Scenario::from_tree(const config::Node& tree, const PluginRegistry& reg
       sp.slot = std::string(slot.key);
       sp.info = info;
       sp.enabled = ref->enabled;
-      sp.plugin = registry.create(info->name, ref->config, key_path);
+      try {
+        sp.plugin = registry.create(info->name, ref->config, key_path);
+      } catch (const ConfigError&) {
+        throw;  // names the file, the line and the key already
+      } catch (const PluginError&) {
+        throw;
+      } catch (const Error& e) {  // the plugin's constructor: a file it loads, a resource it needs
+        // A plugin that starts its message with the key it is about ("model: ...") gets that key's
+        // file and line: the overlay that wrote the value, not the file that named the plugin.
+        std::string message = e.what(), key = key_path;
+        config::Origin where = ref->origin;
+        const auto colon = message.find(": ");
+        if (const config::Node* value = colon == std::string::npos ? nullptr : ref->config.find(message.substr(0, colon))) {
+          key += "." + message.substr(0, colon);
+          where = value->origin();
+          message.erase(0, colon + 2);
+        }
+        throw Error(where.str() + ": " + key + " (plugin '" + info->name + "'): " + message);
+      }
       s.plugins_.push_back(std::move(sp));
     }
   }

@@ -80,13 +80,28 @@ std::vector<EpisodeStats> unpack_episodes(const std::string& bytes) {
   if (!v.empty()) std::memcpy(v.data(), bytes.data(), v.size() * sizeof(double));  // no episodes: no copy (memcpy of null is UB)
   std::vector<EpisodeStats> eps;
   for (std::size_t i = 0; i + 4 <= v.size();) {
-    EpisodeStats e{static_cast<Outcome>(static_cast<int>(v[i])), v[i + 1], {}, v[i + 2] != 0.0};
-    const auto n = static_cast<std::size_t>(v[i + 3]);
+    // From a checkpoint file too: a record that does not fit is a corrupt file, not a read past the end.
+    const double outcome = v[i], terms = v[i + 3];
+    if (!(outcome >= 0 && outcome <= 3 && terms >= 0 && terms <= static_cast<double>(v.size() - i - 4)))
+      throw std::runtime_error("episode record " + std::to_string(eps.size()) + " does not fit its bytes");
+    EpisodeStats e{static_cast<Outcome>(static_cast<int>(outcome)), v[i + 1], {}, v[i + 2] != 0.0};
+    const auto n = static_cast<std::size_t>(terms);
     e.terms.assign(v.begin() + static_cast<std::ptrdiff_t>(i + 4), v.begin() + static_cast<std::ptrdiff_t>(i + 4 + n));
     eps.push_back(std::move(e));
     i += 4 + n;
   }
   return eps;
+}
+
+/// Bytes as a uint8 tensor for an archive, and back.
+Tensor bytes_tensor(const std::string& b) {
+  if (b.empty()) return torch::empty({0}, torch::kUInt8);
+  return torch::from_blob(const_cast<char*>(b.data()), {static_cast<std::int64_t>(b.size())}, torch::kUInt8).clone();
+}
+
+std::string tensor_bytes(const Tensor& t) {
+  const auto c = t.to(torch::kUInt8).contiguous();
+  return {reinterpret_cast<const char*>(c.data_ptr<std::uint8_t>()), static_cast<std::size_t>(c.numel())};
 }
 
 /// What a rank of a data-parallel run keeps of its own in a checkpoint: where its episode stream
@@ -419,13 +434,15 @@ void Trainer::save_checkpoint(const fs::path& file, double wall_total) {
            true);
   ar.write("generator", mine.generator, true);
   ar.write("learn_generator", mine.learn_generator, true);
+  // The statistics window (the same on every rank), so that a resumed run's first rows, its best
+  // checkpoint and its manifest figures average the same episodes as an uninterrupted run's.
+  ar.write("window", bytes_tensor(pack_episodes({window_.begin(), window_.end()})), true);
+  ar.write("own_episodes", torch::tensor({static_cast<std::int64_t>(own_episodes_)}, torch::kLong), true);
   if (comm_.size() > 1) {  // a one-process checkpoint has none of these: it reads as before
     ar.write("ranks", torch::tensor({static_cast<std::int64_t>(comm_.size())}, torch::kLong), true);
     for (int r = 1; r < comm_.size(); ++r) {
       const auto& b = ranks[static_cast<std::size_t>(r)];
-      ar.write(fmt::format("rank{}_state", r),
-               torch::from_blob(const_cast<char*>(b.data()), {static_cast<std::int64_t>(b.size())}, torch::kUInt8).clone(),
-               true);
+      ar.write(fmt::format("rank{}_state", r), bytes_tensor(b), true);
     }
   }
   save_atomically(ar, file);
@@ -495,15 +512,21 @@ void Trainer::load_checkpoint(const fs::path& file) {
     if (comm_.rank() > 0) {
       Tensor mine;
       ar.read(fmt::format("rank{}_state", comm_.rank()), mine, true);
-      const auto c = mine.contiguous();
-      const auto r = RankState::unpack(std::string(reinterpret_cast<const char*>(c.data_ptr<std::uint8_t>()),
-                                                   static_cast<std::size_t>(c.numel())));
+      const auto r = RankState::unpack(tensor_bytes(mine));
       first_episode_ = r.next_episode;
       g = r.generator;
       lg = r.learn_generator;
     }
     gen_.set_state(g);
     ppo_->minibatch_generator().set_state(lg);
+    // Checkpoints written before the window was kept have none: the window starts empty, as it did.
+    Tensor window, own;
+    if (ar.try_read("window", window, true)) {
+      const auto episodes = unpack_episodes(tensor_bytes(window));
+      window_.assign(episodes.begin(), episodes.end());
+      while (static_cast<int>(window_.size()) > s_.stats_window) window_.pop_front();
+    }
+    if (ar.try_read("own_episodes", own, true) && own.numel() == 1) own_episodes_ = static_cast<int>(own.item<std::int64_t>());
   } catch (const c10::Error& e) {
     throw Error(file.string() + ": corrupt checkpoint (" + std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   } catch (const std::runtime_error& e) {

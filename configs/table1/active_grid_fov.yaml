@@ -1,0 +1,9 @@
+# Table I's Active+Grid+FOV as shipped: the variant in the fast setup (configs/fast/active_grid_fov.yaml) under the
+# campaign's recipe, with the policy scripts/table1.sh trained for it (models/table1/MANIFEST.md).
+# `apnav eval --scenarios active_grid_fov` evaluates it (a name is looked up here first).
+extends: [../fast/active_grid_fov.yaml, ../fragments/table1_recipe.yaml]
+name: active_grid_fov
+description: "Active+Grid+FOV, as trained by the Table I campaign (seed 0)"
+policy:
+  plugin: apnav.policy.actor_critic
+  model: ../../models/table1/policy_active_grid_fov_seed0.pt
