@@ -5,6 +5,7 @@
 //   local-grid extraction 21^3  vs a per-cell lookup of the same grid
 //   the authors' map (apnav.mapping.reference_map) vs their per-pixel loop written out (101 samples,
 //                                  the index formula per sample, one byte per point), with the counts
+//   the expert's voxelized world    vs the heap Dijkstra its clearance field used before (the same floats)
 // Prints "<name>: <ours> vs <baseline> = <ratio>x" lines. Run: build/bin/bench_perception
 #include <embree3/rtcore.h>
 #include <octomap/octomap.h>
@@ -18,9 +19,11 @@
 #include "apnav/config/yaml.hpp"
 #include "apnav/mapping/reference_map.hpp"
 #include "apnav/mapping/voxel_map.hpp"
+#include "apnav/mapping/voxelized_world.hpp"
 #include "apnav/plugin/registry.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
 #include "apnav/robot_model.hpp"
+#include "../tests/clearance_reference.hpp"
 
 namespace {
 
@@ -266,5 +269,19 @@ int main() {
   report("reference_map_integration", ref_fps, plain_fps, "frames/s");
   std::printf("reference_map_agreement: %llu known points against the loop's %llu\n",
               static_cast<unsigned long long>(ref_known), static_cast<unsigned long long>(plain_known));
+  // ---- the expert's voxelized world (rebuilt at every episode start) vs the heap Dijkstra it had
+  apnav::VoxelizedWorld vw;
+  const double build_rate = rate([&] { vw.build(fx.world, fx.layout.bounds, 0.1, 0.9); });
+  std::vector<float> heap;
+  const double heap_rate = rate([&] { heap = apnav::test::heap_clearance(vw, 0.9f); });
+  std::size_t same_cells = 0;
+  const Eigen::Vector3i dims = vw.dims();
+  for (int x = 0; x < dims.x(); ++x)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int z = 0; z < dims.z(); ++z) same_cells += vw.clearance({x, y, z}) == heap[vw.index({x, y, z})];
+  std::printf("expert_world_build (%dx%dx%d voxels, clearance to 0.9 m): %.2f ms (occupancy + bucket-queue clearance) vs "
+              "%.2f ms (the heap Dijkstra's clearance alone) = %.2fx; clearance equal in %zu of %d voxels\n",
+              dims.x(), dims.y(), dims.z(), 1e3 / build_rate, 1e3 / heap_rate, build_rate / heap_rate, same_cells,
+              dims.prod());
   return 0;
 }

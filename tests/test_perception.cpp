@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "apnav/mapping/reference_map.hpp"
+#include "apnav/mapping/voxelized_world.hpp"
 #include "apnav/mapping/voxel_map.hpp"
 #include "apnav/sim/vec_env.hpp"
 #include "apnav/sim/critic_features.hpp"
 #include "apnav/plugin/sim_plugins.hpp"
+#include "clearance_reference.hpp"
 #include "sim_support.hpp"
 
 using apnav::GimbalState;
@@ -583,4 +585,58 @@ TEST(CameraAxisStats, AScriptedTrajectory) {
   EXPECT_EQ(s.hist[0], 1);
   EXPECT_EQ(s.hist[4], 1);
   EXPECT_EQ(s.hist[9], 1);
+}
+
+TEST(VoxelizedWorld, ClearanceIsTheDistanceToTheNearestOccupiedVoxel) {
+  // A 2 cm cube at the centre of a 2.1 m box: its voxel occupied, its neighbours one step away
+  // (0.1, 0.1 sqrt 2, 0.1 sqrt 3 m), a voxel 3 cells out along x 0.3 m, the faces half a voxel.
+  apnav::World w;
+  apnav::WorldObject cube;
+  cube.size = apnav::Vec3::Constant(0.02);
+  cube.T_W_O = apnav::Pose::Identity();
+  cube.T_W_O.translation() = apnav::Vec3(1.05, 1.05, 1.05);
+  w.add(cube);
+  w.finalize();
+  apnav::VoxelizedWorld vw;
+  vw.build(w, Eigen::AlignedBox3d(apnav::Vec3::Zero(), apnav::Vec3::Constant(2.1)), 0.1, 0.9);
+  ASSERT_EQ(vw.dims(), Eigen::Vector3i(21, 21, 21));
+  EXPECT_EQ(vw.occupied_count(), 1u);
+  EXPECT_EQ(vw.clearance({10, 10, 10}), 0.0f);
+  EXPECT_NEAR(vw.clearance({11, 10, 10}), 0.1, 1e-6);
+  EXPECT_NEAR(vw.clearance({11, 11, 10}), 0.1 * std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(vw.clearance({9, 11, 9}), 0.1 * std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(vw.clearance({13, 10, 10}), 0.3, 1e-6);
+  EXPECT_NEAR(vw.clearance({0, 10, 10}), 0.05, 1e-6);  // a face: next to the occupied outside
+  EXPECT_NEAR(vw.clearance({1, 10, 10}), 0.15, 1e-6);
+  EXPECT_NEAR(vw.clearance({5, 5, 5}), 0.55, 1e-6);    // 5 steps from a face voxel: nearer than the cube
+}
+
+TEST(VoxelizedWorld, ClearanceIsTheHeapDijkstrasToTheBit) {
+  // The expert's grid (0.1 m, capped at 0.9 m) of corridors with 30 obstacles, against the heap
+  // Dijkstra it replaced: every voxel the same float.
+  auto gen = apnav::test::make_plugin<apnav::WorldGenerator>("apnav.world.corridor", "num_obstacles: 30\n");
+  for (int seed = 1; seed <= 3; ++seed) {
+    apnav::World w;
+    apnav::EpisodeLayout layout;
+    apnav::Rng rng(static_cast<std::uint64_t>(seed));
+    gen->generate(rng, w, layout);
+    w.finalize();
+    apnav::VoxelizedWorld vw;
+    for (int build = 0; build < 2; ++build) {  // a second build into the same object: nothing left over
+      vw.build(w, layout.bounds, 0.1, 0.9);
+      const auto want = apnav::test::heap_clearance(vw, 0.9f);
+      const Eigen::Vector3i d = vw.dims();
+      std::size_t differ = 0, capped = 0;
+      for (int x = 0; x < d.x(); ++x)
+        for (int y = 0; y < d.y(); ++y)
+          for (int z = 0; z < d.z(); ++z) {
+            const float got = vw.clearance({x, y, z});
+            differ += got != want[vw.index({x, y, z})];
+            capped += got == 0.9f;
+          }
+      EXPECT_EQ(differ, 0u) << "seed " << seed;
+      EXPECT_GT(vw.occupied_count(), 1000u) << "seed " << seed;
+      EXPECT_GT(capped, 0u) << "seed " << seed << ": the cap never reached, the test would not see it";
+    }
+  }
 }

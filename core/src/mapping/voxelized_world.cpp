@@ -6,7 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <queue>
+#include <array>
 
 #include "apnav/ray_scene.hpp"
 
@@ -77,49 +77,73 @@ void VoxelizedWorld::build(const World& world, const Eigen::AlignedBox3d& region
     }
   }
 
-  // Clearance: Dijkstra from every occupied voxel with 26-neighbour steps, capped.
+  // Clearance: Dijkstra from every occupied voxel with 26-neighbour steps, capped, on a bucket queue
+  // instead of a binary heap. A bucket is as wide as the shortest step (one voxel), so a voxel
+  // cannot improve one in its own bucket: taking a bucket's voxels in any order settles them as the
+  // heap would, and the distances are the heap's to the bit (the same float sums, each the minimum
+  // over the same neighbours; VoxelizedWorld.ClearanceIsTheHeapDijkstrasToTheBit), at a fraction of
+  // the cost: the expert rebuilds this at every episode start (bench_perception).
   const float cap = static_cast<float>(max_clearance);
   clearance_.assign(n, cap);
-  using Item = std::pair<float, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  const float inv_width = static_cast<float>(1.0 / res_);
+  const int buckets = static_cast<int>(cap * inv_width) + 2;
+  if (static_cast<int>(buckets_.size()) < buckets) buckets_.resize(static_cast<std::size_t>(buckets));
+  for (auto& b : buckets_) b.clear();
+  auto bucket_of = [&](float d) { return std::min(buckets - 1, static_cast<int>(d * inv_width)); };
   for (std::size_t i = 0; i < n; ++i)
     if (occupied_[i]) {
       clearance_[i] = 0.0f;
-      q.emplace(0.0f, static_cast<std::uint32_t>(i));
+      buckets_[0].push_back({0.0f, static_cast<std::uint32_t>(i)});
     }
   // Voxels on the region's faces are next to the (occupied) outside.
+  const float face = static_cast<float>(half);
   for (int x = 0; x < dims_.x(); ++x)
     for (int y = 0; y < dims_.y(); ++y)
       for (int z = 0; z < dims_.z(); ++z) {
         if (x != 0 && y != 0 && z != 0 && x != dims_.x() - 1 && y != dims_.y() - 1 && z != dims_.z() - 1) continue;
         const std::size_t i = index({x, y, z});
-        const float d = static_cast<float>(half);
-        if (d < clearance_[i]) {
-          clearance_[i] = d;
-          q.emplace(d, static_cast<std::uint32_t>(i));
+        if (face < clearance_[i]) {
+          clearance_[i] = face;
+          buckets_[static_cast<std::size_t>(bucket_of(face))].push_back({face, static_cast<std::uint32_t>(i)});
         }
       }
+  // The 26 steps, their index offsets and lengths (the same floats as res * sqrt(dx^2 + dy^2 + dz^2)).
   const int sy = dims_.z(), sx = dims_.y() * dims_.z();
-  while (!q.empty()) {
-    const auto [d, i] = q.top();
-    q.pop();
-    if (d > clearance_[i]) continue;
-    const int x = static_cast<int>(i / static_cast<std::uint32_t>(sx));
-    const int y = static_cast<int>((i / static_cast<std::uint32_t>(sy)) % static_cast<std::uint32_t>(dims_.y()));
-    const int z = static_cast<int>(i % static_cast<std::uint32_t>(sy));
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const Eigen::Vector3i c(x + dx, y + dy, z + dz);
-          if (!inside(c)) continue;
-          const float nd = d + static_cast<float>(res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz)));
-          const std::size_t j = index(c);
-          if (nd < clearance_[j] && nd < cap) {
-            clearance_[j] = nd;
-            q.emplace(nd, static_cast<std::uint32_t>(j));
-          }
+  struct Step {
+    int dx, dy, dz;
+    std::ptrdiff_t offset;
+    float length;
+  };
+  std::array<Step, 26> steps{};
+  std::size_t k = 0;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz)
+        if (dx != 0 || dy != 0 || dz != 0)
+          steps[k++] = {dx, dy, dz, static_cast<std::ptrdiff_t>(dx) * sx + static_cast<std::ptrdiff_t>(dy) * sy + dz,
+                        static_cast<float>(res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz)))};
+  for (int b = 0; b < buckets; ++b) {
+    auto& queue = buckets_[static_cast<std::size_t>(b)];
+    // Steps of a voxel in this bucket can land in it again (float rounding at its upper edge): by
+    // index, so that those are taken too.
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const auto [d, i] = queue[q];
+      if (d > clearance_[i]) continue;  // improved since it was queued
+      const int x = static_cast<int>(i / static_cast<std::uint32_t>(sx));
+      const int y = static_cast<int>((i / static_cast<std::uint32_t>(sy)) % static_cast<std::uint32_t>(dims_.y()));
+      const int z = static_cast<int>(i % static_cast<std::uint32_t>(sy));
+      const bool interior = x > 0 && y > 0 && z > 0 && x < dims_.x() - 1 && y < dims_.y() - 1 && z < dims_.z() - 1;
+      for (const Step& st : steps) {
+        if (!interior && !inside({x + st.dx, y + st.dy, z + st.dz})) continue;
+        const float nd = d + st.length;
+        const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + st.offset);
+        if (nd < clearance_[j] && nd < cap) {
+          clearance_[j] = nd;
+          buckets_[static_cast<std::size_t>(bucket_of(nd))].push_back({nd, static_cast<std::uint32_t>(j)});
         }
+      }
+    }
+    queue.clear();
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "apnav/world.hpp"
@@ -41,6 +42,7 @@ class VoxelizedWorld {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<std::uint8_t> occupied_;
   std::vector<float> clearance_;
+  std::vector<std::vector<std::pair<float, std::uint32_t>>> buckets_;  ///< the clearance's queue, kept for the next build
 };
 
 }  // namespace apnav
