@@ -4,6 +4,18 @@
 #include <cmath>
 
 namespace apnav {
+namespace {
+
+// The known points are counted once per frame, all 9,342 words of the authors' box. Debian builds
+// for baseline x86-64, where __builtin_popcountll is a call into libgcc (1.2 % of `apnav eval`'s
+// cycles under perf); a clone for CPUs with POPCNT is picked when the library loads.
+__attribute__((target_clones("popcnt", "default"))) std::uint64_t count_bits(const std::uint64_t* w, std::size_t n) {
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < n; ++i) sum += static_cast<std::uint64_t>(__builtin_popcountll(w[i]));
+  return sum;
+}
+
+}  // namespace
 
 void ReferenceMap::reset(const ReferenceMapSettings& s) {
   s_ = s;
@@ -30,8 +42,7 @@ std::uint8_t ReferenceMap::state(int i, int j, int k) const {
 }
 
 std::uint32_t ReferenceMap::recount() {
-  std::uint64_t sum = 0;
-  for (const std::uint64_t w : known_bits_) sum += static_cast<std::uint64_t>(__builtin_popcountll(w));
+  const std::uint64_t sum = count_bits(known_bits_.data(), known_bits_.size());
   const auto fresh = static_cast<std::uint32_t>(sum - known_);
   known_ = sum;
   return fresh;
