@@ -212,6 +212,23 @@ int main() {
     auto [a2, t2] = agreement(ex);
     std::printf("map_agreement_stride_2_exact: %zu of %zu = %.2f%%\n", a2, t2, 100.0 * static_cast<double>(a2) / static_cast<double>(t2));
   }
+  // As a training thread steps its envs: one map per env, each integrating its frame in turn, so
+  // that each map's voxels have left the cache by its next frame; against one map integrating the
+  // same frames (the line above's setting), whose voxels stay cached.
+  {
+    constexpr int kEnvs = 64;
+    std::vector<apnav::RollingVoxelMap> maps(kEnvs, apnav::RollingVoxelMap(0.1, 6));
+    for (auto& m : maps) m.recenter(fx.vehicle.position);
+    int next = 0;
+    const double round_robin = rate([&] {
+      maps[static_cast<std::size_t>(next)].integrate(rays, 8);
+      next = (next + 1) % kEnvs;
+    });
+    apnav::RollingVoxelMap one(0.1, 6);
+    one.recenter(fx.vehicle.position);
+    const double single = rate([&] { one.integrate(rays, 8); });
+    report("map_integration_merge_run_8_64_maps_in_turn", round_robin, single, "frames/s");
+  }
   std::printf("merge_run trade-off (frames/s, agreement with OctoMap):");
   for (int run : {1, 2, 4, 6, 8, 12, 16}) {
     apnav::RollingVoxelMap m(0.1, 6);
