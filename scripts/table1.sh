@@ -4,8 +4,8 @@
 # Resumable at every step: run it again after an interruption; a finished training or evaluation is
 # skipped, an interrupted one continues from its checkpoint (apnav train/eval --resume).
 #   [RANKS=2] [ITERATIONS=200] [EPISODES=1000] [NT_SCALE=2000] scripts/table1.sh [VARIANT[@SEED] ...]
-# Default: the nine variants at seed 0, Active+Grid+n_t with the DCE latent (active_grid_nt_dce), then
-# Static and Active+Grid+n_t at seeds 1 and 2.
+# Default: the nine variants at seed 0, Static and Active+Grid+n_t at seeds 1 and 2, then
+# Active+Grid+n_t with the DCE latent (active_grid_nt_dce).
 # The recipe is the camera study's (docs/LEARNING.md, scripts/camera_study.sh, arm `motion`): the fast
 # setup (configs/fast/VARIANT.yaml), the reference's 15.1 s episode with success at the time limit,
 # the reference's proximity form, crash penalty -100, n_t (where the variant has it) on the authors'
@@ -25,8 +25,9 @@ episodes=${EPISODES:-1000}
 budget=1228800
 arms=("$@")
 # Active+Grid and Active+Grid+n_t before Active+Grid+FOV: the pair that measures n_t lands first.
+# The DCE row last: its camera is 240 x 135 and its encoder a network, so it takes about twice as long.
 (( ${#arms[@]} )) || arms=(static static_fov static_grid static_grid_fov active active_fov active_grid active_grid_nt
-                         active_grid_fov active_grid_nt_dce static@1 active_grid_nt@1 static@2 active_grid_nt@2)
+                         active_grid_fov static@1 active_grid_nt@1 static@2 active_grid_nt@2 active_grid_nt_dce)
 (( 128 % ranks == 0 )) || { echo "table1.sh: RANKS ($ranks) must divide the 128 envs" >&2; exit 2; }
 [[ -x build/bin/apnav ]] || bash scripts/build.sh
 export OMP_WAIT_POLICY=PASSIVE
