@@ -15,6 +15,26 @@ __attribute__((target_clones("popcnt", "default"))) std::uint64_t count_bits(con
   return sum;
 }
 
+// One ray's samples: their grid indices (a + t * b per axis, clamped, truncated: the authors' index
+// formula) and their bits set. A clone for AVX2 computes eight indices at a time where SSE2 (the
+// baseline) computes four and emulates the 32-bit multiply.
+__attribute__((target_clones("avx2", "default"))) void mark_samples(std::uint64_t* known, std::uint32_t* idx, int n,
+                                                                      float step, float r_free, const float* a,
+                                                                      const float* b, const float* top, std::int32_t ny,
+                                                                      std::int32_t nz) {
+  const float ax = a[0], ay = a[1], az = a[2], bx = b[0], by = b[1], bz = b[2], tx = top[0], ty = top[1], tz = top[2];
+  // Plain arrays, signed conversions and no stores to members: this loop vectorises.
+  for (int k = 0; k < n; ++k) {
+    const float t = (step * static_cast<float>(k)) * r_free;
+    const float qx = std::min(std::max(ax + t * bx, 0.0f), tx);
+    const float qy = std::min(std::max(ay + t * by, 0.0f), ty);
+    const float qz = std::min(std::max(az + t * bz, 0.0f), tz);
+    idx[k] = static_cast<std::uint32_t>((static_cast<std::int32_t>(qx) * ny + static_cast<std::int32_t>(qy)) * nz +
+                                        static_cast<std::int32_t>(qz));
+  }
+  for (int k = 0; k < n; ++k) known[idx[k] >> 6] |= std::uint64_t{1} << (idx[k] & 63);  // no branch
+}
+
 }  // namespace
 
 void ReferenceMap::reset(const ReferenceMapSettings& s) {
@@ -54,23 +74,11 @@ void ReferenceMap::mark_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, 
   const int n = s_.samples;
   const float step = n > 1 ? 1.0f / static_cast<float>(n - 1) : 0.0f;
   // Grid coordinates of the samples: a + t * b per axis, the index formula with p = o + t * d.
-  const float ax = (o.x() - min_f_.x()) * scale_.x(), ay = (o.y() - min_f_.y()) * scale_.y(),
-              az = (o.z() - min_f_.z()) * scale_.z();
-  const float bx = d.x() * scale_.x(), by = d.y() * scale_.y(), bz = d.z() * scale_.z();
-  const float tx = top_.x(), ty = top_.y(), tz = top_.z();
-  const std::int32_t ny = s_.points.y(), nz = s_.points.z();
-  std::uint32_t* idx = scratch_.data();
-  // Plain arrays, signed conversions and no stores to members: this loop vectorises.
-  for (int k = 0; k < n; ++k) {
-    const float t = (step * static_cast<float>(k)) * r_free;
-    const float qx = std::min(std::max(ax + t * bx, 0.0f), tx);
-    const float qy = std::min(std::max(ay + t * by, 0.0f), ty);
-    const float qz = std::min(std::max(az + t * bz, 0.0f), tz);
-    idx[k] = static_cast<std::uint32_t>((static_cast<std::int32_t>(qx) * ny + static_cast<std::int32_t>(qy)) * nz +
-                                        static_cast<std::int32_t>(qz));
-  }
+  const float a[3] = {(o.x() - min_f_.x()) * scale_.x(), (o.y() - min_f_.y()) * scale_.y(), (o.z() - min_f_.z()) * scale_.z()};
+  const float b[3] = {d.x() * scale_.x(), d.y() * scale_.y(), d.z() * scale_.z()};
+  const float top[3] = {top_.x(), top_.y(), top_.z()};
   std::uint64_t* known = known_bits_.data();
-  for (int k = 0; k < n; ++k) known[idx[k] >> 6] |= std::uint64_t{1} << (idx[k] & 63);  // no branch
+  mark_samples(known, scratch_.data(), n, step, r_free, a, b, top, s_.points.y(), s_.points.z());
   const std::size_t e = linear(index_of(o + r * d));
   known[e >> 6] |= std::uint64_t{1} << (e & 63);
   occupied_bits_[e >> 6] |= std::uint64_t{1} << (e & 63);
