@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
-# The main job of the README: build, then run the default scenario and print what happened.
+# The main job of the README: build, then evaluate and print what happened.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-# Evaluation of the shipped policy (models/policy_active_grid_nt_fast_tuned.pt, Active+Grid+n_t) on the default
-# scenario, the paper's 30-obstacle corridor, and on the same episodes under the reference
-# implementation's 15.1 s episode with the policy trained for it
-# (models/policy_active_grid_nt_fast_reference_episode_averaged.pt); prints table.md.
 rm -rf runs/main
+# 1. The headline: Static (camera fixed, no grid, no n_t) against Active+Grid+n_t, trained by the same
+#    recipe at the same budget (the Table I campaign: configs/table1/, models/table1/), on the same
+#    128 episodes at 30 obstacles, under the episode they were trained for (15.1 s, success judged at
+#    its end): success, crash, both exploration measures, where the camera looks.
+build/bin/apnav eval --scenarios static,active_grid_nt --obstacles 30 --episodes 128 --seed 0 --out runs/main/headline
+# 2. The shipped policy (models/policy_active_grid_nt_fast_tuned.pt, Active+Grid+n_t) on the default
+#    scenario, the paper's 30-obstacle corridor and episode (10 s, success on arrival), and on the same
+#    episodes under the reference implementation's 15.1 s episode with the policy trained for it
+#    (models/policy_active_grid_nt_fast_reference_episode_averaged.pt).
 build/bin/apnav eval --scenarios configs/shipped/active_grid_nt_fast.yaml,configs/shipped/active_grid_nt_fast_reference_episode.yaml \
-  --obstacles 30 --episodes 64 --seed 0 --out runs/main
+  --obstacles 30 --episodes 64 --seed 0 --out runs/main/shipped
