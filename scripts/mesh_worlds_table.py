@@ -41,13 +41,11 @@ def main(args):
             return 1
         for c in cells:
             v = c["variant"]
-            off = c.get("camera_off_axis_share", {})
+            off = c.get("camera_off_axis_share")
+            off_text = f"{100 * off['mean']:.1f} %" if off else ""
             print(f"| {world} | {LABELS.get(v, v)} | {c['episodes']} | {rate(c['success'])} | {rate(c['crash'])} | "
                   f"{rate(c['timeout'])} | {mean(c['exploration'])} | {mean(c['exploration_reference'])} | "
-                  f"{100 * off['mean']:.1f} % | {PAPER.get((world, v), '')} |" if off else
-                  f"| {world} | {LABELS.get(v, v)} | {c['episodes']} | {rate(c['success'])} | {rate(c['crash'])} | "
-                  f"{rate(c['timeout'])} | {mean(c['exploration'])} | {mean(c['exploration_reference'])} | | "
-                  f"{PAPER.get((world, v), '')} |")
+                  f"{off_text} | {PAPER.get((world, v), '')} |")
     return 0
 
 

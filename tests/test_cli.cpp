@@ -454,6 +454,14 @@ TEST(Cli, ATableIVariantByNameIsEvaluatedWithItsShippedPolicy) {
   EXPECT_EQ(missing.exit_code, 1) << missing.output;
   EXPECT_THAT(missing.output, AllOf(HasSubstr("untrained.yaml:2:"), HasSubstr("policy.model (plugin 'apnav.policy.actor_critic'): "),
                                     HasSubstr("policy_not_trained.pt: policy file not found")));
+  // The same for the DCE encoder's weights (the DCE row's depth input).
+  d.write("no_dce.yaml", "extends: " + (dir / "active_grid_nt_dce.yaml").string() +
+                             "\npolicy: {model: " + (std::filesystem::path(APNAV_SOURCE_DIR) / "models/table1/policy_static_seed0.pt").string() +
+                             "}\nencoder: {weights: dce_not_trained.pt}\n");
+  auto no_dce = run_apnav("check " + (d.path() / "no_dce.yaml").string());
+  EXPECT_EQ(no_dce.exit_code, 1) << no_dce.output;
+  EXPECT_THAT(no_dce.output, AllOf(HasSubstr("no_dce.yaml:3:"), HasSubstr("encoder.weights (plugin 'apnav.encoder.dce'): "),
+                                   HasSubstr("dce_not_trained.pt")));
 }
 #endif
 

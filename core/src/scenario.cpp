@@ -74,8 +74,9 @@ Scenario Scenario::from_tree(const config::Node& tree, const PluginRegistry& reg
       } catch (const PluginError&) {
         throw;
       } catch (const Error& e) {  // the plugin's constructor: a file it loads, a resource it needs
-        // A plugin that starts its message with the key it is about ("model: ...") gets that key's
-        // file and line: the overlay that wrote the value, not the file that named the plugin.
+        // A plugin that starts its message with the key it is about ("model: ...", loading_key in
+        // plugin.hpp) gets that key's file and line: the overlay that wrote the value, not the file
+        // that named the plugin.
         std::string message = e.what(), key = key_path;
         config::Origin where = ref->origin;
         const auto colon = message.find(": ");

@@ -82,7 +82,7 @@ std::vector<EpisodeStats> unpack_episodes(const std::string& bytes) {
   for (std::size_t i = 0; i + 4 <= v.size();) {
     // From a checkpoint file too: a record that does not fit is a corrupt file, not a read past the end.
     const double outcome = v[i], terms = v[i + 3];
-    if (!(outcome >= 0 && outcome <= 3 && terms >= 0 && terms <= static_cast<double>(v.size() - i - 4)))
+    if (!(outcome >= 0 && outcome <= static_cast<double>(Outcome::kTimeout) && terms >= 0 && terms <= static_cast<double>(v.size() - i - 4)))
       throw std::runtime_error("episode record " + std::to_string(eps.size()) + " does not fit its bytes");
     EpisodeStats e{static_cast<Outcome>(static_cast<int>(outcome)), v[i + 1], {}, v[i + 2] != 0.0};
     const auto n = static_cast<std::size_t>(terms);

@@ -26,7 +26,8 @@ struct DceEncoderConfig {
 class DceEncoderPlugin final : public DepthEncoder {
  public:
   using Config = DceEncoderConfig;
-  explicit DceEncoderPlugin(const Config& c) : model_(c.weights, c.latent == "sample", c.seed, c.threads) {}
+  explicit DceEncoderPlugin(const Config& c)
+      : model_(loading_key("weights", [&] { return learning::DceEncoder(c.weights, c.latent == "sample", c.seed, c.threads); })) {}
 
   int latent_dim() const override { return model_.latent_dim(); }
 

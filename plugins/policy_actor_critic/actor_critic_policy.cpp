@@ -1,6 +1,5 @@
 // apnav.policy.actor_critic: a policy trained by `apnav train` (LibTorch), batched over envs with one
 // recurrent state per env, reset at every episode start.
-#include "apnav/error.hpp"
 #include "apnav/learning/actor_critic.hpp"
 #include "apnav/plugin/policy.hpp"
 
@@ -23,20 +22,15 @@ struct ActorCriticPolicyConfig {
 class ActorCriticPolicy final : public Policy {
  public:
   using Config = ActorCriticPolicyConfig;
-  explicit ActorCriticPolicy(const Config& c) : model_(load(c)), sample_(c.action == "sample") {}
+  explicit ActorCriticPolicy(const Config& c)
+      : model_(loading_key("model", [&] { return learning::ActorCriticModel(c.model, c.threads); })),
+        sample_(c.action == "sample") {}
   void configure(int num_envs) override { model_.configure(num_envs); }
   void reset(int env, std::uint64_t seed) override { model_.reset(env, seed); }
   PerceptionProducts reads() const override { return perception_product::kNone; }
   void act(const ObservationBatch& obs, std::span<float> actions) override { model_.act(obs, actions, sample_); }
 
  private:
-  static learning::ActorCriticModel load(const Config& c) {
-    try {
-      return learning::ActorCriticModel(c.model, c.threads);
-    } catch (const Error& e) {
-      throw Error(std::string("model: ") + e.what());
-    }
-  }
   learning::ActorCriticModel model_;
   bool sample_;
 };

@@ -16,6 +16,7 @@
 
 #include "apnav/config/archive.hpp"
 #include "apnav/config/node.hpp"
+#include "apnav/error.hpp"
 #include "apnav/plugin/abi.h"
 
 #define APNAV_STR_DETAIL(x) #x
@@ -74,6 +75,18 @@ std::vector<PluginKind> plugin_kinds();
 /// Adds a kind (an application embedding apnav may define its own stages). Idempotent.
 void register_plugin_kind(std::string name, std::string description);
 [[nodiscard]] bool is_plugin_kind(std::string_view name);
+
+/// Runs `load` (a constructor's work on one config key: a file it reads, say) and, if it throws,
+/// rethrows its message as "KEY: message": the scenario then reports the error at the file and line
+/// that wrote that key (Scenario::from_tree).
+template <class Load>
+decltype(auto) loading_key(const char* key, Load&& load) {
+  try {
+    return load();
+  } catch (const Error& e) {
+    throw Error(std::string(key) + ": " + e.what());
+  }
+}
 
 namespace detail {
 template <class T>
