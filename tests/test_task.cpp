@@ -433,6 +433,11 @@ TEST(VecEnv, TrainingLeavesOutTheMapsNothingReadsAndNothingElseChanges) {
   EXPECT_EQ(skipped_and_same("active_grid_nt", {"rewards.info_gain.map=reference"}), (V{"mapping.ground_truth"}));
   // An expert that reads the ground truth's seen voxels keeps it.
   EXPECT_EQ(skipped_and_same("active_grid", {}, apnav::perception_product::kObserved), (V{"mapping.reference_map"}));
+  // No grid and no term that reads it: the local map goes too, yet its odometry drift still draws
+  // from the sensors' stream (Mapper::skip), so the depth noise, and with it the depth code in the
+  // state, stays the same frame after frame.
+  EXPECT_EQ(skipped_and_same("static", {"rewards.proximity.enabled=false"}),
+            (V{"mapping.local_map", "mapping.ground_truth", "mapping.reference_map"}));
 }
 
 TEST(VecEnv, ASecondDepthCameraIsRefusedNotHalfUsed) {

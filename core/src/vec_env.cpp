@@ -94,10 +94,13 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   PerceptionProducts read = options_.extra_reads | (obs_settings_.grid ? perception_product::kLocalGrid : 0u);
   for (const RewardTerm* r : reward_terms_) read |= r->reads();
   for (const auto& [key_path, m] : stage_entries<Mapper>(scenario, "mapping")) {
-    if (options_.skip_unread_mappers && (m->writes() & read) == 0)
+    if (options_.skip_unread_mappers && (m->writes() & read) == 0) {
       skipped_mappers_.push_back(key_path);
-    else
+      mapping_order_.emplace_back(m, -1);
+    } else {
+      mapping_order_.emplace_back(m, static_cast<int>(mappers_.size()));
       mappers_.push_back(m);
+    }
   }
   if (encoder_ != nullptr && sensors_.empty())
     throw ConfigError("scenario '" + scenario.spec().name + "': the encoder needs a depth sensor");
@@ -247,8 +250,11 @@ void VecEnv::perceive(Env& e) {
   const SensorContext sctx{&e.world, &e.vehicle, &e.perception.gimbal};
   for (std::size_t k = 0; k < sensors_.size(); ++k) sensors_[k]->render(*e.sensor_states[k], sctx, e.perception, e.sensor_rng);
   const MappingContext mctx{&e.world, &e.layout, &e.vehicle};
-  for (std::size_t k = 0; k < mappers_.size(); ++k)
-    mappers_[k]->update(*e.mapper_states[k], mctx, e.perception, e.sensor_rng);
+  for (const auto& [m, k] : mapping_order_)
+    if (k >= 0)
+      m->update(*e.mapper_states[static_cast<std::size_t>(k)], mctx, e.perception, e.sensor_rng);
+    else
+      m->skip(mctx, e.sensor_rng);
 }
 
 void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) {

@@ -69,15 +69,17 @@ class LocalMap final : public Mapper {
 
   PerceptionProducts writes() const override { return perception_product::kLocalGrid | perception_product::kOwnMap; }
 
+  // The drift draws from the sensors' stream: left out, the map still draws its drift's numbers
+  // (and throws them away), so that the depth noise of later frames is the same either way.
+  void skip(const MappingContext& ctx, Rng& rng) const override {
+    Vec3 p = Vec3::Zero();
+    double yaw = 0.0;
+    walk_drift(p, yaw, ctx, rng);
+  }
+
   void update(PluginState& ps, const MappingContext& ctx, Perception& io, Rng& rng) const override {
     auto& s = state_as<State>(ps);
-    const auto& d = c_.odometry_drift;
-    // On a robot the odometry has its own error; the simulated drift is for simulation only.
-    if (!ctx.measured_odometry) {
-      if (d.position_walk > 0)
-        for (int k = 0; k < 3; ++k) s.drift_p[k] += rng.normal(0.0, d.position_walk);
-      if (d.yaw_walk > 0) s.drift_yaw += rng.normal(0.0, d.yaw_walk);
-    }
+    walk_drift(s.drift_p, s.drift_yaw, ctx, rng);
     // Odometry = drift * truth (a world-frame offset).
     Pose drift = Pose::Identity();
     drift.linear() = Eigen::AngleAxisd(s.drift_yaw, Vec3::UnitZ()).toRotationMatrix();
@@ -101,6 +103,15 @@ class LocalMap final : public Mapper {
   }
 
  private:
+  void walk_drift(Vec3& drift_p, double& drift_yaw, const MappingContext& ctx, Rng& rng) const {
+    const auto& d = c_.odometry_drift;
+    // On a robot the odometry has its own error; the simulated drift is for simulation only.
+    if (ctx.measured_odometry) return;
+    if (d.position_walk > 0)
+      for (int k = 0; k < 3; ++k) drift_p[k] += rng.normal(0.0, d.position_walk);
+    if (d.yaw_walk > 0) drift_yaw += rng.normal(0.0, d.yaw_walk);
+  }
+
   Config c_;
   bool body_;
 };

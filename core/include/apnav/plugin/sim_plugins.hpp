@@ -141,9 +141,14 @@ class Mapper : public Plugin {
   virtual void update(PluginState& state, const MappingContext& context, Perception& io, Rng& rng) const = 0;
   /// True for privileged mappers that read the simulated world (left out on a robot).
   [[nodiscard]] virtual bool needs_world() const { return false; }
-  /// The Perception fields update() writes (perception_product bits); it must draw nothing from the
-  /// rng unless it says kAll, so that skipping it changes no other stage's random numbers.
+  /// The Perception fields update() writes (perception_product bits). A mapper nothing reads is
+  /// left out (VecEnv::Options::skip_unread_mappers): skip() is called instead of update().
   [[nodiscard]] virtual PerceptionProducts writes() const { return perception_product::kAll; }
+  /// In place of update() when the mapper is left out (it then has no state, and neither bind()
+  /// nor reset() is called): draws from `rng` as many numbers as update() would, so that leaving it out changes no
+  /// other stage's random numbers. The default draws nothing: right for a mapper whose update()
+  /// draws nothing.
+  virtual void skip(const MappingContext& /*context*/, Rng& /*rng*/) const {}
 };
 
 }  // namespace apnav

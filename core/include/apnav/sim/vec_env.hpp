@@ -198,6 +198,9 @@ class VecEnv {
   std::vector<Sensor*> sensors_;
   std::vector<Mapper*> mappers_;
   std::vector<std::string> skipped_mappers_;  ///< their config paths (mapping.NAME)
+  /// Every mapper in config order with its index in mappers_ (and Env::mapper_states), or -1 where
+  /// it is left out and skip() stands in for update().
+  std::vector<std::pair<Mapper*, int>> mapping_order_;
   std::vector<ActionFilter*> filters_;
   std::vector<RewardTerm*> reward_terms_;
   std::vector<std::string> reward_names_;
