@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -462,6 +463,34 @@ TEST(Cli, ATableIVariantByNameIsEvaluatedWithItsShippedPolicy) {
   EXPECT_EQ(no_dce.exit_code, 1) << no_dce.output;
   EXPECT_THAT(no_dce.output, AllOf(HasSubstr("no_dce.yaml:3:"), HasSubstr("encoder.weights (plugin 'apnav.encoder.dce'): "),
                                    HasSubstr("dce_not_trained.pt")));
+}
+
+TEST(Cli, ANetworkPolicysEpisodesDoNotDependOnTheEnvsOrRanks) {
+  // LibTorch's kernels round a row differently with the batch's size: the actor-critic infers in
+  // chunks of one size, so the episodes, not only their summary, are the same in one process with
+  // any --envs and --threads and over two MPI ranks (the grid network of Active+Grid+n_t).
+  ASSERT_EQ(apnav::test::run_command("command -v mpirun").exit_code, 0) << "mpirun (openmpi-bin) is required";
+  apnav::test::TempDir d;
+  const std::string common = " eval --scenarios active_grid_nt --obstacles 30 --episodes 6 --seed 2"
+                             " --set env.episode_timeout_s=6 --no-progress --out ";
+  auto sorted_rows = [&](const std::string& name) {
+    std::ifstream in(d.path() / name / "episodes.csv");
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);) rows.push_back(line);
+    std::sort(rows.begin(), rows.end());
+    return rows;
+  };
+  auto a = run_apnav(common + (d.path() / "six").string() + " --envs 6 --threads 2");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  auto b = run_apnav(common + (d.path() / "four").string() + " --envs 4 --threads 1");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  auto c = apnav::test::run_command(apnav::test::mpirun(2) + APNAV_CLI + common + (d.path() / "ranks").string() +
+                                    " --envs 3 --threads 1");
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto six = sorted_rows("six");
+  ASSERT_EQ(six.size(), 7u);  // the header and 6 episodes
+  EXPECT_EQ(six, sorted_rows("four"));
+  EXPECT_EQ(six, sorted_rows("ranks"));
 }
 #endif
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "apnav/error.hpp"
+#include "apnav/rng.hpp"
 #include "apnav/learning/dce_dataset.hpp"
 #include "apnav/learning/dce_encoder.hpp"
 #include "apnav/learning/dce_train.hpp"
@@ -113,4 +114,24 @@ TEST(DceTrain, BadDatasetsAreNamed) {
     EXPECT_THAT(e.what(), HasSubstr("bogus.pt: not a DCE weights file (not a zip archive"));
   }
   EXPECT_THROW(apnav::learning::DceEncoder(d.path() / "missing.pt", false, 0, 1), apnav::Error);
+}
+
+TEST(DceEncoder, AnImagesLatentDoesNotDependOnHowManyShareTheCall) {
+  // LibTorch's convolutions round a row differently with the batch's size; the encoder runs in
+  // chunks of one size, so an env's latent is the same whatever the number of envs (issue 22:
+  // an evaluation's table must not depend on --envs or its MPI ranks).
+  for (const char* architecture : {"cpu", "paper"}) {
+    auto enc = apnav::learning::DceEncoder::untrained(architecture, 3, 1);
+    const int n = 11, pixels = 135 * 240, dim = enc->latent_dim();
+    std::vector<float> images(static_cast<std::size_t>(n) * pixels);
+    apnav::Rng rng(4);
+    for (float& v : images) v = static_cast<float>(rng.uniform());
+    std::vector<float> all(static_cast<std::size_t>(n) * dim), parts(all.size()), one(all.size());
+    enc->encode(images.data(), n, all.data());
+    enc->encode(images.data(), 5, parts.data());
+    enc->encode(images.data() + 5 * pixels, n - 5, parts.data() + 5 * dim);
+    for (int i = 0; i < n; ++i) enc->encode(images.data() + i * pixels, 1, one.data() + i * dim);
+    EXPECT_EQ(all, parts) << architecture;
+    EXPECT_EQ(all, one) << architecture;
+  }
 }

@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "apnav/error.hpp"
 #include "apnav/files.hpp"
 #include "apnav/rng.hpp"
 #include "compute_threads.hpp"
+#include "fixed_batch.hpp"
 #include "policy_file.hpp"
 
 namespace apnav::learning {
@@ -18,6 +20,7 @@ struct ActorCriticModel::Impl {
   ActorCriticNet net{nullptr};
   torch::Tensor hidden;  // num_envs x gru
   std::vector<Rng> rngs;
+  torch::Tensor pad_state, pad_grid, pad_hidden;  // the last chunk's rows (fixed_chunk)
 };
 
 ActorCriticModel::ActorCriticModel(const std::filesystem::path& file, int threads) : impl_(std::make_unique<Impl>()) {
@@ -67,19 +70,29 @@ void ActorCriticModel::act(const ObservationBatch& obs, std::span<float> actions
   auto state = torch::from_blob(const_cast<float*>(obs.state), {obs.num_envs, obs.state_dim});
   torch::Tensor grid;
   if (wants_grid) grid = torch::from_blob(const_cast<std::uint8_t*>(obs.grid), {obs.num_envs, obs.grid_cells}, torch::kUInt8);
-  auto [mu, log_std, h] = m.net->step(m.net->features(state, grid), m.hidden);
-  m.hidden = h;
-  auto mu_c = mu.contiguous();
-  auto std_c = log_std.exp().contiguous();
-  const float* pm = mu_c.data_ptr<float>();
-  const float* ps = std_c.data_ptr<float>();
-  for (int i = 0; i < obs.num_envs; ++i)
-    for (int k = 0; k < kActionDim; ++k) {
-      const int j = i * kActionDim + k;
-      float a = pm[j];
-      if (sample) a += ps[j] * static_cast<float>(m.rngs[static_cast<std::size_t>(i)].normal());
-      actions[static_cast<std::size_t>(j)] = std::clamp(a, -1.0f, 1.0f);
+  // In chunks of one size: an env's actions do not depend on how many envs share the call.
+  for (std::int64_t first = 0; first < obs.num_envs; first += kFixedBatch) {
+    const std::int64_t rows = std::min<std::int64_t>(kFixedBatch, obs.num_envs - first);
+    torch::Tensor g;
+    if (wants_grid) g = fixed_chunk(grid, first, m.pad_grid);
+    auto [mu, log_std, h] =
+        m.net->step(m.net->features(fixed_chunk(state, first, m.pad_state), g), fixed_chunk(m.hidden, first, m.pad_hidden));
+    m.hidden.narrow(0, first, rows).copy_(h.narrow(0, 0, rows));
+    auto mu_c = mu.contiguous();
+    auto log_std_c = log_std.contiguous();
+    const float* pm = mu_c.data_ptr<float>();
+    const float* pl = log_std_c.data_ptr<float>();
+    for (std::int64_t r = 0; r < rows; ++r) {
+      const auto i = static_cast<std::size_t>(first + r);
+      for (int k = 0; k < kActionDim; ++k) {
+        const std::size_t j = static_cast<std::size_t>(r) * kActionDim + static_cast<std::size_t>(k);
+        float a = pm[j];
+        // std::exp per value, not a vectorised exp over the chunk, whose scalar tail rounds otherwise.
+        if (sample) a += std::exp(pl[j]) * static_cast<float>(m.rngs[i].normal());
+        actions[i * kActionDim + static_cast<std::size_t>(k)] = std::clamp(a, -1.0f, 1.0f);
+      }
     }
+  }
 }
 
 void average_policies(const std::vector<std::filesystem::path>& files, const std::filesystem::path& out) {

@@ -3,6 +3,7 @@
 #include "apnav/error.hpp"
 #include "compute_threads.hpp"
 #include "dce_vae.hpp"
+#include "fixed_batch.hpp"
 
 namespace apnav::learning {
 
@@ -10,6 +11,7 @@ struct DceEncoder::Impl {
   std::shared_ptr<VaeNet> vae;
   bool sample = false;
   torch::Generator gen;
+  torch::Tensor pad;  // the last chunk's images (fixed_chunk)
 };
 
 DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads)
@@ -49,10 +51,16 @@ void DceEncoder::encode(const float* images, int n, float* latents) {
   torch::NoGradGuard ng;
   // from_blob: no copy of the caller's buffer.
   auto x = torch::from_blob(const_cast<float*>(images), {n, 1, 135, 240});
-  auto [mu, logvar] = impl_->vae->encode(x);
-  auto z = impl_->sample ? mu + torch::exp(0.5 * logvar) * torch::randn(mu.sizes(), impl_->gen) : mu;
-  z = z.contiguous();
-  std::copy_n(z.data_ptr<float>(), static_cast<std::size_t>(n) * static_cast<std::size_t>(latent_dim()), latents);
+  const auto dim = static_cast<std::size_t>(latent_dim());
+  // In chunks of one size: an image's latent does not depend on how many share the call.
+  for (std::int64_t first = 0; first < n; first += kFixedBatch) {
+    const std::int64_t rows = std::min<std::int64_t>(kFixedBatch, n - first);
+    auto [mu, logvar] = impl_->vae->encode(fixed_chunk(x, first, impl_->pad));
+    mu = mu.narrow(0, 0, rows);
+    auto z = impl_->sample ? mu + torch::exp(0.5 * logvar.narrow(0, 0, rows)) * torch::randn(mu.sizes(), impl_->gen) : mu;
+    z = z.contiguous();
+    std::copy_n(z.data_ptr<float>(), static_cast<std::size_t>(rows) * dim, latents + static_cast<std::size_t>(first) * dim);
+  }
 }
 
 }  // namespace apnav::learning
