@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Issue 22's "Done when" command: the nine shipped Table I policies (configs/table1/NAME.yaml, looked
+# up by name) evaluated together, 1,000 paired episodes per cell at 0/10/20/30 obstacles, then its
+# summary split per variant into docs/results/table1/VARIANT_seed0.json and docs/RESULTS.md's
+# Table I rewritten from them. An evaluation's results do not depend on its process layout (chunked
+# inference, docs/EVALUATION.md), so RANKS=2 (the default here) gives what one process gives.
+# Resumable: run it again after an interruption (apnav eval --resume).
+#   [RANKS=2] [EPISODES=1000] scripts/table1_all.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ranks=${RANKS:-2}
+episodes=${EPISODES:-1000}
+out=runs/table1_all
+variants=static,static_fov,static_grid,static_grid_fov,active,active_fov,active_grid,active_grid_fov,active_grid_nt
+[[ -x build/bin/apnav ]] || bash scripts/build.sh
+export OMP_WAIT_POLICY=PASSIVE
+echo 19 > /proc/self/autogroup 2>/dev/null || true  # below interactive work (scripts/table1.sh says why)
+launch=()
+if (( ranks > 1 )); then
+  command -v mpirun > /dev/null || { echo "table1_all.sh: RANKS=$ranks needs mpirun (openmpi-bin)" >&2; exit 2; }
+  [[ $(id -u) == 0 ]] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  launch=(mpirun --bind-to none -np "$ranks")
+fi
+resume=()
+[[ -f $out/eval.json ]] && resume=(--resume)
+if [[ ! -f $out/summary.json ]]; then
+  echo "== $(date +%H:%M) evaluating $variants, $episodes episodes per cell ($out)"
+  nice "${launch[@]}" build/bin/apnav eval --scenarios "$variants" --obstacles 0,10,20,30 --episodes "$episodes" \
+    --threads $(( ranks > 1 ? 1 : $(nproc) )) --no-progress --out "$out" "${resume[@]}"
+fi
+python3 scripts/table1_split.py "$out/summary.json" docs/results/table1
+python3 scripts/update_table1_results.py
+echo "== $(date +%H:%M) done: $out/table.md, docs/results/table1/*_seed0.json, docs/RESULTS.md"
