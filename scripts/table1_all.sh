@@ -12,7 +12,9 @@ ranks=${RANKS:-2}
 episodes=${EPISODES:-1000}
 out=runs/table1_all
 variants=static,static_fov,static_grid,static_grid_fov,active,active_fov,active_grid,active_grid_fov,active_grid_nt
-[[ -x build/bin/apnav ]] || bash scripts/build.sh
+[[ $ranks =~ ^[1-9][0-9]*$ ]] || { echo "table1_all.sh: RANKS must be a positive whole number, not '$ranks'" >&2; exit 2; }
+[[ $episodes =~ ^[1-9][0-9]*$ ]] || { echo "table1_all.sh: EPISODES must be a positive whole number, not '$episodes'" >&2; exit 2; }
+bash scripts/build.sh  # incremental: the evaluation runs what the checkout says
 export OMP_WAIT_POLICY=PASSIVE
 echo 19 > /proc/self/autogroup 2>/dev/null || true  # below interactive work (scripts/table1.sh says why)
 launch=()
@@ -21,13 +23,13 @@ if (( ranks > 1 )); then
   [[ $(id -u) == 0 ]] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
   launch=(mpirun --bind-to none -np "$ranks")
 fi
+# Always through apnav eval: a finished evaluation is summarised again (its episodes are kept), and
+# one with other parameters (another EPISODES) is refused rather than published.
 resume=()
 [[ -f $out/eval.json ]] && resume=(--resume)
-if [[ ! -f $out/summary.json ]]; then
-  echo "== $(date +%H:%M) evaluating $variants, $episodes episodes per cell ($out)"
-  nice "${launch[@]}" build/bin/apnav eval --scenarios "$variants" --obstacles 0,10,20,30 --episodes "$episodes" \
-    --threads $(( ranks > 1 ? 1 : $(nproc) )) --no-progress --out "$out" "${resume[@]}"
-fi
+echo "== $(date +%H:%M) evaluating $variants, $episodes episodes per cell ($out${resume:+, resuming})"
+nice "${launch[@]}" build/bin/apnav eval --scenarios "$variants" --obstacles 0,10,20,30 --episodes "$episodes" \
+  --threads $(( ranks > 1 ? 1 : $(nproc) )) --no-progress --out "$out" "${resume[@]}"
 python3 scripts/table1_split.py "$out/summary.json" docs/results/table1
 python3 scripts/update_table1_results.py
 echo "== $(date +%H:%M) done: $out/table.md, docs/results/table1/*_seed0.json, docs/RESULTS.md"

@@ -1,12 +1,19 @@
 #!/usr/bin/env python3
-"""Splits an evaluation's summary.json with several variants (scripts/table1_all.sh) into one summary
-per variant, OUT_DIR/VARIANT_seed0.json, in the form scripts/table1.sh writes (what
-scripts/table1_table.py reads), each written whole under a temporary name first.
+"""Splits an evaluation's summary.json with several variants (scripts/table1_all.sh: the nine shipped
+policies, all of training seed 0) into one summary per variant, OUT_DIR/VARIANT_seed0.json, in the
+form scripts/table1.sh writes (what scripts/table1_table.py reads), each written whole under a
+temporary name first. A summary with no cells, or cells without a variant, is refused and nothing
+is written.
   scripts/table1_split.py SUMMARY OUT_DIR
 """
 import json
 import os
 import sys
+
+
+def fail(message):
+    print(f"table1_split.py: {message}", file=sys.stderr)
+    return 1
 
 
 def main():
@@ -16,22 +23,32 @@ def main():
     path, out = sys.argv[1], sys.argv[2]
     try:
         summary = json.load(open(path))
-        cells = summary["cells"]
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        print(f"table1_split.py: {path}: not an evaluation summary with 'cells' ({e})", file=sys.stderr)
-        return 1
+    except (OSError, ValueError) as e:
+        return fail(f"{path}: not readable as JSON ({e})")
+    cells = summary.get("cells") if isinstance(summary, dict) else None
+    if not isinstance(cells, list) or not cells:
+        return fail(f"{path}: expected an evaluation summary with a non-empty list 'cells'")
     by_variant = {}
-    for c in cells:
+    for i, c in enumerate(cells):
+        if not isinstance(c, dict) or not isinstance(c.get("variant"), str) or not c["variant"]:
+            return fail(f"{path}: cells[{i}] has no 'variant' name")
         by_variant.setdefault(c["variant"], []).append(c)
+    os.makedirs(out, exist_ok=True)
     for variant, vcells in by_variant.items():
         part = {k: v for k, v in summary.items() if k != "cells"}
         part["cells"] = vcells
-        target = os.path.join(out, f"{variant}_seed0.json")
+        # A row "scenario/policy" names a file as apnav eval's pictures do.
+        target = os.path.join(out, variant.replace("/", "-") + "_seed0.json")
         tmp = target + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(part, f, indent=2)
-            f.write("\n")
-        os.replace(tmp, target)
+        try:
+            with open(tmp, "w") as f:
+                json.dump(part, f, indent=2)
+                f.write("\n")
+            os.replace(tmp, target)
+        except OSError as e:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            return fail(f"{target}: could not be written ({e})")
         print(f"{target}: {len(vcells)} cells")
     return 0
 

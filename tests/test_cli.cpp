@@ -468,11 +468,12 @@ TEST(Cli, ATableIVariantByNameIsEvaluatedWithItsShippedPolicy) {
 TEST(Cli, ANetworkPolicysEpisodesDoNotDependOnTheEnvsOrRanks) {
   // LibTorch's kernels round a row differently with the batch's size: the actor-critic infers in
   // chunks of one size, so the episodes, not only their summary, are the same in one process with
-  // any --envs and --threads and over two MPI ranks (the grid network of Active+Grid+n_t).
+  // any --envs and thread counts and over two MPI ranks (the grid network of Active+Grid+n_t). 11
+  // envs: one full chunk of 8 and a padded one, the recurrent state of both carried over the steps.
   ASSERT_EQ(apnav::test::run_command("command -v mpirun").exit_code, 0) << "mpirun (openmpi-bin) is required";
   apnav::test::TempDir d;
-  const std::string common = " eval --scenarios active_grid_nt --obstacles 30 --episodes 6 --seed 2"
-                             " --set env.episode_timeout_s=6 --no-progress --out ";
+  const std::string common = " eval --scenarios active_grid_nt --obstacles 30 --episodes 11 --seed 2"
+                             " --set env.episode_timeout_s=5 --no-progress --out ";
   auto sorted_rows = [&](const std::string& name) {
     std::ifstream in(d.path() / name / "episodes.csv");
     std::vector<std::string> rows;
@@ -480,17 +481,17 @@ TEST(Cli, ANetworkPolicysEpisodesDoNotDependOnTheEnvsOrRanks) {
     std::sort(rows.begin(), rows.end());
     return rows;
   };
-  auto a = run_apnav(common + (d.path() / "six").string() + " --envs 6 --threads 2");
+  auto a = run_apnav(common + (d.path() / "eleven").string() + " --envs 11 --threads 2 --set policy.threads=2");
   ASSERT_EQ(a.exit_code, 0) << a.output;
-  auto b = run_apnav(common + (d.path() / "four").string() + " --envs 4 --threads 1");
+  auto b = run_apnav(common + (d.path() / "three").string() + " --envs 3 --threads 1 --set policy.threads=1");
   ASSERT_EQ(b.exit_code, 0) << b.output;
   auto c = apnav::test::run_command(apnav::test::mpirun(2) + APNAV_CLI + common + (d.path() / "ranks").string() +
-                                    " --envs 3 --threads 1");
+                                    " --envs 4 --threads 1 --set policy.threads=1");
   ASSERT_EQ(c.exit_code, 0) << c.output;
-  const auto six = sorted_rows("six");
-  ASSERT_EQ(six.size(), 7u);  // the header and 6 episodes
-  EXPECT_EQ(six, sorted_rows("four"));
-  EXPECT_EQ(six, sorted_rows("ranks"));
+  const auto eleven = sorted_rows("eleven");
+  ASSERT_EQ(eleven.size(), 12u);  // the header and 11 episodes
+  EXPECT_EQ(eleven, sorted_rows("three"));
+  EXPECT_EQ(eleven, sorted_rows("ranks"));
 }
 #endif
 

@@ -13,7 +13,8 @@ namespace apnav::learning {
 /// actions would depend on how many envs an evaluation runs (`--envs`, MPI ranks), and so, over an
 /// episode, its trajectory. Inference that must not runs in chunks of one size, the last one padded:
 /// kFixedBatch rows, the largest size at which a row's outputs were also the same at every place in
-/// the chunk with this machine's kernels (16 and 32 were not; `Eval.ANetworkPolicyGivesTheSameEpisodesWhateverTheEnvsAndRanks`).
+/// the chunk with this machine's kernels (16 and 32 were not). A property of the kernels LibTorch
+/// picks for the CPU it runs on, so checked where it runs: `Cli.ANetworkPolicysEpisodesDoNotDependOnTheEnvsOrRanks`.
 inline constexpr std::int64_t kFixedBatch = 8;
 
 /// Rows [begin, begin + kFixedBatch) of `x` (a view), or, where fewer are left, those rows copied into

@@ -145,9 +145,9 @@ class Mapper : public Plugin {
   /// left out (VecEnv::Options::skip_unread_mappers): skip() is called instead of update().
   [[nodiscard]] virtual PerceptionProducts writes() const { return perception_product::kAll; }
   /// In place of update() when the mapper is left out (it then has no state, and neither bind()
-  /// nor reset() is called): draws from `rng` as many numbers as update() would, so that leaving it out changes no
-  /// other stage's random numbers. The default draws nothing: right for a mapper whose update()
-  /// draws nothing.
+  /// nor reset() is called): draws from `rng` as many numbers as update() would, so that leaving it
+  /// out changes no other stage's random numbers. The default draws nothing: right for a mapper
+  /// whose update() draws nothing. Nothing stands in for reset(), so reset() must draw nothing.
   virtual void skip(const MappingContext& /*context*/, Rng& /*rng*/) const {}
 };
 
