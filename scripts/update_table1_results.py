@@ -1,22 +1,32 @@
 #!/usr/bin/env python3
-"""Rewrites the Table I block of docs/RESULTS.md (between its two marker lines in the section "Table I:
-the campaign": the table and the paper's conclusions checked, scripts/table1_table.py's output) from
-docs/results/table1/, so the document shows what has landed.
-  scripts/update_table1_results.py
+"""Rewrites a Table I block of docs/RESULTS.md (between its two marker lines in its section: the
+table and the paper's conclusions checked, scripts/table1_table.py's output) from its results
+folder, so the document shows what has landed. campaign (the default): the section "Table I: the
+campaign" from docs/results/table1/; paper: the section "Table I under the paper's episode rule"
+from docs/results/table1_paper/ (scripts/table1_all.sh with PROTOCOL=paper).
+  scripts/update_table1_results.py [campaign|paper]
 """
 import subprocess
 import sys
 
 DOC = "docs/RESULTS.md"
-SECTION = "## Table I: the campaign"
-
-
-BEGIN = "<!-- table1: scripts/update_table1_results.py writes from here -->"
-END = "<!-- table1: to here -->"
+BLOCKS = {
+    "campaign": ("## Table I: the campaign", "table1", "docs/results/table1"),
+    "paper": ("## Table I under the paper's episode rule", "table1_paper", "docs/results/table1_paper"),
+}
 
 
 def main():
-    table = subprocess.run([sys.executable, "scripts/table1_table.py"], capture_output=True, text=True, check=True).stdout
+    which = sys.argv[1] if len(sys.argv) > 1 else "campaign"
+    if which not in BLOCKS or len(sys.argv) > 2:
+        print(f"update_table1_results.py: expected one of {', '.join(BLOCKS)}, got {' '.join(sys.argv[1:])}",
+              file=sys.stderr)
+        return 2
+    SECTION, marker, folder = BLOCKS[which]
+    BEGIN = f"<!-- {marker}: scripts/update_table1_results.py writes from here -->"
+    END = f"<!-- {marker}: to here -->"
+    table = subprocess.run([sys.executable, "scripts/table1_table.py", folder], capture_output=True, text=True,
+                           check=True).stdout
     lines = open(DOC).read().split("\n")
     try:
         start = next(i for i, l in enumerate(lines) if l.startswith(SECTION))
