@@ -495,6 +495,31 @@ TEST(Cli, ANetworkPolicysEpisodesDoNotDependOnTheEnvsOrRanks) {
 }
 #endif
 
+TEST(Scripts, Table1SplitRefusesSummariesWithoutCellsAndSplitsByVariant) {
+  // scripts/table1_split.py (scripts/table1_all.sh): a bad summary is named and nothing is written.
+  if (apnav::test::run_command("command -v python3").exit_code != 0) GTEST_SKIP() << "python3 is not installed";
+  apnav::test::TempDir d;
+  const std::string split = "python3 " + std::string(APNAV_SOURCE_DIR) + "/scripts/table1_split.py ";
+  const std::string out = (d.path() / "out").string();
+  d.write("empty.json", R"({"seed": 0, "cells": []})");
+  auto empty = apnav::test::run_command(split + (d.path() / "empty.json").string() + " " + out);
+  EXPECT_EQ(empty.exit_code, 1);
+  EXPECT_THAT(empty.output, AllOf(HasSubstr("empty.json"), HasSubstr("non-empty list 'cells'")));
+  d.write("nameless.json", R"({"cells": [{"column": "30"}]})");
+  auto nameless = apnav::test::run_command(split + (d.path() / "nameless.json").string() + " " + out);
+  EXPECT_EQ(nameless.exit_code, 1);
+  EXPECT_THAT(nameless.output, AllOf(HasSubstr("nameless.json"), HasSubstr("cells[0] has no 'variant'")));
+  EXPECT_FALSE(std::filesystem::exists(out));
+  d.write("two.json", R"({"seed": 0, "cells": [{"variant": "static", "column": "0"}, {"variant": "active", "column": "0"},
+                                                {"variant": "static", "column": "30"}]})");
+  auto two = apnav::test::run_command(split + (d.path() / "two.json").string() + " " + out);
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  std::ifstream in(d.path() / "out" / "static_seed0.json");
+  const std::string statics((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(statics, AllOf(HasSubstr("\"30\""), HasSubstr("\"seed\": 0"), Not(HasSubstr("active"))));
+  EXPECT_TRUE(std::filesystem::exists(d.path() / "out" / "active_seed0.json"));
+}
+
 TEST(Cli, CheckBindsThePluginsToTheRobot) {
   apnav::test::TempDir d;
   d.write("s.yaml", "extends: " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml\n"

@@ -267,9 +267,10 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     vo.num_envs = std::min<int>(static_cast<int>(list.size()), o.envs > 0 ? o.envs : 32);
     vo.threads = o.threads;
     vo.episode_list = list;
-    // The maps nothing here reads are left out (a variant without the grid: its local map) with
-    // their random draws kept, so the episodes are the same as with every map running. Read here:
-    // both exploration figures (the episode rows) and the seen voxels (the pictures).
+    // The maps nothing here reads are left out (the local map where neither the observation nor a
+    // reward term reads the grid; in the shipped variants the proximity term does) with their random
+    // draws kept, so the episodes are the same as with every map running. Read here: both
+    // exploration figures (the episode rows) and the seen voxels (the pictures).
     vo.skip_unread_mappers = true;
     vo.extra_reads = policy->reads() | perception_product::kExploration | perception_product::kExplorationReference |
                      perception_product::kObserved;
