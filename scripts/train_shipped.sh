@@ -18,13 +18,17 @@
 #                           (runs/ref_episode_floor: DAgger, then RL under the 15.1 s episode with an
 #                           action-std floor) to 7,864,320 env steps; the mean of its snapshots
 #                           1120-1920 (apnav policy average)
+#   paper_protocol:         models/policy_active_grid_nt_fast_paper_protocol.pt, the policy for the
+#                           paper's episode (10 s, success on arrival): the shipped policy fine-tuned
+#                           under it (runs/paper_protocol) with arrivals bootstrapped
+#                           (ppo.bootstrap_arrival), with snapshots for scripts/snapshot_curve.sh
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=tuned
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -67,6 +71,14 @@ case $which in
     run=runs/ref_episode_floor model=models/policy_active_grid_nt_fast_reference_episode_averaged.pt
     average=(1120 1280 1440 1600 1760 1920)
     set -- -t ppo.lr_max=1.5e-4 -t ppo.min_action_std=0.25 -t env_steps=7864320 --snapshots 80 "$@" ;;
+  paper_protocol)
+    # The paper's episode is the scenario's own (10 s, env.success_rule: reach). Without the arrival's
+    # bootstrap its reward pays hovering outside the goal more than arriving (docs/LEARNING.md); a new
+    # critic target learns alone for 20 iterations.
+    sets+=(--set rewards.proximity.form=reference --init models/policy_active_grid_nt_fast_tuned.pt)
+    scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_tune.yaml
+    run=runs/paper_protocol model=models/policy_active_grid_nt_fast_paper_protocol.pt pick=policy.pt
+    set -- -t ppo.bootstrap_arrival=true -t warm_start.critic_iterations=20 -t env_steps=1228800 --snapshots 40 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt

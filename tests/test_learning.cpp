@@ -149,6 +149,25 @@ TEST(Gae, MatchesHandComputation) {
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(ret[k], adv[k] + values[k], 1e-5);
 }
 
+TEST(ValueBootstrap, TruncationsAlwaysArrivalsOnlyWhenAskedAndNothingWhenOff) {
+  L::PpoSettings s;  // the defaults: time limit cuts bootstrapped, arrivals and crashes not
+  EXPECT_TRUE(L::bootstraps_value(s, /*truncated=*/true, /*arrived=*/false));
+  EXPECT_FALSE(L::bootstraps_value(s, false, true)) << "the paper's rule: an arrival is terminal";
+  EXPECT_FALSE(L::bootstraps_value(s, false, false)) << "a crash is terminal";
+  s.bootstrap_arrival = true;
+  EXPECT_TRUE(L::bootstraps_value(s, false, true));
+  EXPECT_TRUE(L::bootstraps_value(s, true, false));
+  EXPECT_FALSE(L::bootstraps_value(s, false, false)) << "a crash stays terminal";
+  s.value_bootstrap = false;
+  EXPECT_FALSE(L::bootstraps_value(s, true, false));
+  EXPECT_FALSE(L::bootstraps_value(s, false, true));
+  L::TrainSettings t;
+  t.ppo = s;
+  EXPECT_NE(t.validate().find("ppo.bootstrap_arrival needs ppo.value_bootstrap"), std::string::npos) << t.validate();
+  t.ppo.value_bootstrap = true;
+  EXPECT_EQ(t.validate(), "");
+}
+
 TEST(KlAdaptive, LowersRaisesAndClampsTheLearningRate) {
   L::PpoSettings s;
   s.kl_target = 0.016;

@@ -55,6 +55,10 @@ double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s) {
   return lr;
 }
 
+bool bootstraps_value(const PpoSettings& s, bool truncated, bool arrived) {
+  return s.value_bootstrap && (truncated || (s.bootstrap_arrival && arrived));
+}
+
 namespace {
 
 struct EpisodeStats {
@@ -360,7 +364,9 @@ void Trainer::record_outcomes(Rollout& ro, int t) {
     dp[e.env] = 1;
     // Every episode the time limit cut, a success under the at_timeout rule too (the reference
     // bootstraps on truncation): the robot hovering at the goal would go on collecting reward.
-    if (e.truncated && s_.ppo.value_bootstrap) rp[e.env] += static_cast<float>(s_.ppo.gamma) * vp[e.env];
+    // With bootstrap_arrival an arrival under the reach rule counts as such a cut.
+    const bool arrived = e.outcome == Outcome::kSuccess && !e.truncated;
+    if (bootstraps_value(s_.ppo, e.truncated, arrived)) rp[e.env] += static_cast<float>(s_.ppo.gamma) * vp[e.env];
     hidden_[e.env].zero_();
     if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
     finished_.push_back({e.outcome, e.episode_return, e.term_sums, !imitated_[static_cast<std::size_t>(e.env)]});

@@ -84,6 +84,8 @@ struct PpoSettings {
   double reward_clip = 1000.0;
   bool normalize_returns = true;
   bool value_bootstrap = true;      ///< time-outs add gamma * V(s) to the last reward
+  /// Arrivals (the paper's rule: success ends the episode) bootstrapped as time-outs are
+  bool bootstrap_arrival = false;
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -110,6 +112,9 @@ struct PpoSettings {
     a("reward_clip", reward_clip, "scaled rewards are clipped to +-this", greater_than(0.0));
     a("normalize_returns", normalize_returns, "value head predicts returns normalised by running statistics");
     a("value_bootstrap", value_bootstrap, "bootstrap the value at time-outs");
+    a("bootstrap_arrival", bootstrap_arrival,
+      "with env.success_rule: reach, bootstrap the value at an arrival too, as if the robot went on collecting the goal "
+      "reward there (without it, arriving forgoes the goal term's future and hovering outside the goal pays more)");
   }
 };
 
@@ -183,6 +188,8 @@ struct TrainSettings {
   [[nodiscard]] std::string validate() const {
     if (num_envs % ppo.minibatches != 0)
       return "ppo.minibatches (" + std::to_string(ppo.minibatches) + ") must divide num_envs (" + std::to_string(num_envs) + ")";
+    if (ppo.bootstrap_arrival && !ppo.value_bootstrap)
+      return "ppo.bootstrap_arrival needs ppo.value_bootstrap: true (it bootstraps arrivals as time-outs are)";
     return {};
   }
 };
@@ -253,5 +260,9 @@ void compute_gae(int steps, int envs, const float* rewards, const float* values,
 
 /// The KL-adaptive learning-rate rule applied after an epoch with mean KL `kl`.
 double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s);
+
+/// Whether an episode's last reward gets gamma * V(s) added: an episode the time limit cut
+/// (`truncated`), or an arrival (`arrived`: a success that ended the episode) with `bootstrap_arrival`.
+bool bootstraps_value(const PpoSettings& s, bool truncated, bool arrived);
 
 }  // namespace apnav::learning
