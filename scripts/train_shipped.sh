@@ -22,13 +22,17 @@
 #                           paper's episode (10 s, success on arrival): the shipped policy fine-tuned
 #                           under it (runs/paper_protocol) with arrivals bootstrapped
 #                           (ppo.bootstrap_arrival), with snapshots for scripts/snapshot_curve.sh
+#   paper_protocol_active:  models/policy_active_grid_nt_fast_paper_protocol_active.pt: the same for the
+#                           Table I campaign's Active+Grid+n_t (models/table1/policy_active_grid_nt_seed0.pt,
+#                           whose warm start imitated the motion only and whose camera looks off its
+#                           path) under the campaign's rewards (runs/paper_protocol_active)
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=tuned
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -79,6 +83,16 @@ case $which in
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_tune.yaml
     run=runs/paper_protocol model=models/policy_active_grid_nt_fast_paper_protocol.pt pick=policy.pt
     set -- -t ppo.bootstrap_arrival=true -t warm_start.critic_iterations=20 -t env_steps=1228800 --snapshots 40 "$@" ;;
+  paper_protocol_active)
+    # The campaign's rewards and exploration floor (scripts/table1.sh) in the paper's episode, 128 envs
+    # in one process (the campaign's two ranks of 64: the same global batch).
+    sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
+           --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=2000
+           --init models/table1/policy_active_grid_nt_seed0.pt)
+    scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_tune.yaml
+    run=runs/paper_protocol_active model=models/policy_active_grid_nt_fast_paper_protocol_active.pt pick=policy.pt
+    set -- -t ppo.min_action_std=0.25 -t ppo.bootstrap_arrival=true -t warm_start.critic_iterations=20 \
+      -t env_steps=1228800 --snapshots 40 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
