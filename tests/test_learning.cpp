@@ -149,21 +149,30 @@ TEST(Gae, MatchesHandComputation) {
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(ret[k], adv[k] + values[k], 1e-5);
 }
 
-TEST(ValueBootstrap, TruncationsAlwaysArrivalsOnlyWhenAskedAndNothingWhenOff) {
-  L::PpoSettings s;  // the defaults: time limit cuts bootstrapped, arrivals and crashes not
-  EXPECT_TRUE(L::bootstraps_value(s, /*truncated=*/true, /*arrived=*/false));
-  EXPECT_FALSE(L::bootstraps_value(s, false, true)) << "the paper's rule: an arrival is terminal";
-  EXPECT_FALSE(L::bootstraps_value(s, false, false)) << "a crash is terminal";
-  s.bootstrap_arrival = true;
-  EXPECT_TRUE(L::bootstraps_value(s, false, true));
-  EXPECT_TRUE(L::bootstraps_value(s, true, false));
-  EXPECT_FALSE(L::bootstraps_value(s, false, false)) << "a crash stays terminal";
+TEST(ValueBootstrap, EachRuleBootstrapsItsEpisodeEndsAndNoneWhenOff) {
+  L::PpoSettings s;  // the default, time_limit: what the time limit cut, nothing that ended by itself
+  struct End {
+    const char* what;
+    bool truncated, success;
+  };
+  const End timeout{"a time-out", true, false}, at_limit{"a success at the time limit", true, true},
+      arrival{"an arrival", false, true}, crash{"a crash", false, false};
+  auto check = [&](const End& e, bool expected) {
+    EXPECT_EQ(L::bootstraps_value(s, e.truncated, e.success), expected) << s.bootstrap << ": " << e.what;
+  };
+  for (const End& e : {timeout, at_limit}) check(e, true);
+  for (const End& e : {arrival, crash}) check(e, false);
+  s.bootstrap = "time_limit_and_arrival";
+  for (const End& e : {timeout, at_limit, arrival}) check(e, true);
+  check(crash, false);
+  s.bootstrap = "goal";  // a time-out ends the return as a crash does
+  for (const End& e : {at_limit, arrival}) check(e, true);
+  for (const End& e : {timeout, crash}) check(e, false);
   s.value_bootstrap = false;
-  EXPECT_FALSE(L::bootstraps_value(s, true, false));
-  EXPECT_FALSE(L::bootstraps_value(s, false, true));
+  for (const End& e : {timeout, at_limit, arrival, crash}) check(e, false);
   L::TrainSettings t;
   t.ppo = s;
-  EXPECT_NE(t.validate().find("ppo.bootstrap_arrival needs ppo.value_bootstrap"), std::string::npos) << t.validate();
+  EXPECT_NE(t.validate().find("ppo.bootstrap: goal needs ppo.value_bootstrap: true"), std::string::npos) << t.validate();
   t.ppo.value_bootstrap = true;
   EXPECT_EQ(t.validate(), "");
 }

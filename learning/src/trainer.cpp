@@ -55,8 +55,11 @@ double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s) {
   return lr;
 }
 
-bool bootstraps_value(const PpoSettings& s, bool truncated, bool arrived) {
-  return s.value_bootstrap && (truncated || (s.bootstrap_arrival && arrived));
+bool bootstraps_value(const PpoSettings& s, bool truncated, bool success) {
+  if (!s.value_bootstrap) return false;
+  if (s.bootstrap == "goal") return success;
+  if (s.bootstrap == "time_limit_and_arrival") return truncated || success;
+  return truncated;
 }
 
 namespace {
@@ -364,9 +367,9 @@ void Trainer::record_outcomes(Rollout& ro, int t) {
     dp[e.env] = 1;
     // Every episode the time limit cut, a success under the at_timeout rule too (the reference
     // bootstraps on truncation): the robot hovering at the goal would go on collecting reward.
-    // With bootstrap_arrival an arrival under the reach rule counts as such a cut.
-    const bool arrived = e.outcome == Outcome::kSuccess && !e.truncated;
-    if (bootstraps_value(s_.ppo, e.truncated, arrived)) rp[e.env] += static_cast<float>(s_.ppo.gamma) * vp[e.env];
+    // ppo.bootstrap may add arrivals under the reach rule, or bootstrap the successes alone.
+    if (bootstraps_value(s_.ppo, e.truncated, e.outcome == Outcome::kSuccess))
+      rp[e.env] += static_cast<float>(s_.ppo.gamma) * vp[e.env];
     hidden_[e.env].zero_();
     if (expert_) expert_->reset(e.env, env_->policy_seed(e.env));
     finished_.push_back({e.outcome, e.episode_return, e.term_sums, !imitated_[static_cast<std::size_t>(e.env)]});

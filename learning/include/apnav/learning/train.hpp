@@ -84,8 +84,8 @@ struct PpoSettings {
   double reward_clip = 1000.0;
   bool normalize_returns = true;
   bool value_bootstrap = true;      ///< time-outs add gamma * V(s) to the last reward
-  /// Arrivals (the paper's rule: success ends the episode) bootstrapped as time-outs are
-  bool bootstrap_arrival = false;
+  /// Which episode ends add gamma * V(s) (with value_bootstrap): "time_limit", "time_limit_and_arrival", "goal"
+  std::string bootstrap = "time_limit";
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -112,9 +112,13 @@ struct PpoSettings {
     a("reward_clip", reward_clip, "scaled rewards are clipped to +-this", greater_than(0.0));
     a("normalize_returns", normalize_returns, "value head predicts returns normalised by running statistics");
     a("value_bootstrap", value_bootstrap, "bootstrap the value at time-outs");
-    a("bootstrap_arrival", bootstrap_arrival,
-      "with env.success_rule: reach, bootstrap the value at an arrival too, as if the robot went on collecting the goal "
-      "reward there (without it, arriving forgoes the goal term's future and hovering outside the goal pays more)");
+    a("bootstrap", bootstrap,
+      "the episode ends whose last state is bootstrapped: time_limit (every episode the time limit cut: time-outs, and "
+      "successes under env.success_rule: at_timeout; the reference), time_limit_and_arrival (those and arrivals under "
+      "the reach rule, as if the robot went on collecting the goal reward there: without it arriving forgoes that "
+      "future and hovering outside the goal pays more), goal (successes only, arrivals and those at the time limit: a "
+      "time-out is the task's failure, the paper's 10 s limit, and ends the return)",
+      one_of({"time_limit", "time_limit_and_arrival", "goal"}));
   }
 };
 
@@ -188,8 +192,8 @@ struct TrainSettings {
   [[nodiscard]] std::string validate() const {
     if (num_envs % ppo.minibatches != 0)
       return "ppo.minibatches (" + std::to_string(ppo.minibatches) + ") must divide num_envs (" + std::to_string(num_envs) + ")";
-    if (ppo.bootstrap_arrival && !ppo.value_bootstrap)
-      return "ppo.bootstrap_arrival needs ppo.value_bootstrap: true (it bootstraps arrivals as time-outs are)";
+    if (ppo.bootstrap != "time_limit" && !ppo.value_bootstrap)
+      return "ppo.bootstrap: " + ppo.bootstrap + " needs ppo.value_bootstrap: true (false bootstraps no episode end)";
     return {};
   }
 };
@@ -261,8 +265,9 @@ void compute_gae(int steps, int envs, const float* rewards, const float* values,
 /// The KL-adaptive learning-rate rule applied after an epoch with mean KL `kl`.
 double kl_adaptive_learning_rate(double lr, double kl, const PpoSettings& s);
 
-/// Whether an episode's last reward gets gamma * V(s) added: an episode the time limit cut
-/// (`truncated`), or an arrival (`arrived`: a success that ended the episode) with `bootstrap_arrival`.
-bool bootstraps_value(const PpoSettings& s, bool truncated, bool arrived);
+/// Whether an episode's last reward gets gamma * V(s) added (PpoSettings::bootstrap): `truncated`,
+/// the time limit cut it (a time-out, or a success under the at_timeout rule); `success`, it ended
+/// at the goal (an arrival, or a success at the time limit).
+bool bootstraps_value(const PpoSettings& s, bool truncated, bool success);
 
 }  // namespace apnav::learning
