@@ -25,8 +25,8 @@
 #   paper_protocol_active:  models/policy_active_grid_nt_fast_paper_protocol_active.pt: the same for the
 #                           Table I campaign's Active+Grid+n_t (models/table1/policy_active_grid_nt_seed0.pt,
 #                           whose warm start imitated the motion only and whose camera looks off its
-#                           path) under the campaign's rewards, time-outs not bootstrapped
-#                           (runs/paper_protocol_active)
+#                           path) under the campaign's rewards with n_t at the authors' scale,
+#                           time-outs not bootstrapped (runs/paper_protocol_active)
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
@@ -86,12 +86,12 @@ case $which in
     set -- -t ppo.bootstrap=time_limit_and_arrival -t warm_start.critic_iterations=20 -t env_steps=1228800 --snapshots 40 "$@" ;;
   paper_protocol_active)
     # The campaign's rewards and exploration floor (scripts/table1.sh) in the paper's episode, 128 envs
-    # in one process (the campaign's two ranks of 64: the same global batch). A time-out ends the
-    # return (ppo.bootstrap: goal): bootstrapped, the 10 s limit cost this policy nothing and n_t at
-    # its scale paid looking around more than arriving (time-outs 67 -> 80 % in 100 iterations with
-    # time_limit_and_arrival, docs/LEARNING.md).
+    # in one process (the campaign's two ranks of 64: the same global batch), but n_t at the authors'
+    # scale (100): at the campaign's 2000 looking around paid more than arriving within 10 s (time-outs
+    # 66 -> 70-80 % in 80-100 iterations, whether time-outs were bootstrapped or not; docs/LEARNING.md).
+    # A time-out ends the return (ppo.bootstrap: goal): the 10 s limit is the task's.
     sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
-           --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=2000
+           --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=100
            --init models/table1/policy_active_grid_nt_seed0.pt)
     scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_tune.yaml
     run=runs/paper_protocol_active model=models/policy_active_grid_nt_fast_paper_protocol_active.pt pick=policy.pt
