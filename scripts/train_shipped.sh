@@ -18,15 +18,16 @@
 #                           (runs/ref_episode_floor: DAgger, then RL under the 15.1 s episode with an
 #                           action-std floor) to 7,864,320 env steps; the mean of its snapshots
 #                           1120-1920 (apnav policy average)
-#   paper_protocol:         models/policy_active_grid_nt_fast_paper_protocol.pt, the policy for the
-#                           paper's episode (10 s, success on arrival): the shipped policy fine-tuned
-#                           under it (runs/paper_protocol) with arrivals bootstrapped
-#                           (ppo.bootstrap: time_limit_and_arrival), with snapshots for scripts/snapshot_curve.sh
-#   paper_protocol_active:  models/policy_active_grid_nt_fast_paper_protocol_active.pt: the same for the
-#                           Table I campaign's Active+Grid+n_t (models/table1/policy_active_grid_nt_seed0.pt,
-#                           whose warm start imitated the motion only and whose camera looks off its
-#                           path) under the campaign's rewards with n_t at the authors' scale,
-#                           time-outs not bootstrapped (runs/paper_protocol_active)
+#   paper_protocol:         not shipped (docs/LEARNING.md, "Under the paper's episode"): the shipped
+#                           policy fine-tuned under the paper's episode (10 s, success on arrival;
+#                           runs/paper_protocol) with arrivals bootstrapped (ppo.bootstrap:
+#                           time_limit_and_arrival), with snapshots for scripts/snapshot_curve.sh;
+#                           no snapshot beat the policy it started from
+#   paper_protocol_active:  not shipped: the same for the Table I campaign's Active+Grid+n_t
+#                           (models/table1/policy_active_grid_nt_seed0.pt, whose warm start imitated
+#                           the motion only and whose camera looks off its path) under the campaign's
+#                           rewards with n_t at the authors' scale, time-outs not bootstrapped
+#                           (runs/paper_protocol_active); it timed out more than it started with
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
@@ -82,7 +83,7 @@ case $which in
     # critic target learns alone for 20 iterations.
     sets+=(--set rewards.proximity.form=reference --init models/policy_active_grid_nt_fast_tuned.pt)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_tune.yaml
-    run=runs/paper_protocol model=models/policy_active_grid_nt_fast_paper_protocol.pt pick=policy.pt
+    run=runs/paper_protocol model= pick=policy.pt
     set -- -t ppo.bootstrap=time_limit_and_arrival -t warm_start.critic_iterations=20 -t env_steps=1228800 --snapshots 40 "$@" ;;
   paper_protocol_active)
     # The campaign's rewards and exploration floor (scripts/table1.sh) in the paper's episode, 128 envs
@@ -94,7 +95,7 @@ case $which in
            --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=100
            --init models/table1/policy_active_grid_nt_seed0.pt)
     scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_tune.yaml
-    run=runs/paper_protocol_active model=models/policy_active_grid_nt_fast_paper_protocol_active.pt pick=policy.pt
+    run=runs/paper_protocol_active model= pick=policy.pt
     set -- -t ppo.min_action_std=0.25 -t ppo.bootstrap=goal -t warm_start.critic_iterations=20 \
       -t env_steps=1228800 --snapshots 40 "$@" ;;
   large_batch)
@@ -114,6 +115,10 @@ if (( ${#average[@]} > 0 )); then
   for i in "${average[@]}"; do snapshots+=("$(printf '%s/snapshots/policy_%06d.pt' "$run" "$i")"); done
   build/bin/apnav policy average "${snapshots[@]}" --out "$run/policy_averaged.pt"
   pick=policy_averaged.pt
+fi
+if [[ -z $model ]]; then
+  echo "$run/$pick: not shipped (docs/LEARNING.md)"
+  exit 0
 fi
 cp "$run/$pick" "$model"
 echo "$model <- $run/$pick"
