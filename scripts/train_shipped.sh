@@ -26,8 +26,8 @@
 #   paper_protocol_active:  not shipped: the same for the Table I campaign's Active+Grid+n_t
 #                           (models/table1/policy_active_grid_nt_seed0.pt, whose warm start imitated
 #                           the motion only and whose camera looks off its path) under the campaign's
-#                           rewards with n_t at the authors' scale, time-outs not bootstrapped
-#                           (runs/paper_protocol_active); it timed out more than it started with
+#                           rewards with n_t at the authors' scale and no action-std floor,
+#                           time-outs not bootstrapped (runs/paper_protocol_active)
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
@@ -86,18 +86,18 @@ case $which in
     run=runs/paper_protocol model= pick=policy.pt
     set -- -t ppo.bootstrap=time_limit_and_arrival -t warm_start.critic_iterations=20 -t env_steps=1228800 --snapshots 40 "$@" ;;
   paper_protocol_active)
-    # The campaign's rewards and exploration floor (scripts/table1.sh) in the paper's episode, 128 envs
+    # The campaign's rewards (scripts/table1.sh) without its action-std floor in the paper's episode, 128 envs
     # in one process (the campaign's two ranks of 64: the same global batch), but n_t at the authors'
     # scale (100): at the campaign's 2000 looking around paid more than arriving within 10 s (time-outs
     # 66 -> 70-80 % in 80-100 iterations, whether time-outs were bootstrapped or not; docs/LEARNING.md).
-    # A time-out ends the return (ppo.bootstrap: goal): the 10 s limit is the task's.
+    # A time-out ends the return (ppo.bootstrap: goal): the 10 s limit is the task's. With the floor
+    # (0.25) the sampled flight timed out in two thirds of the episodes (runs/paper_protocol_active_nt100).
     sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
            --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=100
            --init models/table1/policy_active_grid_nt_seed0.pt)
     scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_tune.yaml
     run=runs/paper_protocol_active model= pick=policy.pt
-    set -- -t ppo.min_action_std=0.25 -t ppo.bootstrap=goal -t warm_start.critic_iterations=20 \
-      -t env_steps=1228800 --snapshots 40 "$@" ;;
+    set -- -t ppo.bootstrap=goal -t warm_start.critic_iterations=20 -t env_steps=819200 --snapshots 40 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
