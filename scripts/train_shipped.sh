@@ -28,13 +28,17 @@
 #                           the motion only and whose camera looks off its path) under the campaign's
 #                           rewards with n_t at the authors' scale and no action-std floor,
 #                           time-outs not bootstrapped (runs/paper_protocol_active)
+#   paper_protocol_scratch: not shipped yet: Active+Grid+n_t from nothing under the paper's episode with
+#                           the campaign's recipe (motion-only DAgger, its rewards) but n_t at the
+#                           authors' scale, no action-std floor and arrivals bootstrapped
+#                           (runs/paper_protocol_scratch)
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=tuned
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -98,6 +102,15 @@ case $which in
     scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_tune.yaml
     run=runs/paper_protocol_active model= pick=policy.pt
     set -- -t ppo.bootstrap=goal -t warm_start.critic_iterations=20 -t env_steps=819200 --snapshots 40 "$@" ;;
+  paper_protocol_scratch)
+    # The fine-tunes of a policy trained for another episode did not learn the 10 s one
+    # (docs/LEARNING.md, "Under the paper's episode"): here the whole campaign recipe runs under it.
+    sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
+           --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=100)
+    scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
+    run=runs/paper_protocol_scratch model= pick=policy.pt
+    set -- -t ppo.lr_max=1.5e-4 -t warm_start.imitate=motion -t ppo.bootstrap=time_limit_and_arrival \
+      -t env_steps=1228800 --snapshots 40 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
