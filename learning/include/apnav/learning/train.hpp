@@ -83,7 +83,7 @@ struct PpoSettings {
   double reward_scale = 0.1;
   double reward_clip = 1000.0;
   bool normalize_returns = true;
-  bool value_bootstrap = true;      ///< time-outs add gamma * V(s) to the last reward
+  bool value_bootstrap = true;      ///< the ends `bootstrap` names add gamma * V(s) to the last reward
   /// Which episode ends add gamma * V(s) (with value_bootstrap): "time_limit", "time_limit_and_arrival", "goal"
   std::string bootstrap = "time_limit";
   template <class A>
@@ -111,7 +111,7 @@ struct PpoSettings {
     a("reward_scale", reward_scale, "rewards are multiplied by this before learning", greater_than(0.0));
     a("reward_clip", reward_clip, "scaled rewards are clipped to +-this", greater_than(0.0));
     a("normalize_returns", normalize_returns, "value head predicts returns normalised by running statistics");
-    a("value_bootstrap", value_bootstrap, "bootstrap the value at time-outs");
+    a("value_bootstrap", value_bootstrap, "bootstrap the value at the episode ends ppo.bootstrap names (false: at none)");
     a("bootstrap", bootstrap,
       "the episode ends whose last state is bootstrapped: time_limit (every episode the time limit cut: time-outs, and "
       "successes under env.success_rule: at_timeout; the reference), time_limit_and_arrival (those and arrivals under "
