@@ -42,6 +42,11 @@ if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_pro
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
+# The Table I campaign's rewards (scripts/table1.sh) with n_t at the authors' scale, for the stages
+# under the paper's episode (the campaign's 2000 paid looking around more than arriving within 10 s).
+campaign_rewards=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
+                  --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference
+                  --set rewards.info_gain.scale=100)
 train_run() {  # scenario, train config, run directory, then more apnav train arguments
   local scenario=$1 train=$2 run=$3
   shift 3
@@ -96,17 +101,14 @@ case $which in
     # 66 -> 70-80 % in 80-100 iterations, whether time-outs were bootstrapped or not; docs/LEARNING.md).
     # A time-out ends the return (ppo.bootstrap: goal): the 10 s limit is the task's. With the floor
     # (0.25) the sampled flight timed out in two thirds of the episodes (runs/paper_protocol_active_nt100).
-    sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
-           --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=100
-           --init models/table1/policy_active_grid_nt_seed0.pt)
+    sets+=("${campaign_rewards[@]}" --init models/table1/policy_active_grid_nt_seed0.pt)
     scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_tune.yaml
     run=runs/paper_protocol_active model= pick=policy.pt
     set -- -t ppo.bootstrap=goal -t warm_start.critic_iterations=20 -t env_steps=819200 --snapshots 40 "$@" ;;
   paper_protocol_scratch)
     # The fine-tunes of a policy trained for another episode did not learn the 10 s one
     # (docs/LEARNING.md, "Under the paper's episode"): here the whole campaign recipe runs under it.
-    sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
-           --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference --set rewards.info_gain.scale=100)
+    sets+=("${campaign_rewards[@]}")
     scenario=configs/fast/active_grid_nt.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/paper_protocol_scratch model= pick=policy.pt
     set -- -t ppo.lr_max=1.5e-4 -t warm_start.imitate=motion -t ppo.bootstrap=time_limit_and_arrival \
