@@ -2,6 +2,8 @@
 //   depth rendering 135 x 240   vs Embree's own rtcIntersect16 over the same scene and rays
 //   map integration (3 m, 0.1 m) vs OctoMap 1.9 inserting the same rays (insertPointCloud), with the
 //                                  share of touched voxels on which the two maps agree
+//   the fast setup's camera     free space along one ray per endpoint voxel vs along every ray: speed,
+//                                  voxels agreeing, and the grid and n_t along a flight
 //   local-grid extraction 21^3  vs a per-cell lookup of the same grid
 //   the authors' map (apnav.mapping.reference_map) vs their per-pixel loop written out (101 samples,
 //                                  the index formula per sample, one byte per point), with the counts
@@ -211,6 +213,85 @@ int main() {
     ex.integrate(half, 0);
     auto [a2, t2] = agreement(ex);
     std::printf("map_agreement_stride_2_exact: %zu of %zu = %.2f%%\n", a2, t2, 100.0 * static_cast<double>(a2) / static_cast<double>(t2));
+  }
+  // The fast setup's camera (120 x 68, fragments/fast_setup.yaml): free space along the first ray
+  // ending in each voxel only (one_ray_per_endpoint_voxel) against every ray. One frame into a fresh
+  // map; then a flight along the corridor (0.1 m and a yaw swing per frame, 80 frames) into a rolling
+  // map each way, comparing what the policy and the reward read: the 21^3 grid and n_t per frame.
+  {
+    auto small_cam = fx.reg.create_as<apnav::Sensor>(
+        "apnav.sensor.depth_camera", apnav::config::parse_yaml("noise: false\nwidth: 120\nheight: 68\n", "bench"),
+        "sensors.depth");
+    small_cam->bind(fx.robot);
+    auto small_state = small_cam->make_state();
+    apnav::Perception pf;
+    small_cam->render(*small_state, {&fx.world, &fx.vehicle, &fx.gimbal}, pf, rng);
+    apnav::RayBundle fr;
+    apnav::rays_from_depth(pf.depth, pf.depth.T_W_C, 3.0f, fr);
+    apnav::RollingVoxelMap all_map(0.1, 6), sub_map(0.1, 6);
+    all_map.recenter(fx.vehicle.position);
+    sub_map.recenter(fx.vehicle.position);
+    const auto sub = apnav::RaySubset::kOnePerEndpointVoxel;
+    const double all_fps = rate([&] { all_map.reset(); all_map.integrate(fr, 8); });
+    const double sub_fps = rate([&] { sub_map.reset(); sub_map.integrate(fr, 8, sub); });
+    report("map_integration_120x68_one_ray_per_endpoint_voxel", sub_fps, all_fps, "frames/s");
+    std::map<std::array<int, 3>, std::uint8_t> a, b;
+    all_map.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t st) { a[{c.x(), c.y(), c.z()}] = st; });
+    sub_map.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t st) { b[{c.x(), c.y(), c.z()}] = st; });
+    std::size_t touched = 0, agree = 0;
+    for (const auto& [k, st] : a) {
+      ++touched;
+      const auto t = b.find(k);
+      agree += t != b.end() && t->second == st;
+    }
+    for (const auto& [k, st] : b) touched += a.count(k) == 0;
+    std::printf("map_agreement_120x68_one_ray_per_endpoint_voxel: %zu of %zu touched voxels agree with all %zu rays' map "
+                "= %.2f%%\n", agree, touched, fr.endpoints.size(), 100.0 * static_cast<double>(agree) / static_cast<double>(touched));
+
+    apnav::RollingVoxelMap fly_all(0.1, 6), fly_sub(0.1, 6);
+    apnav::ObservationGrid seen_all, seen_sub;
+    seen_all.reset(fx.layout.bounds, 0.1);
+    seen_sub.reset(fx.layout.bounds, 0.1);
+    apnav::VehicleState v = fx.vehicle;
+    apnav::LocalGrid ga, gb;
+    std::size_t cells = 0, same = 0, known_all = 0, known_sub = 0;
+    std::uint64_t n_all = 0, n_sub = 0;
+    double walked_all = 0, walked_sub = 0;
+    const apnav::Vec3 dir = (fx.layout.goal - fx.layout.start).normalized();
+    for (int t = 0; t < 80; ++t) {
+      const double yaw = std::atan2(dir.y(), dir.x()) + 0.6 * std::sin(0.2 * t);
+      v.position = fx.layout.start + dir * (0.1 * t);
+      v.attitude = apnav::quat_from_euler(0, 0, yaw);
+      small_cam->render(*small_state, {&fx.world, &v, &fx.gimbal}, pf, rng);
+      apnav::rays_from_depth(pf.depth, pf.depth.T_W_C, 3.0f, fr);
+      fly_all.recenter(v.position);
+      fly_sub.recenter(v.position);
+      const auto t0 = Clock::now();
+      fly_all.integrate(fr, 8);
+      const auto t1 = Clock::now();
+      fly_sub.integrate(fr, 8, sub);
+      const auto t2 = Clock::now();
+      walked_all += std::chrono::duration<double>(t1 - t0).count();
+      walked_sub += std::chrono::duration<double>(t2 - t1).count();
+      n_all += seen_all.integrate(fr, 8);
+      n_sub += seen_sub.integrate(fr, 8, sub);
+      fly_all.extract_yaw_aligned(v.position, yaw, ga);
+      fly_sub.extract_yaw_aligned(v.position, yaw, gb);
+      for (int i = 0; i < apnav::LocalGrid::kCells; ++i) {
+        cells += 1;
+        same += ga.cells[i] == gb.cells[i];
+        known_all += ga.cells[i] != apnav::LocalGrid::kUnknown;
+        known_sub += gb.cells[i] != apnav::LocalGrid::kUnknown;
+      }
+    }
+    std::printf("flight_120x68_one_ray_per_endpoint_voxel (80 frames): local grid cells equal %.2f%% (known %.1f%% vs all "
+                "rays' %.1f%%); n_t summed %llu vs %llu (%.2f%%); map integration %.3f vs %.3f ms per frame = %.2fx\n",
+                100.0 * static_cast<double>(same) / static_cast<double>(cells),
+                100.0 * static_cast<double>(known_sub) / static_cast<double>(cells),
+                100.0 * static_cast<double>(known_all) / static_cast<double>(cells),
+                static_cast<unsigned long long>(n_sub), static_cast<unsigned long long>(n_all),
+                100.0 * static_cast<double>(n_sub) / static_cast<double>(n_all), 1e3 * walked_sub / 80, 1e3 * walked_all / 80,
+                walked_all / walked_sub);
   }
   // As a training thread steps its envs: one map per env, each integrating its frame in turn, so
   // that each map's voxels have left the cache by its next frame; against one map integrating the

@@ -249,6 +249,9 @@ int run(int argc, char** argv) {
   const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
                                               "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2",
                                               "mapping.reference_map.pixel_stride=2"};
+  std::vector<std::string> subset_sets = fast_sets;  // free space along one ray per endpoint voxel
+  subset_sets.insert(subset_sets.end(), {"mapping.local_map.one_ray_per_endpoint_voxel=true",
+                                         "mapping.ground_truth.one_ray_per_endpoint_voxel=true"});
   auto mpi_lines = [&] {
     if (std::system("command -v mpirun > /dev/null") != 0) {
       std::printf("data-parallel (mpirun): not measured, mpirun not found (openmpi-bin)\n");
@@ -313,6 +316,10 @@ int run(int argc, char** argv) {
                 "%.0f env steps/s "
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
                 l.steps_per_s, l.collect_s, l.learn_s);
+    const auto o = train_rate(file, subset_sets, reg, robot, f, tmp / "run_fast_lb_subset", 10);
+    std::printf("end to end, the same with one_ray_per_endpoint_voxel in both maps: %.0f env steps/s "
+                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+                o.steps_per_s, o.collect_s, o.learn_s);
   };
   // Policy inference alone, one thread, batch 32, and its heap allocations of 64 KiB or more.
   auto inference = [&](const fs::path& policy, const std::vector<std::string>& sets, const char* what, double large_env) {
@@ -338,6 +345,8 @@ int run(int argc, char** argv) {
     std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core; as training runs it "
                 "(the authors' map, read by nothing it learns from, left out) %.3f ms\n",
                 env_step_ms(file, fast_sets, reg, robot, 40, &large_env), env_step_ms(file, fast_sets, reg, robot, 40, nullptr, true));
+    std::printf("  as training runs it with one_ray_per_endpoint_voxel in both maps %.3f ms\n",
+                env_step_ms(file, subset_sets, reg, robot, 40, nullptr, true));
     fast_end_to_end();
     mpi_lines();
     inference(tmp / "run_fast_lb/policy.pt", fast_sets, "the shipped recipe's network, grid 8/16/16, batch 32", large_env);

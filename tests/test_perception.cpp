@@ -291,6 +291,97 @@ TEST(Mapping, OccupiedNeedsRepeatedMissesToClear) {
   EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kFree);
 }
 
+// Two rays from one origin into one voxel (1.05, 0.05, 0.05) by different paths: the first, along
+// y = 0.05, and the second, tilted so it crosses into y < 0 near the origin (-0.1 m at x = -0.45).
+apnav::RayBundle two_rays_into_one_voxel(bool first_hits, bool second_hits) {
+  apnav::RayBundle r;
+  r.origin = Eigen::Vector3f(-0.45f, -0.1f, 0.05f);
+  r.endpoints = {Eigen::Vector3f(1.05f, 0.05f, 0.05f), Eigen::Vector3f(1.08f, 0.08f, 0.05f)};
+  r.hit = {static_cast<std::uint8_t>(first_hits), static_cast<std::uint8_t>(second_hits)};
+  return r;
+}
+
+TEST(Mapping, OneRayPerEndpointVoxelWalksOnlyTheFirstRayEndingInAVoxel) {
+  const auto sub = apnav::RaySubset::kOnePerEndpointVoxel;
+  for (int merge_run : {0, 8}) {
+    // Every cell either ray passes, with all rays and with the first alone.
+    apnav::RollingVoxelMap all(0.1, 6), first_only(0.1, 6), subset(0.1, 6);
+    const auto both = two_rays_into_one_voxel(true, true);
+    all.integrate(both, merge_run);
+    apnav::RayBundle one = both;
+    one.endpoints.resize(1);
+    one.hit.resize(1);
+    first_only.integrate(one, merge_run);
+    subset.integrate(both, merge_run, sub);
+    std::size_t differ_from_all = 0;
+    all.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t st) {
+      differ_from_all += subset.state(c) != st;
+      EXPECT_EQ(subset.state(c), first_only.state(c)) << merge_run << " cell " << c.transpose();
+    });
+    first_only.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t st) { EXPECT_EQ(subset.state(c), st); });
+    EXPECT_GT(differ_from_all, 0u) << "the two paths must differ for the test to say anything";
+    EXPECT_EQ(subset.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kOccupied);
+  }
+}
+
+TEST(Mapping, OneRayPerEndpointVoxelKeepsEveryHitVoxelOccupied) {
+  // A ray without a return ends in the voxel first; the later hit there still makes it occupied and
+  // is walked, so the voxel's free space comes from both.
+  apnav::RollingVoxelMap subset(0.1, 6), all(0.1, 6);
+  const auto rays = two_rays_into_one_voxel(false, true);
+  subset.integrate(rays, 8, apnav::RaySubset::kOnePerEndpointVoxel);
+  all.integrate(rays, 8);
+  all.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t st) { EXPECT_EQ(subset.state(c), st) << c.transpose(); });
+  EXPECT_EQ(subset.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kOccupied);
+  // Rays into different voxels are all walked: a rendered frame's occupied voxels are all rays'.
+  Camera c;
+  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});
+  apnav::VehicleState v;
+  auto p = c.render(w, v);
+  apnav::RayBundle frame;
+  apnav::rays_from_depth(p.depth, p.depth.T_W_C, 3.0f, frame);
+  apnav::RollingVoxelMap fa(0.1, 6), fs(0.1, 6);
+  fa.integrate(frame, 8);
+  fs.integrate(frame, 8, apnav::RaySubset::kOnePerEndpointVoxel);
+  std::size_t occupied = 0;
+  fa.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t st) {
+    if (st != LocalGrid::kOccupied) return;
+    ++occupied;
+    EXPECT_EQ(fs.state(cell), LocalGrid::kOccupied) << cell.transpose();
+  });
+  fs.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t st) {
+    if (st == LocalGrid::kOccupied) EXPECT_EQ(fa.state(cell), LocalGrid::kOccupied) << cell.transpose();
+  });
+  EXPECT_GT(occupied, 100u);
+  EXPECT_EQ(fs.state_at(Vec3(1.0, 0.05, 0.05)), LocalGrid::kFree);
+}
+
+TEST(Mapping, OneRayPerEndpointVoxelInTheObservationGrid) {
+  // The ground truth's bookkeeping walks the same subset: the second ray's own cells stay unobserved.
+  const Eigen::AlignedBox3d box(Vec3(-1, -1, -1), Vec3(2, 1, 1));
+  apnav::ObservationGrid all, subset;
+  all.reset(box, 0.1);
+  subset.reset(box, 0.1);
+  const auto rays = two_rays_into_one_voxel(true, true);
+  apnav::RayBundle one = rays;
+  one.endpoints.resize(1);
+  one.hit.resize(1);
+  apnav::ObservationGrid first_only;
+  first_only.reset(box, 0.1);
+  const auto n_all = all.integrate(rays, 8);
+  const auto n_sub = subset.integrate(rays, 8, apnav::RaySubset::kOnePerEndpointVoxel);
+  EXPECT_EQ(n_sub, first_only.integrate(one, 8));
+  EXPECT_LT(n_sub, n_all);
+  EXPECT_EQ(subset.observed(), first_only.observed());
+}
+
+TEST(Mapping, OneRayPerEndpointVoxelIsAMappingKey) {
+  auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth", "one_ray_per_endpoint_voxel: true\n");
+  EXPECT_NE(gt, nullptr);
+  EXPECT_THROW((void)apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.local_map", "one_ray_per_endpoint_voxel: 3\n"),
+               apnav::ConfigError);
+}
+
 TEST(Mapping, RollingRegionForgetsWhatItLeaves) {
   apnav::RollingVoxelMap map(0.1, 6);
   map.integrate(single_ray(Vec3(0.05, 0.05, 0.05), Vec3(1.05, 0.05, 0.05), true), 0);

@@ -44,7 +44,7 @@ class GroundTruth final : public Mapper {
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
     auto& s = state_as<State>(ps);
     rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
-    io.exploration.new_voxels = s.grid.integrate(s.rays, c_.rays.merge_run);
+    io.exploration.new_voxels = s.grid.integrate(s.rays, c_.rays.merge_run, c_.rays.ray_subset());
     io.exploration.observed_voxels = s.grid.observed();
     io.exploration.total_voxels = s.grid.total();
     io.has_exploration = true;

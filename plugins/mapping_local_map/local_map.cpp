@@ -89,7 +89,7 @@ class LocalMap final : public Mapper {
 
     s.map.recenter(T_W_B.translation());
     rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
-    s.map.integrate(s.rays, c_.rays.merge_run);
+    s.map.integrate(s.rays, c_.rays.merge_run, c_.rays.ray_subset());
     if (body_) {
       s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
       io.local_grid_attitude = Quat(T_W_B.linear());

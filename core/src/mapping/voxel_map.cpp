@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 
 namespace apnav {
 namespace {
@@ -65,12 +67,15 @@ Eigen::Vector3i floor_cell(const Eigen::Vector3f& g) {
 // The free-space cells of every ray of `rays` (coordinates scaled by inv_res relative to `offset`),
 // exact (origin -> endpoint) or coherent (endpoint -> origin, stopping at a cell marked free this
 // frame). `on_free(cell)` is called for cells not yet marked this frame and must mark them.
+// `subset`, when given, lists the rays to walk (first_ray_per_endpoint_voxel); else all are.
 template <class Marks, class OnFree>
 void free_space_with(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run,
-                     const Marks& marks, OnFree&& on_free) {
+                     const std::vector<std::uint32_t>* subset, const Marks& marks, OnFree&& on_free) {
   const bool coherent = merge_run > 0;
   const Eigen::Vector3f o = (rays.origin - offset) * inv_res;
-  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+  const std::size_t count = subset != nullptr ? subset->size() : rays.endpoints.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t i = subset != nullptr ? (*subset)[k] : k;
     const Eigen::Vector3f e = (rays.endpoints[i] - offset) * inv_res;
     if (!coherent) {
       walk(o, e, [&](int x, int y, int z, int) {
@@ -133,13 +138,54 @@ struct DefaultRing {
 };
 
 template <class OnFree>
-void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run, FrameStamps& stamps,
-                OnFree&& on_free) {
+void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run,
+                const std::vector<std::uint32_t>* walk, FrameStamps& stamps, OnFree&& on_free) {
   const FrameStamps::View marks = stamps.view();  // locals in the loop (see FrameStamps::View)
   if (marks.log2 == 6)
-    free_space_with(rays, offset, inv_res, merge_run, DefaultRing{marks}, on_free);
+    free_space_with(rays, offset, inv_res, merge_run, walk, DefaultRing{marks}, on_free);
   else
-    free_space_with(rays, offset, inv_res, merge_run, marks, on_free);
+    free_space_with(rays, offset, inv_res, merge_run, walk, marks, on_free);
+}
+
+// The rays left to walk with RaySubset::kOnePerEndpointVoxel: the first ray of the frame that ends
+// in each voxel (coordinates as in free_space). The rays a frame sends into one voxel leave a common
+// origin, so their paths lie within a voxel of each other all the way; a surface voxel keeps a hit
+// ray even when a ray without a return (ended at max_range) came first, so the occupied voxels are
+// exactly those of all the rays.
+void first_ray_per_endpoint_voxel(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res,
+                                  FrameStamps& ends, std::vector<std::uint32_t>& walk) {
+  ends.next_frame();
+  const FrameStamps::View v = ends.view();
+  walk.clear();
+  // Neighbouring pixels mostly end in the same voxel: the previous ray's voxel is checked first,
+  // without a load from the ring (whose lookups miss the cache).
+  Eigen::Vector3i last(std::numeric_limits<int>::min(), 0, 0);
+  std::uint32_t last_mark = 0;
+  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+    const Eigen::Vector3i c = floor_cell((rays.endpoints[i] - offset) * inv_res);
+    const std::uint32_t want = rays.hit[i] != 0 ? 2u : 1u;  // 2: a hit ended here
+    if (c == last && last_mark >= want) continue;
+    const std::size_t s = v.slot(c.x(), c.y(), c.z());
+    const std::uint32_t mark = v.get(s);
+    last = c;
+    last_mark = std::max(mark, want);
+    if (mark >= want) continue;
+    v.set(s, want);
+    walk.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+// nullptr (all rays) or the list first_ray_per_endpoint_voxel makes in `walk`, with a ring of
+// endpoint marks as large as the map's (log2). The marks live only for one frame, so one ring per
+// thread serves all its maps and stays in the cache from one env's frame to the next.
+const std::vector<std::uint32_t>* rays_to_walk(RaySubset subset, const RayBundle& rays, const Eigen::Vector3f& offset,
+                                               float inv_res, int log2, std::vector<std::uint32_t>& walk) {
+  if (subset == RaySubset::kAll) return nullptr;
+  thread_local std::array<std::unique_ptr<FrameStamps>, 9> rings;  // by log2 (FrameStamps::log2_for: 6 to 8)
+  auto& ring = rings.at(static_cast<std::size_t>(log2));
+  if (!ring) ring = std::make_unique<FrameStamps>(log2);
+  first_ray_per_endpoint_voxel(rays, offset, inv_res, *ring, walk);
+  return &walk;
 }
 }  // namespace
 
@@ -247,9 +293,10 @@ void RollingVoxelMap::update(std::size_t s, bool hit) {
   state_[s] = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
 }
 
-void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run) {
+void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
   stamps_.next_frame();
   const float inv = static_cast<float>(1.0 / res_);
+  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, Eigen::Vector3f::Zero(), inv, stamps_.log2(), walk_);
   // Surfaces first, so that a voxel both hit and passed through in one frame counts as hit.
   for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
     if (rays.hit[i] == 0) continue;
@@ -264,7 +311,7 @@ void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run) {
   std::uint8_t* const state = state_.data();
   const Eigen::Vector3i lo = lo_;
   const int side = side_, mask = mask_, log2 = log2_;
-  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, stamps_, [&](int x, int y, int z) {
+  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, walk, stamps_, [&](int x, int y, int z) {
     if (static_cast<unsigned>(x - lo.x()) >= static_cast<unsigned>(side) ||
         static_cast<unsigned>(y - lo.y()) >= static_cast<unsigned>(side) ||
         static_cast<unsigned>(z - lo.z()) >= static_cast<unsigned>(side))
@@ -343,11 +390,12 @@ bool ObservationGrid::is_observed(const Eigen::Vector3i& c) const {
   return (bits_[i >> 6] >> (i & 63)) & 1u;
 }
 
-std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run) {
+std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
   stamps_.next_frame();
   std::uint32_t fresh = 0;
   const float inv = static_cast<float>(1.0 / res_);
   const Eigen::Vector3f off = origin_.cast<float>();
+  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, off, inv, stamps_.log2(), walk_);
   auto mark = [&](const Eigen::Vector3i& c) {
     if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return;
     const std::size_t i = (static_cast<std::size_t>(c.x()) * dims_.y() + c.y()) * dims_.z() + c.z();
@@ -364,7 +412,7 @@ std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run) {
     stamps_.set(c, 2);
     mark(c);
   }
-  free_space(rays, off, inv, merge_run, stamps_, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
+  free_space(rays, off, inv, merge_run, walk, stamps_, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
   observed_ += fresh;
   return fresh;
 }

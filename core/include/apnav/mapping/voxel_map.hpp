@@ -125,6 +125,7 @@ class FrameStamps {
     void set(std::size_t slot, std::uint32_t mark) const { stamp[slot] = static_cast<std::uint8_t>((frame << 2) | mark); }
   };
   [[nodiscard]] View view() { return {stamp_.data(), frame_, log2_, mask_}; }
+  [[nodiscard]] int log2() const { return log2_; }
 
  private:
   int log2_, mask_;
@@ -135,6 +136,12 @@ class FrameStamps {
 /// Longest ray (in cells) a mapping plugin may integrate: 12.7 m at 0.1 m (a 256^3 ring of stamps).
 inline constexpr int kMaxRayCells = 127;
 
+/// Which of a frame's rays a map walks through free space. Every ray's endpoint is integrated
+/// either way (a hit's voxel is occupied); kOnePerEndpointVoxel walks only the first ray of the frame
+/// ending in each voxel: the rays into one voxel share their path to within a voxel, and at the fast
+/// setup's ray density (a 120 x 68 camera) most of a frame's rays end in a voxel another ray ends in.
+enum class RaySubset { kAll, kOnePerEndpointVoxel };
+
 /// How a mapping plugin turns depth frames into voxel updates. Its keys sit directly in the plugin's
 /// config (the plugin's describe() calls this describe() with its own archive).
 struct RayIntegrationSettings {
@@ -142,6 +149,7 @@ struct RayIntegrationSettings {
   double max_range = 3.0;
   int merge_run = 8;
   int pixel_stride = 1;
+  bool one_ray_per_endpoint_voxel = false;
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -158,8 +166,15 @@ struct RayIntegrationSettings {
       "integrate every n-th pixel across and down (1: all); 2 is ~2.5x faster and agrees with all rays on ~96 % "
       "of voxels (docs/MAPPING.md)",
       between(1, 16));
+    a("one_ray_per_endpoint_voxel", one_ray_per_endpoint_voxel,
+      "walk free space along only the first ray of a frame that ends in each voxel (the occupied voxels are those "
+      "of all rays); at the fast setup's 120 x 68 camera ~3.5x faster, ~96 % of the voxels of a frame agree with "
+      "all rays' (docs/MAPPING.md)");
   }
   [[nodiscard]] std::string validate() const;
+  [[nodiscard]] RaySubset ray_subset() const {
+    return one_ray_per_endpoint_voxel ? RaySubset::kOnePerEndpointVoxel : RaySubset::kAll;
+  }
   /// The longest ray in cells.
   [[nodiscard]] int ray_cells() const { return static_cast<int>(std::ceil(max_range / resolution)); }
 };
@@ -172,7 +187,7 @@ class RollingVoxelMap {
   void reset();
   /// Moves the region so that `p` lies in its central voxel; voxels that leave are forgotten.
   void recenter(const Vec3& p);
-  void integrate(const RayBundle& rays, int merge_run);
+  void integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
   void set_max_ray_cells(int cells) { stamps_ = FrameStamps(FrameStamps::log2_for(cells)); }
 
@@ -222,6 +237,7 @@ class RollingVoxelMap {
   std::vector<std::uint8_t> state_;
   std::vector<float> log_odds_;
   FrameStamps stamps_;
+  std::vector<std::uint32_t> walk_;  ///< the rays RaySubset::kOnePerEndpointVoxel walks
 };
 
 class ObservationGrid {
@@ -229,7 +245,7 @@ class ObservationGrid {
   /// Covers `bounds` with cells of `resolution`; forgets everything.
   void reset(const Eigen::AlignedBox3d& bounds, double resolution);
   /// Marks the voxels the rays reach; returns how many were new.
-  std::uint32_t integrate(const RayBundle& rays, int merge_run);
+  std::uint32_t integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
   void set_max_ray_cells(int cells) { stamps_ = FrameStamps(FrameStamps::log2_for(cells)); }
   [[nodiscard]] std::uint64_t observed() const { return observed_; }
@@ -251,6 +267,7 @@ class ObservationGrid {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<std::uint64_t> bits_;
   FrameStamps stamps_;
+  std::vector<std::uint32_t> walk_;  ///< as RollingVoxelMap's
   std::uint64_t observed_ = 0;
 };
 
