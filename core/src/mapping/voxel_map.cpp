@@ -175,16 +175,22 @@ void first_ray_per_endpoint_voxel(const RayBundle& rays, const Eigen::Vector3f& 
   }
 }
 
+// A frame's marks live only while one map integrates it, so one ring per thread (of each size and
+// use) serves all the maps it steps, and stays in the cache from one env's frame to the next.
+enum class MarkUse { kTraversal, kEndpoints };
+FrameStamps& frame_marks(int log2, MarkUse use) {
+  thread_local std::array<std::array<std::unique_ptr<FrameStamps>, 2>, 9> rings;  // log2: 6 to 8 (log2_for)
+  auto& ring = rings.at(static_cast<std::size_t>(log2))[static_cast<std::size_t>(use)];
+  if (!ring) ring = std::make_unique<FrameStamps>(log2);
+  return *ring;
+}
+
 // nullptr (all rays) or the list first_ray_per_endpoint_voxel makes in `walk`, with a ring of
-// endpoint marks as large as the map's (log2). The marks live only for one frame, so one ring per
-// thread serves all its maps and stays in the cache from one env's frame to the next.
+// endpoint marks of 2^log2 per side.
 const std::vector<std::uint32_t>* rays_to_walk(RaySubset subset, const RayBundle& rays, const Eigen::Vector3f& offset,
                                                float inv_res, int log2, std::vector<std::uint32_t>& walk) {
   if (subset == RaySubset::kAll) return nullptr;
-  thread_local std::array<std::unique_ptr<FrameStamps>, 9> rings;  // by log2 (FrameStamps::log2_for: 6 to 8)
-  auto& ring = rings.at(static_cast<std::size_t>(log2));
-  if (!ring) ring = std::make_unique<FrameStamps>(log2);
-  first_ray_per_endpoint_voxel(rays, offset, inv_res, *ring, walk);
+  first_ray_per_endpoint_voxel(rays, offset, inv_res, frame_marks(log2, MarkUse::kEndpoints), walk);
   return &walk;
 }
 }  // namespace
@@ -294,15 +300,16 @@ void RollingVoxelMap::update(std::size_t s, bool hit) {
 }
 
 void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
-  stamps_.next_frame();
+  FrameStamps& stamps = frame_marks(marks_log2_, MarkUse::kTraversal);
+  stamps.next_frame();
   const float inv = static_cast<float>(1.0 / res_);
-  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, Eigen::Vector3f::Zero(), inv, stamps_.log2(), walk_);
+  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, Eigen::Vector3f::Zero(), inv, marks_log2_, walk_);
   // Surfaces first, so that a voxel both hit and passed through in one frame counts as hit.
   for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
     if (rays.hit[i] == 0) continue;
     const Eigen::Vector3i c = floor_cell(rays.endpoints[i] * inv);
-    if (!in_region(c) || stamps_.get(c) != 0) continue;
-    stamps_.set(c, 2);
+    if (!in_region(c) || stamps.get(c) != 0) continue;
+    stamps.set(c, 2);
     update(slot(c), true);
   }
   // Locals, not members, in the loop: a uint8_t store may alias any member, so through `this` the
@@ -311,7 +318,7 @@ void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset 
   std::uint8_t* const state = state_.data();
   const Eigen::Vector3i lo = lo_;
   const int side = side_, mask = mask_, log2 = log2_;
-  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, walk, stamps_, [&](int x, int y, int z) {
+  free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, walk, stamps, [&](int x, int y, int z) {
     if (static_cast<unsigned>(x - lo.x()) >= static_cast<unsigned>(side) ||
         static_cast<unsigned>(y - lo.y()) >= static_cast<unsigned>(side) ||
         static_cast<unsigned>(z - lo.z()) >= static_cast<unsigned>(side))
@@ -391,11 +398,12 @@ bool ObservationGrid::is_observed(const Eigen::Vector3i& c) const {
 }
 
 std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
-  stamps_.next_frame();
+  FrameStamps& stamps = frame_marks(marks_log2_, MarkUse::kTraversal);
+  stamps.next_frame();
   std::uint32_t fresh = 0;
   const float inv = static_cast<float>(1.0 / res_);
   const Eigen::Vector3f off = origin_.cast<float>();
-  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, off, inv, stamps_.log2(), walk_);
+  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, off, inv, marks_log2_, walk_);
   auto mark = [&](const Eigen::Vector3i& c) {
     if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return;
     const std::size_t i = (static_cast<std::size_t>(c.x()) * dims_.y() + c.y()) * dims_.z() + c.z();
@@ -408,11 +416,11 @@ std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, R
   for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
     if (rays.hit[i] == 0) continue;
     const Eigen::Vector3i c = floor_cell((rays.endpoints[i] - off) * inv);
-    if (stamps_.get(c) != 0) continue;
-    stamps_.set(c, 2);
+    if (stamps.get(c) != 0) continue;
+    stamps.set(c, 2);
     mark(c);
   }
-  free_space(rays, off, inv, merge_run, walk, stamps_, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
+  free_space(rays, off, inv, merge_run, walk, stamps, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
   observed_ += fresh;
   return fresh;
 }

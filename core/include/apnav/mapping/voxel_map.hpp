@@ -189,7 +189,7 @@ class RollingVoxelMap {
   void recenter(const Vec3& p);
   void integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
-  void set_max_ray_cells(int cells) { stamps_ = FrameStamps(FrameStamps::log2_for(cells)); }
+  void set_max_ray_cells(int cells) { marks_log2_ = FrameStamps::log2_for(cells); }
 
   [[nodiscard]] double resolution() const { return res_; }
   [[nodiscard]] int side() const { return side_; }
@@ -236,7 +236,7 @@ class RollingVoxelMap {
   Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();  ///< lowest global cell of the region
   std::vector<std::uint8_t> state_;
   std::vector<float> log_odds_;
-  FrameStamps stamps_;
+  int marks_log2_ = 6;  ///< the size of the ring of per-frame marks its rays need (one ring per thread)
   std::vector<std::uint32_t> walk_;  ///< the rays RaySubset::kOnePerEndpointVoxel walks
 };
 
@@ -247,7 +247,7 @@ class ObservationGrid {
   /// Marks the voxels the rays reach; returns how many were new.
   std::uint32_t integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
-  void set_max_ray_cells(int cells) { stamps_ = FrameStamps(FrameStamps::log2_for(cells)); }
+  void set_max_ray_cells(int cells) { marks_log2_ = FrameStamps::log2_for(cells); }
   [[nodiscard]] std::uint64_t observed() const { return observed_; }
   [[nodiscard]] std::uint64_t total() const { return static_cast<std::uint64_t>(dims_.prod()); }
   [[nodiscard]] bool is_observed(const Eigen::Vector3i& cell) const;
@@ -266,7 +266,7 @@ class ObservationGrid {
   double res_ = 0.1;
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<std::uint64_t> bits_;
-  FrameStamps stamps_;
+  int marks_log2_ = 6;  ///< as RollingVoxelMap's
   std::vector<std::uint32_t> walk_;  ///< as RollingVoxelMap's
   std::uint64_t observed_ = 0;
 };
