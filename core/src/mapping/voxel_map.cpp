@@ -12,6 +12,10 @@
 namespace apnav {
 namespace {
 
+// The marks of a frame's voxels (FrameStamps, 2 bits): 0 unvisited, 1 freed, 2 occupied (a hit
+// ended there) and, with RaySubset::kOnePerEndpointVoxel, a ray without a return ended there.
+constexpr std::uint32_t kEndedHere = 3;
+
 // Amanatides & Woo: cells of the segment a -> b (coordinates in cell units) from a's cell up to,
 // not including, b's cell. visit(x, y, z) returns false to stop. Plain ints and floats in the loop:
 // this is the hottest code of the simulator.
@@ -80,7 +84,7 @@ void free_space_with(const RayBundle& rays, const Eigen::Vector3f& offset, float
     if (!coherent) {
       walk(o, e, [&](int x, int y, int z, int) {
         const std::size_t s = marks.slot(x, y, z);
-        if (marks.get(s) == 0) {
+        if (const std::uint32_t m = marks.get(s); m == 0 || m == kEndedHere) {
           marks.set(s, 1);
           on_free(x, y, z);
         }
@@ -108,7 +112,7 @@ void free_space_with(const RayBundle& rays, const Eigen::Vector3f& offset, float
         return true;
       }
       run = 0;
-      if (m == 0) {
+      if (m != 2) {  // unvisited (0, or kEndedHere): free
         marks.set(s, 1);
         on_free(x, y, z);
       }
@@ -118,7 +122,7 @@ void free_space_with(const RayBundle& rays, const Eigen::Vector3f& offset, float
       const Eigen::Vector3i oc = floor_cell(o);
       if (oc != floor_cell(e)) {
         const std::size_t s = marks.slot(oc.x(), oc.y(), oc.z());
-        if (marks.get(s) == 0) {
+        if (const std::uint32_t m = marks.get(s); m == 0 || m == kEndedHere) {
           marks.set(s, 1);
           on_free(oc.x(), oc.y(), oc.z());
         }
@@ -147,51 +151,59 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
     free_space_with(rays, offset, inv_res, merge_run, walk, marks, on_free);
 }
 
-// The rays left to walk with RaySubset::kOnePerEndpointVoxel: the first ray of the frame that ends
-// in each voxel (coordinates as in free_space). The rays a frame sends into one voxel leave a common
-// origin, so their paths lie within a voxel of each other all the way; a surface voxel keeps a hit
-// ray even when a ray without a return (ended at max_range) came first, so the occupied voxels are
-// exactly those of all the rays.
-void first_ray_per_endpoint_voxel(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res,
-                                  FrameStamps& ends, std::vector<std::uint32_t>& walk) {
-  ends.next_frame();
-  const FrameStamps::View v = ends.view();
+// The frame's endpoints, before any free space is walked (so that a voxel both hit and passed
+// through in one frame counts as hit): each hit's voxel is marked 2 in `marks` and handed once to
+// on_hit(cell), which returns false to leave it (outside the map: not marked, the ray still walked).
+// With RaySubset::kOnePerEndpointVoxel `walk` lists the first ray of the frame ending in each voxel:
+// the rays a frame sends into one voxel leave a common origin, so their paths lie within a voxel of
+// each other all the way. A ray without a return marks its end kEndedHere (free space still frees
+// it); a later hit there still makes the voxel occupied and is walked, so the occupied voxels are
+// exactly all the rays'.
+template <class OnHit>
+void mark_endpoints(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, const FrameStamps::View& marks,
+                    RaySubset subset, std::vector<std::uint32_t>& walk, OnHit&& on_hit) {
+  const bool one_per_voxel = subset == RaySubset::kOnePerEndpointVoxel;
   walk.clear();
   // Neighbouring pixels mostly end in the same voxel: the previous ray's voxel is checked first,
   // without a load from the ring (whose lookups miss the cache).
   Eigen::Vector3i last(std::numeric_limits<int>::min(), 0, 0);
   std::uint32_t last_mark = 0;
   for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
+    const bool hit = rays.hit[i] != 0;
+    if (!hit && !one_per_voxel) continue;
     const Eigen::Vector3i c = floor_cell((rays.endpoints[i] - offset) * inv_res);
-    const std::uint32_t want = rays.hit[i] != 0 ? 2u : 1u;  // 2: a hit ended here
-    if (c == last && last_mark >= want) continue;
-    const std::size_t s = v.slot(c.x(), c.y(), c.z());
-    const std::uint32_t mark = v.get(s);
-    last = c;
-    last_mark = std::max(mark, want);
-    if (mark >= want) continue;
-    v.set(s, want);
-    walk.push_back(static_cast<std::uint32_t>(i));
+    if (c == last && (last_mark == 2 || !hit)) continue;  // a ray that ended in this voxel covers it
+    const std::size_t s = marks.slot(c.x(), c.y(), c.z());
+    const std::uint32_t m = marks.get(s);
+    if (hit) {
+      if (m == 2) {  // an earlier hit ended here
+        last = c;
+        last_mark = 2;
+        continue;
+      }
+      if (on_hit(c)) {
+        marks.set(s, 2);
+        last = c;
+        last_mark = 2;
+      }
+    } else {
+      last = c;
+      last_mark = m == 0 ? kEndedHere : m;
+      if (m != 0) continue;
+      marks.set(s, kEndedHere);
+    }
+    if (one_per_voxel) walk.push_back(static_cast<std::uint32_t>(i));
   }
 }
 
-// A frame's marks live only while one map integrates it, so one ring per thread (of each size and
-// use) serves all the maps it steps, and stays in the cache from one env's frame to the next.
-enum class MarkUse { kTraversal, kEndpoints };
-FrameStamps& frame_marks(int log2, MarkUse use) {
-  thread_local std::array<std::array<std::unique_ptr<FrameStamps>, 2>, 9> rings;  // log2: 6 to 8 (log2_for)
-  auto& ring = rings.at(static_cast<std::size_t>(log2))[static_cast<std::size_t>(use)];
+// A frame's marks live only while one map integrates it, so one ring per thread (of each size)
+// serves all the maps it steps, and stays in the cache from one env's frame to the next.
+FrameStamps& frame_marks(int log2) {
+  thread_local std::array<std::unique_ptr<FrameStamps>, 9> rings;  // log2: 6 to 8 (FrameStamps::log2_for)
+  auto& ring = rings.at(static_cast<std::size_t>(log2));
   if (!ring) ring = std::make_unique<FrameStamps>(log2);
+  ring->next_frame();
   return *ring;
-}
-
-// nullptr (all rays) or the list first_ray_per_endpoint_voxel makes in `walk`, with a ring of
-// endpoint marks of 2^log2 per side.
-const std::vector<std::uint32_t>* rays_to_walk(RaySubset subset, const RayBundle& rays, const Eigen::Vector3f& offset,
-                                               float inv_res, int log2, std::vector<std::uint32_t>& walk) {
-  if (subset == RaySubset::kAll) return nullptr;
-  first_ray_per_endpoint_voxel(rays, offset, inv_res, frame_marks(log2, MarkUse::kEndpoints), walk);
-  return &walk;
 }
 }  // namespace
 
@@ -300,18 +312,14 @@ void RollingVoxelMap::update(std::size_t s, bool hit) {
 }
 
 void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
-  FrameStamps& stamps = frame_marks(marks_log2_, MarkUse::kTraversal);
-  stamps.next_frame();
+  FrameStamps& stamps = frame_marks(marks_log2_);
   const float inv = static_cast<float>(1.0 / res_);
-  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, Eigen::Vector3f::Zero(), inv, marks_log2_, walk_);
-  // Surfaces first, so that a voxel both hit and passed through in one frame counts as hit.
-  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
-    if (rays.hit[i] == 0) continue;
-    const Eigen::Vector3i c = floor_cell(rays.endpoints[i] * inv);
-    if (!in_region(c) || stamps.get(c) != 0) continue;
-    stamps.set(c, 2);
+  mark_endpoints(rays, Eigen::Vector3f::Zero(), inv, stamps.view(), subset, walk_, [&](const Eigen::Vector3i& c) {
+    if (!in_region(c)) return false;
     update(slot(c), true);
-  }
+    return true;
+  });
+  const std::vector<std::uint32_t>* walk = subset == RaySubset::kAll ? nullptr : &walk_;
   // Locals, not members, in the loop: a uint8_t store may alias any member, so through `this` the
   // compiler would reload them after every byte stored.
   float* const log_odds = log_odds_.data();
@@ -398,12 +406,10 @@ bool ObservationGrid::is_observed(const Eigen::Vector3i& c) const {
 }
 
 std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
-  FrameStamps& stamps = frame_marks(marks_log2_, MarkUse::kTraversal);
-  stamps.next_frame();
+  FrameStamps& stamps = frame_marks(marks_log2_);
   std::uint32_t fresh = 0;
   const float inv = static_cast<float>(1.0 / res_);
   const Eigen::Vector3f off = origin_.cast<float>();
-  const std::vector<std::uint32_t>* walk = rays_to_walk(subset, rays, off, inv, marks_log2_, walk_);
   auto mark = [&](const Eigen::Vector3i& c) {
     if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return;
     const std::size_t i = (static_cast<std::size_t>(c.x()) * dims_.y() + c.y()) * dims_.z() + c.z();
@@ -413,13 +419,11 @@ std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, R
       ++fresh;
     }
   };
-  for (std::size_t i = 0; i < rays.endpoints.size(); ++i) {
-    if (rays.hit[i] == 0) continue;
-    const Eigen::Vector3i c = floor_cell((rays.endpoints[i] - off) * inv);
-    if (stamps.get(c) != 0) continue;
-    stamps.set(c, 2);
+  mark_endpoints(rays, off, inv, stamps.view(), subset, walk_, [&](const Eigen::Vector3i& c) {
     mark(c);
-  }
+    return true;
+  });
+  const std::vector<std::uint32_t>* walk = subset == RaySubset::kAll ? nullptr : &walk_;
   free_space(rays, off, inv, merge_run, walk, stamps, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
   observed_ += fresh;
   return fresh;
