@@ -264,6 +264,9 @@ int run(int argc, char** argv) {
                   ranks, 128 / ranks, std::max(1, apnav::ThreadPool::hardware_threads() / ranks),
                   apnav::ThreadPool::hardware_threads() / ranks > 1 ? "s" : "", e.steps_per_s, e.collect_s, e.learn_s);
     }
+    const auto o = mpi_rate(2, file, subset_sets, tmp / "run_mpi2_subset");
+    std::printf("data-parallel, -np 2, the same with one_ray_per_endpoint_voxel in both maps: %.0f env steps/s (rank 0: collect "
+                "%.2f s, learn %.2f s per 2048 of its steps)\n", o.steps_per_s, o.collect_s, o.learn_s);
   };
   auto rate_lines = [] {
     const int threads = apnav::ThreadPool::hardware_threads();

@@ -168,8 +168,8 @@ struct RayIntegrationSettings {
       between(1, 16));
     a("one_ray_per_endpoint_voxel", one_ray_per_endpoint_voxel,
       "walk free space along only the first ray of a frame that ends in each voxel (the occupied voxels are those "
-      "of all rays); at the fast setup's 120 x 68 camera ~3.5x faster, ~96 % of the voxels of a frame agree with "
-      "all rays' (docs/MAPPING.md)");
+      "of all rays); at the fast setup's 120 x 68 camera the map integrates ~1.8x as fast and the local grid agrees "
+      "with all rays' in 99.6 % of its cells along a flight (docs/MAPPING.md)");
   }
   [[nodiscard]] std::string validate() const;
   [[nodiscard]] RaySubset ray_subset() const {
