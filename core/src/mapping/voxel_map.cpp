@@ -71,7 +71,7 @@ Eigen::Vector3i floor_cell(const Eigen::Vector3f& g) {
 // The free-space cells of every ray of `rays` (coordinates scaled by inv_res relative to `offset`),
 // exact (origin -> endpoint) or coherent (endpoint -> origin, stopping at a cell marked free this
 // frame). `on_free(cell)` is called for cells not yet marked this frame and must mark them.
-// `subset`, when given, lists the rays to walk (first_ray_per_endpoint_voxel); else all are.
+// `subset`, when given, lists the rays to walk (mark_endpoints); else all are.
 template <class Marks, class OnFree>
 void free_space_with(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, int merge_run,
                      const std::vector<std::uint32_t>* subset, const Marks& marks, OnFree&& on_free) {
