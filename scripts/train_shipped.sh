@@ -28,7 +28,7 @@
 #                           the motion only and whose camera looks off its path) under the campaign's
 #                           rewards with n_t at the authors' scale and no action-std floor,
 #                           time-outs not bootstrapped (runs/paper_protocol_active)
-#   paper_protocol_scratch: not shipped yet: Active+Grid+n_t from nothing under the paper's episode with
+#   paper_protocol_scratch: not shipped (60.2 % at 30 obstacles): Active+Grid+n_t from nothing under the paper's episode with
 #                           the campaign's recipe (motion-only DAgger, its rewards) but n_t at the
 #                           authors' scale, no action-std floor and arrivals bootstrapped
 #                           (runs/paper_protocol_scratch)
