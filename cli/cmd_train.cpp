@@ -59,7 +59,13 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     auto comm = job_communicator();  // under mpirun: data-parallel over the ranks
     req.comm = comm.get();
     auto registry = make_registry(g);
-    Scenario scenario = Scenario::load(o->scenario, o->sets, *registry);
+    // The training config's scenario overrides, then the command line's (which win).
+    std::vector<std::string> files;
+    config::Node scenario_tree = config::load_scenario_tree(o->scenario, {}, &files);
+    const std::string from_config = (o->config.empty() ? std::string("train") : o->config) + ": scenario_overrides:";
+    for (const auto& s : req.settings.scenario_overrides) config::apply_override(scenario_tree, s, from_config);
+    for (const auto& s : o->sets) config::apply_override(scenario_tree, s);
+    Scenario scenario = Scenario::from_tree(scenario_tree, *registry, std::move(files));
     if (scenario.spec().robot.empty()) throw ConfigError(o->scenario + ": robot: no robot URDF given");
     RobotModel robot = RobotModel::load(scenario.spec().robot);
     req.scenario = &scenario;

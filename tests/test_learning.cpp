@@ -767,6 +767,35 @@ TEST(Train, ResumeAfterAKillContinuesTheSameRun) {
   EXPECT_THAT(corrupt.output, HasSubstr("checkpoint_latest.pt: not a policy or checkpoint"));
 }
 
+TEST(Train, TheTrainingConfigsScenarioOverridesComeBeforeTheCommandLines) {
+  apnav::test::TempDir d;
+  const std::string scenario = write_small_task(d).string();
+  const std::string settings = "mode: ppo\nnum_envs: 4\nrollout: 8\nppo: {minibatches: 2, epochs: 1}\n"
+                               "network: {mlp: [16], gru: 8}\n";
+  const fs::path config = d.write("train.yaml", settings + "scenario_overrides: [env.episode_timeout_s=3.5]\n");
+  auto scenario_of = [](const fs::path& run) {
+    std::ifstream in(run / "scenario.yaml");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string common = "train " + scenario + " --config " + config.string() + " --iterations 1 -q --out ";
+  auto r = apnav::test::run_apnav(common + (d.path() / "a").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(scenario_of(d.path() / "a"), HasSubstr("episode_timeout_s: 3.5"));
+  r = apnav::test::run_apnav(common + (d.path() / "b").string() + " --set env.episode_timeout_s=4.5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(scenario_of(d.path() / "b"), HasSubstr("episode_timeout_s: 4.5"));
+  // Bad entries name the training config and the key.
+  const fs::path no_value = d.write("no_value.yaml", settings + "scenario_overrides: [env.episode_timeout_s]\n");
+  r = apnav::test::run_apnav("train " + scenario + " --config " + no_value.string() + " --out " + (d.path() / "c").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("no_value.yaml: scenario_overrides:"), HasSubstr("expected KEY.PATH=VALUE")));
+  const fs::path wrong_type = d.write("wrong_type.yaml", settings + "scenario_overrides: [env.episode_timeout_s=soon]\n");
+  r = apnav::test::run_apnav("train " + scenario + " --config " + wrong_type.string() + " --out " + (d.path() / "e").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, AllOf(HasSubstr("wrong_type.yaml: scenario_overrides:"), HasSubstr("episode_timeout_s")));
+  EXPECT_FALSE(fs::exists(d.path() / "c" / "metrics.csv"));
+}
+
 TEST(Train, ASmallSeededRunImprovesItsSuccessRate) {
   SmallTaskRun t;
   auto& d = t.dir;

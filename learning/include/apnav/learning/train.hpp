@@ -173,6 +173,9 @@ struct TrainSettings {
   NetworkSettings network;
   PpoSettings ppo;
   WarmStartSettings warm_start;
+  /// Scenario values set while training only (applied by `apnav train` before its --set values;
+  /// a TrainRequest's scenario must already hold them): e.g. lighter maps for the collection.
+  std::vector<std::string> scenario_overrides;
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -188,6 +191,9 @@ struct TrainSettings {
     a("network", network, "actor-critic shape");
     a("ppo", ppo, "loss and optimiser settings");
     a("warm_start", warm_start, "imitation of the expert before RL");
+    a("scenario_overrides", scenario_overrides,
+      "scenario values set while training, each KEY.PATH=VALUE as apnav train --set (whose values come after "
+      "them); evaluations read the scenario as it is");
   }
   [[nodiscard]] std::string validate() const {
     if (num_envs % ppo.minibatches != 0)
