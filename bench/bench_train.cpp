@@ -222,7 +222,7 @@ int run(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   const fs::path src = APNAV_SOURCE_DIR;
   fs::path file = src / "configs/variants/active_grid_nt.yaml";
-  bool fast_only = false, mpi_only = false, rates_only = false;
+  bool fast_only = false, mpi_only = false, rates_only = false, paper_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -230,12 +230,14 @@ int run(int argc, char** argv) {
                   "  SCENARIO     scenario to measure (default configs/variants/active_grid_nt.yaml)\n"
                   "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n"
                   "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n"
-                  "  --rates-only the networks' arithmetic rates against the GEMM rate alone\n");
+                  "  --rates-only the networks' arithmetic rates against the GEMM rate alone\n"
+                  "  --paper-only the paper architecture end to end alone, with all rays and one per endpoint voxel\n");
       return 0;
     }
     if (arg == "--fast-only") fast_only = true;
     else if (arg == "--mpi-only") mpi_only = true;
     else if (arg == "--rates-only") rates_only = true;
+    else if (arg == "--paper-only") paper_only = true;
     else if (!arg.empty() && arg[0] == '-') throw std::runtime_error("unknown option '" + arg + "' (see --help)");
     else file = arg;
   }
@@ -382,6 +384,27 @@ int run(int argc, char** argv) {
   const std::string dce_cpu = "encoder={plugin: apnav.encoder.dce, weights: " + (tmp / "dce_cpu/dce_vae.pt").string() + "}";
   const std::string dce_paper = "encoder={plugin: apnav.encoder.dce, weights: " + (tmp / "dce_paper/dce_vae.pt").string() + "}";
   const std::vector<std::string> stride2 = {"mapping.local_map.pixel_stride=2", "mapping.ground_truth.pixel_stride=2"};
+  // The paper's architecture: the 270 x 480 DCE, the 3-D ResNet grid encoder with max-pool, PPO.
+  auto paper_line = [&](const std::vector<std::string>& sets, const char* maps, const char* run) {
+    auto p = s;
+    p.mode = "ppo";
+    p.network.grid_encoder = "resnet3d";
+    p.network.grid_channels = {8, 16, 16};
+    p.network.grid_downsample = "maxpool";
+    auto with_encoder = sets;
+    with_encoder.push_back(dce_paper);
+    const auto e = train_rate(file, with_encoder, reg, robot, p, tmp / run);
+    std::printf("end to end, paper architecture (ppo, DCE 270x480, 3-D ResNet with max-pool, %s): %.0f env steps/s "
+                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+                maps, e.steps_per_s, e.collect_s, e.learn_s);
+  };
+  if (paper_only) {
+    paper_line({}, "pixel stride 1", "run_paper");
+    paper_line({"mapping.local_map.one_ray_per_endpoint_voxel=true", "mapping.ground_truth.one_ray_per_endpoint_voxel=true"},
+               "pixel stride 1, one ray per endpoint voxel", "run_paper_subset");
+    fs::remove_all(tmp);
+    return 0;
+  }
 
   // Stage costs by difference, one core, 32 envs.
   const double physics = env_step_ms(file, {"sensors=~", "encoder=~", "mapping=~", "rewards.proximity=~", "rewards.info_gain=~",
@@ -426,15 +449,8 @@ int run(int argc, char** argv) {
                 e.steps_per_s, e.collect_s, e.learn_s);
   }
   inference(tmp / "run_cpu/policy.pt", cpu_sets, "resnet2d grid 16/32/32, batch 32", large_env);
-  s.mode = "ppo";
-  s.network.grid_encoder = "resnet3d";
-  s.network.grid_channels = {8, 16, 16};
-  s.network.grid_downsample = "maxpool";
-  const auto p = train_rate(file, {dce_paper}, reg, robot, s, tmp / "run_paper");
   rate_lines();
-  std::printf("end to end, paper architecture (ppo, DCE 270x480, 3-D ResNet with max-pool, pixel stride 1): %.0f env steps/s "
-              "(collect %.2f s, learn %.2f s per 2048 steps)\n",
-              p.steps_per_s, p.collect_s, p.learn_s);
+  paper_line({}, "pixel stride 1", "run_paper");
   std::printf("threads: %d (envs and LibTorch together never exceed the cores)\n", apnav::ThreadPool::hardware_threads());
   fs::remove_all(tmp);
   return 0;
