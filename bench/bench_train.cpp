@@ -251,9 +251,11 @@ int run(int argc, char** argv) {
   const std::vector<std::string> fast_sets = {"sensors.depth.width=120", "sensors.depth.height=68",
                                               "mapping.local_map.pixel_stride=1", "mapping.ground_truth.pixel_stride=2",
                                               "mapping.reference_map.pixel_stride=2"};
-  std::vector<std::string> subset_sets = fast_sets;  // free space along one ray per endpoint voxel
-  subset_sets.insert(subset_sets.end(), {"mapping.local_map.one_ray_per_endpoint_voxel=true",
-                                         "mapping.ground_truth.one_ray_per_endpoint_voxel=true"});
+  // Free space along one ray per endpoint voxel in both maps (configs/train/active_grid_nt_fast_one_ray_per_voxel.yaml).
+  const std::vector<std::string> one_ray = {"mapping.local_map.one_ray_per_endpoint_voxel=true",
+                                            "mapping.ground_truth.one_ray_per_endpoint_voxel=true"};
+  std::vector<std::string> subset_sets = fast_sets;
+  subset_sets.insert(subset_sets.end(), one_ray.begin(), one_ray.end());
   auto mpi_lines = [&] {
     if (std::system("command -v mpirun > /dev/null") != 0) {
       std::printf("data-parallel (mpirun): not measured, mpirun not found (openmpi-bin)\n");
@@ -400,8 +402,7 @@ int run(int argc, char** argv) {
   };
   if (paper_only) {
     paper_line({}, "pixel stride 1", "run_paper");
-    paper_line({"mapping.local_map.one_ray_per_endpoint_voxel=true", "mapping.ground_truth.one_ray_per_endpoint_voxel=true"},
-               "pixel stride 1, one ray per endpoint voxel", "run_paper_subset");
+    paper_line(one_ray, "pixel stride 1, one ray per endpoint voxel", "run_paper_subset");
     fs::remove_all(tmp);
     return 0;
   }

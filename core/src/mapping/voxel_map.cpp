@@ -159,9 +159,11 @@ void free_space(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_
 // each other all the way. A ray without a return marks its end kEndedHere (free space still frees
 // it); a later hit there still makes the voxel occupied and is walked, so the occupied voxels are
 // exactly all the rays'.
+// Returns the rays to walk for free_space: nullptr (all of them) or `walk`.
 template <class OnHit>
-void mark_endpoints(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res, const FrameStamps::View& marks,
-                    RaySubset subset, std::vector<std::uint32_t>& walk, OnHit&& on_hit) {
+const std::vector<std::uint32_t>* mark_endpoints(const RayBundle& rays, const Eigen::Vector3f& offset, float inv_res,
+                                                 const FrameStamps::View& marks, RaySubset subset,
+                                                 std::vector<std::uint32_t>& walk, OnHit&& on_hit) {
   const bool one_per_voxel = subset == RaySubset::kOnePerEndpointVoxel;
   walk.clear();
   // Neighbouring pixels mostly end in the same voxel: the previous ray's voxel is checked first,
@@ -194,6 +196,7 @@ void mark_endpoints(const RayBundle& rays, const Eigen::Vector3f& offset, float 
     }
     if (one_per_voxel) walk.push_back(static_cast<std::uint32_t>(i));
   }
+  return one_per_voxel ? &walk : nullptr;
 }
 
 // A frame's marks live only while one map integrates it, so one ring per thread (of each size)
@@ -314,12 +317,11 @@ void RollingVoxelMap::update(std::size_t s, bool hit) {
 void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset subset) {
   FrameStamps& stamps = frame_marks(marks_log2_);
   const float inv = static_cast<float>(1.0 / res_);
-  mark_endpoints(rays, Eigen::Vector3f::Zero(), inv, stamps.view(), subset, walk_, [&](const Eigen::Vector3i& c) {
+  const auto* walk = mark_endpoints(rays, Eigen::Vector3f::Zero(), inv, stamps.view(), subset, walk_, [&](const Eigen::Vector3i& c) {
     if (!in_region(c)) return false;
     update(slot(c), true);
     return true;
   });
-  const std::vector<std::uint32_t>* walk = subset == RaySubset::kAll ? nullptr : &walk_;
   // Locals, not members, in the loop: a uint8_t store may alias any member, so through `this` the
   // compiler would reload them after every byte stored.
   float* const log_odds = log_odds_.data();
@@ -419,11 +421,10 @@ std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, R
       ++fresh;
     }
   };
-  mark_endpoints(rays, off, inv, stamps.view(), subset, walk_, [&](const Eigen::Vector3i& c) {
+  const auto* walk = mark_endpoints(rays, off, inv, stamps.view(), subset, walk_, [&](const Eigen::Vector3i& c) {
     mark(c);
     return true;
   });
-  const std::vector<std::uint32_t>* walk = subset == RaySubset::kAll ? nullptr : &walk_;
   free_space(rays, off, inv, merge_run, walk, stamps, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
   observed_ += fresh;
   return fresh;

@@ -100,17 +100,8 @@ class FrameStamps {
     return (static_cast<std::size_t>(x & mask) << (2 * log2)) | (static_cast<std::size_t>(y & mask) << log2) |
            static_cast<std::size_t>(z & mask);
   }
-  [[nodiscard]] std::size_t slot(int x, int y, int z) const { return slot(x, y, z, log2_, mask_); }
-  /// 0 if unmarked this frame, else the mark (1 free, 2 occupied) set for it.
-  [[nodiscard]] std::uint32_t get(std::size_t slot) const {
-    const std::uint8_t v = stamp_[slot];
-    return (v >> 2) == frame_ ? (v & 3u) : 0u;
-  }
-  void set(std::size_t slot, std::uint32_t mark) { stamp_[slot] = static_cast<std::uint8_t>((frame_ << 2) | mark); }
-  [[nodiscard]] std::uint32_t get(const Eigen::Vector3i& c) const { return get(slot(c.x(), c.y(), c.z())); }
-  void set(const Eigen::Vector3i& c, std::uint32_t mark) { set(slot(c.x(), c.y(), c.z()), mark); }
 
-  /// The marks of the current frame as plain values, for the traversal loop: held in locals, the
+  /// The marks of the current frame, read and set through plain values: held in locals, the
   /// pointer, ring size and frame number are not reloaded after every byte stored (a uint8_t store
   /// may alias any member, so through `this` the compiler must reload them).
   struct View {
@@ -118,6 +109,7 @@ class FrameStamps {
     std::uint32_t frame;
     int log2, mask;
     [[nodiscard]] std::size_t slot(int x, int y, int z) const { return FrameStamps::slot(x, y, z, log2, mask); }
+    /// 0 if unmarked this frame, else the mark set for it.
     [[nodiscard]] std::uint32_t get(std::size_t slot) const {
       const std::uint8_t v = stamp[slot];
       return (v >> 2) == frame ? (v & 3u) : 0u;
@@ -125,7 +117,6 @@ class FrameStamps {
     void set(std::size_t slot, std::uint32_t mark) const { stamp[slot] = static_cast<std::uint8_t>((frame << 2) | mark); }
   };
   [[nodiscard]] View view() { return {stamp_.data(), frame_, log2_, mask_}; }
-  [[nodiscard]] int log2() const { return log2_; }
 
  private:
   int log2_, mask_;
