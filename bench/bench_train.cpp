@@ -1,8 +1,9 @@
 // Training throughput on this machine: where an env step's time goes (physics, render, local map,
 // ground truth, depth encoder, policy inference, learner) and end-to-end env steps/s of `apnav
 // train` for the CPU default and for the paper's architecture, PPO and APPO, in the same run.
-// Run: build/bin/bench_train [SCENARIO] [--fast-only] (default: configs/variants/active_grid_nt.yaml;
-// --fast-only: the fast setup's lines alone, two minutes instead of seven)
+// Run: build/bin/bench_train [SCENARIO] [--fast-only | --mpi-only | --rates-only | --paper-only | --steps-only]
+// (default: configs/variants/active_grid_nt.yaml; --fast-only: the fast setup's lines alone, two
+// minutes instead of seven; --help says what each prints). The MPI lines run the `apnav` beside it.
 #include <malloc.h>
 
 #include <algorithm>
@@ -160,13 +161,20 @@ EndToEnd train_rate(const fs::path& file, const std::vector<std::string>& sets, 
   return e;
 }
 
+/// The `apnav` beside this binary (a copied build measures its own), else the one it was built with.
+std::string apnav_cli() {
+  std::error_code ec;
+  const fs::path beside = fs::read_symlink("/proc/self/exe", ec).parent_path() / "apnav";
+  return !ec && fs::is_regular_file(beside, ec) ? beside.string() : std::string(APNAV_CLI);
+}
+
 /// `mpirun -np RANKS apnav train` of the fast recipe with large batches (128 envs in all, split over
 /// the ranks: the same global batch), 10 iterations; mean over iterations 2-9 from metrics.csv.
 EndToEnd mpi_rate(int ranks, const fs::path& scenario, const std::vector<std::string>& sets, const fs::path& out) {
   fs::remove_all(out);
   std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
-                    "OMPI_MCA_btl_vader_single_copy_mechanism=none mpirun --bind-to none -np " + std::to_string(ranks) + " " APNAV_CLI
-                    " train " + scenario.string() + " --set 'policy=~'";
+                    "OMPI_MCA_btl_vader_single_copy_mechanism=none mpirun --bind-to none -np " + std::to_string(ranks) + " " +
+                    apnav_cli() + " train " + scenario.string() + " --set 'policy=~'";
   for (const auto& x : sets) cmd += " --set " + x;
   cmd += " --config " + std::string(APNAV_SOURCE_DIR) + "/configs/train/active_grid_nt_fast_large_batch.yaml -t num_envs=" +
          std::to_string(128 / ranks) + " -t warm_start.iterations=0 -t checkpoint_every=1000 --iterations 10 -q --out " +
@@ -222,7 +230,7 @@ int run(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   const fs::path src = APNAV_SOURCE_DIR;
   fs::path file = src / "configs/variants/active_grid_nt.yaml";
-  bool fast_only = false, mpi_only = false, rates_only = false, paper_only = false;
+  bool fast_only = false, mpi_only = false, rates_only = false, paper_only = false, steps_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -231,13 +239,15 @@ int run(int argc, char** argv) {
                   "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n"
                   "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n"
                   "  --rates-only the networks' arithmetic rates against the GEMM rate alone\n"
-                  "  --paper-only the paper architecture end to end alone, with all rays and one per endpoint voxel\n");
+                  "  --paper-only the paper architecture end to end alone, with all rays and one per endpoint voxel\n"
+                  "  --steps-only the fast setup's env step costs alone (seconds: for comparing two builds in alternation)\n");
       return 0;
     }
     if (arg == "--fast-only") fast_only = true;
     else if (arg == "--mpi-only") mpi_only = true;
     else if (arg == "--rates-only") rates_only = true;
     else if (arg == "--paper-only") paper_only = true;
+    else if (arg == "--steps-only") steps_only = true;
     else if (!arg.empty() && arg[0] == '-') throw std::runtime_error("unknown option '" + arg + "' (see --help)");
     else file = arg;
   }
@@ -347,13 +357,36 @@ int run(int argc, char** argv) {
     std::printf("heap allocations >= 64 KiB per vectorised step of 32 envs in steady state: env %.1f, policy inference %.1f\n",
                 large_env, static_cast<double>(g_large.load() - before) / 50);
   };
-  if (fast_only) {
-    double large_env = 0;
+  double large_env = 0;
+  auto step_lines = [&](int steps) {
     std::printf("fast setup: camera 120x68, maps stride 1 / 2: env step %.3f ms of one core; as training runs it "
                 "(the authors' map, read by nothing it learns from, left out) %.3f ms\n",
-                env_step_ms(file, fast_sets, reg, robot, 40, &large_env), env_step_ms(file, fast_sets, reg, robot, 40, nullptr, true));
+                env_step_ms(file, fast_sets, reg, robot, steps, &large_env),
+                env_step_ms(file, fast_sets, reg, robot, steps, nullptr, true));
     std::printf("  as training runs it with one_ray_per_endpoint_voxel in both maps %.3f ms\n",
-                env_step_ms(file, subset_sets, reg, robot, 40, nullptr, true));
+                env_step_ms(file, subset_sets, reg, robot, steps, nullptr, true));
+  };
+  if (steps_only) {
+    step_lines(160);  // 5,120 env steps a line: the VM's drift within a line averages out
+    // The same setup stage by stage (each line adds a stage), as training runs it.
+    auto with = [&](std::vector<std::string> extra) {
+      std::vector<std::string> v = subset_sets;
+      v.insert(v.end(), extra.begin(), extra.end());
+      return env_step_ms(file, v, reg, robot, 160, nullptr, true);
+    };
+    const double physics = with({"sensors=~", "encoder=~", "mapping=~", "rewards.proximity=~", "rewards.info_gain=~",
+                                 "observation.grid=false"});
+    const double render = with({"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"});
+    const double local = with({"mapping.ground_truth=~", "rewards.info_gain=~"});
+    const double full = with({});
+    std::printf("  by stage, one ray per endpoint voxel, as training runs it: physics + control + rewards %.3f, + depth render "
+                "and pooled code %.3f (%.3f), + local map and grid %.3f (%.3f), + ground truth and n_t %.3f (%.3f) ms\n",
+                physics, render, render - physics, local, local - render, full, full - local);
+    fs::remove_all(tmp);
+    return 0;
+  }
+  if (fast_only) {
+    step_lines(40);
     fast_end_to_end();
     mpi_lines();
     inference(tmp / "run_fast_lb/policy.pt", fast_sets, "the shipped recipe's network, grid 8/16/16, batch 32", large_env);
@@ -413,7 +446,7 @@ int run(int argc, char** argv) {
   const double render = env_step_ms(file, {"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"}, reg, robot);
   const double local = env_step_ms(file, {"mapping.ground_truth=~", "rewards.info_gain=~"}, reg, robot);
   const double full = env_step_ms(file, {}, reg, robot);
-  double large_env = 0;
+  large_env = 0;
   const double full_s2 = env_step_ms(file, stride2, reg, robot, 40, &large_env);
   std::vector<std::string> dce_sets = stride2;
   dce_sets.push_back(dce_cpu);

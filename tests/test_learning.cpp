@@ -22,6 +22,7 @@
 #include "../learning/src/caching_cpu_allocator.hpp"
 #include "../learning/src/flop_count.hpp"
 #include "../learning/src/policy_file.hpp"
+#include "../learning/src/ppo_learner.hpp"
 #include "../learning/src/ppo_loss.hpp"
 #include "apnav/error.hpp"
 #include "apnav/learning/actor_critic.hpp"
@@ -204,6 +205,26 @@ TEST(RunningNorm, StatisticsEqualThoseOfAllBatchesTogether) {
   auto z = n->forward(torch::tensor({{1000.f, 0.f, -1000.f}}));
   EXPECT_FLOAT_EQ(z[0][0].item<float>(), 5.0f);  // clipped to +-5
   EXPECT_FLOAT_EQ(z[0][2].item<float>(), -5.0f);
+}
+
+TEST(RunningNorm, ByteGridsGetTheStatisticsAndValuesOfTheirFloatCopies) {
+  // Occupancy grids (bytes) take a one-pass path: exact sums per cell, no double copy of the rollout.
+  torch::manual_seed(5);
+  auto grid = torch::randint(0, 3, {300, 1, 3, 3, 3}, torch::kUInt8);
+  grid.select(2, 0).fill_(255);  // a third of the cells at the largest byte, the same in every row
+  grid.narrow(0, 0, 7).select(2, 1).fill_(1);
+  apnav::SingleProcess one;
+  L::RunningNorm bytes(std::vector<std::int64_t>{1, 3, 3, 3}), floats(std::vector<std::int64_t>{1, 3, 3, 3});
+  for (int batch = 0; batch < 2; ++batch) {
+    const auto x = grid.narrow(0, 150 * batch, 150);
+    L::update_normalizer(*bytes, x, one);
+    L::update_normalizer(*floats, x.to(torch::kFloat), one);
+  }
+  EXPECT_TRUE(torch::allclose(bytes->mean, floats->mean, 1e-13, 0));
+  EXPECT_TRUE(torch::allclose(bytes->var, floats->var, 1e-12, 1e-15));
+  // Normalised, the byte path's values are exactly those of the float copy through forward().
+  const auto rows = grid.reshape({300, 27});
+  EXPECT_TRUE(torch::equal(bytes->forward_grid(rows, 3), bytes->forward(grid.to(torch::kFloat))));
 }
 
 TEST(PpoLoss, TermsOnAFixedBatch) {

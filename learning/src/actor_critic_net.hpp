@@ -8,6 +8,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -46,6 +47,30 @@ struct RunningNormImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x) const {
     auto m = mean.to(torch::kFloat), s = torch::sqrt(var.to(torch::kFloat) + eps_);
     return torch::clamp((x - m) / s, -clip_, clip_);
+  }
+  /// forward() of a byte grid [B, side^3] with the statistics' shape 1 x side^3, in one pass: the
+  /// same float operations as forward() on the converted grid, so the same values, without the
+  /// conversion and the three elementwise passes over the minibatch (7 % of the shipped recipe's
+  /// learner). Returns [B, 1, side, side, side] float.
+  torch::Tensor forward_grid(const torch::Tensor& grid, int side) const {
+    const auto m = mean.to(torch::kFloat).contiguous(), s = torch::sqrt(var.to(torch::kFloat) + eps_).contiguous();
+    const auto g = grid.contiguous();
+    const std::int64_t B = g.size(0), n = static_cast<std::int64_t>(side) * side * side;
+    TORCH_CHECK(g.numel() == B * n && m.numel() == n, "forward_grid: a grid of ", n, " cells per row expected");
+    auto out = torch::empty({B, 1, side, side, side});
+    const std::uint8_t* in = g.data_ptr<std::uint8_t>();
+    const float* mp = m.data_ptr<float>();
+    const float* sp = s.data_ptr<float>();
+    float* op = out.data_ptr<float>();
+    const auto lo = static_cast<float>(-clip_), hi = static_cast<float>(clip_);
+    at::parallel_for(0, B, 8, [&](std::int64_t b0, std::int64_t b1) {
+      for (std::int64_t b = b0; b < b1; ++b) {
+        const std::uint8_t* row = in + b * n;
+        float* dst = op + b * n;
+        for (std::int64_t c = 0; c < n; ++c) dst[c] = std::min(std::max((static_cast<float>(row[c]) - mp[c]) / sp[c], lo), hi);
+      }
+    });
+    return out;
   }
   torch::Tensor mean, var, count;
   double clip_, eps_;
@@ -162,9 +187,11 @@ struct ActorCriticNetImpl : torch::nn::Module {
     auto x = state_norm(state);
     if (shape.grid_side > 0) {
       const auto s = shape.grid_side;
-      auto g = grid_norm(grid.to(torch::kFloat).view({-1, 1, s, s, s}));
+      auto g = grid.scalar_type() == torch::kUInt8 ? grid_norm->forward_grid(grid, static_cast<int>(s))
+                                                    : grid_norm(grid.to(torch::kFloat).view({-1, 1, s, s, s}));
       if (shape.planar) {
-        // Grid cells are x-major (x, y, z): z-slices become the channels of an x-y image.
+        // Grid cells are x-major (x, y, z): z-slices become the channels of an x-y image (a view:
+        // its channels are the innermost dimension in memory, the layout the convolutions get).
         g = g.view({-1, s, s, s}).permute({0, 3, 1, 2});
         for (auto& st : stages2d) g = st(g);
       } else {

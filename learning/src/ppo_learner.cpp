@@ -43,7 +43,59 @@ Rollout Rollout::clone() const {
   return map_tensors(*this, [](const Tensor& x, int) { return x.clone(); });
 }
 
+namespace {
+// The statistics of a byte matrix (the occupancy grids: rows x 9,261 voxels), exactly and in one
+// pass: per column the count, sum and sum of squares (integers, exact in doubles up to 2^53, summed
+// over the ranks as they are), then the mean and the biased variance rounded once each from the exact
+// values. The general path converts the whole rollout to doubles first (4,096 x 9,261 cells: 300 MB)
+// and reduced it along its rows: a third of the shipped recipe's learner time
+// (docs/PERFORMANCE.md).
+void update_byte_normalizer(RunningNormImpl& norm, const Tensor& x, Communicator& comm) {
+  const auto bytes = x.reshape({x.size(0), -1}).contiguous();
+  const std::int64_t rows = bytes.size(0), cols = bytes.size(1);
+  const std::uint8_t* data = bytes.data_ptr<std::uint8_t>();
+  // [rows, sum per column, sum of squares per column]; 32-bit partial sums over blocks of rows that
+  // cannot overflow (65,025 rows of 255^2), vectorised across the columns.
+  std::vector<double> buf(static_cast<std::size_t>(1 + 2 * cols), 0.0);
+  buf[0] = static_cast<double>(rows);
+  std::vector<std::uint32_t> sum(static_cast<std::size_t>(cols)), sq(static_cast<std::size_t>(cols));
+  for (std::int64_t r0 = 0; r0 < rows; r0 += 65025) {
+    std::fill(sum.begin(), sum.end(), 0u);
+    std::fill(sq.begin(), sq.end(), 0u);
+    for (std::int64_t r = r0; r < std::min(rows, r0 + 65025); ++r) {
+      const std::uint8_t* row = data + r * cols;
+      for (std::int64_t c = 0; c < cols; ++c) {
+        const std::uint32_t v = row[c];
+        sum[static_cast<std::size_t>(c)] += v;
+        sq[static_cast<std::size_t>(c)] += v * v;
+      }
+    }
+    for (std::int64_t c = 0; c < cols; ++c) {
+      buf[static_cast<std::size_t>(1 + c)] += sum[static_cast<std::size_t>(c)];
+      buf[static_cast<std::size_t>(1 + cols + c)] += sq[static_cast<std::size_t>(c)];
+    }
+  }
+  if (comm.size() > 1) comm.sum(buf.data(), buf.size());
+  const double n = buf[0];
+  auto mean = torch::empty({cols}, torch::kDouble), var = torch::empty({cols}, torch::kDouble);
+  double* m = mean.data_ptr<double>();
+  double* v = var.data_ptr<double>();
+  const auto ni = static_cast<__int128>(n);
+  for (std::int64_t c = 0; c < cols; ++c) {
+    const auto s1 = static_cast<__int128>(buf[static_cast<std::size_t>(1 + c)]);
+    const auto s2 = static_cast<__int128>(buf[static_cast<std::size_t>(1 + cols + c)]);
+    m[c] = static_cast<double>(s1) / n;
+    v[c] = static_cast<double>(ni * s2 - s1 * s1) / (n * n);  // (n S2 - S1^2) / n^2, its numerator exact
+  }
+  norm.merge(n, mean, var);
+}
+}  // namespace
+
 void update_normalizer(RunningNormImpl& norm, const Tensor& x, Communicator& comm) {
+  if (x.scalar_type() == torch::kUInt8) {
+    update_byte_normalizer(norm, x, comm);
+    return;
+  }
   if (comm.size() == 1) {
     norm.update(x);
     return;
