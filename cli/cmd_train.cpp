@@ -26,6 +26,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     bool resume = false;
     int iterations = -1;
     int snapshots = 0;
+    int profile_learn = 0;
     bool quiet = false;
     bool print_settings = false;
   };
@@ -43,6 +44,10 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--snapshots", o->snapshots,
                   "every N iterations keep the policy as RUN/snapshots/policy_<iteration>.pt (for scripts/snapshot_curve.sh)")
       ->check(CLI::Range(0, 100000000));
+  cmd->add_option("--profile-learn", o->profile_learn,
+                  "record LibTorch's operators while iteration N learns into RUN/learner_profile_N.json (Chrome's trace "
+                  "format; scripts/learner_profile.py sums it per operator)")
+      ->check(CLI::Range(1, 100000000));
   cmd->add_flag("-q,--quiet", o->quiet, "no progress line");
   cmd->add_flag("--print-settings", o->print_settings,
                 "print the resolved training settings (defaults, --config and -t applied) as YAML and exit");
@@ -80,6 +85,7 @@ void add_train_command(CLI::App& app, const GlobalOptions& g) {
     req.max_iterations = o->iterations;
     req.progress = !o->quiet;
     req.snapshot_every = o->snapshots;
+    req.profile_learn_iteration = o->profile_learn;
     const auto t0 = std::chrono::steady_clock::now();
     learning::TrainResult r;
     run_on_ranks(*comm, [&] { r = learning::train_policy(req); });

@@ -650,6 +650,22 @@ TEST(Train, SnapshotsKeepThePolicyOfEveryNthIteration) {
   EXPECT_GT(max_weight_difference(snaps / "policy_000000.pt", snaps / "policy_000002.pt"), 1e-4);
 }
 
+TEST(Train, ProfilingALearnIterationWritesItsOperatorTrace) {
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.max_iterations = 2;
+  req.profile_learn_iteration = 2;
+  L::train_policy(req);
+  EXPECT_FALSE(fs::exists(req.out / "learner_profile_000001.json"));
+  const fs::path trace = req.out / "learner_profile_000002.json";
+  ASSERT_TRUE(fs::exists(trace));
+  std::ifstream in(trace);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The learner's own operators: the backward pass of its layers, the optimiser's step.
+  EXPECT_THAT(text, ::testing::HasSubstr("\"ph\": \"X\""));
+  EXPECT_THAT(text, ::testing::HasSubstr("AddmmBackward0"));
+}
+
 TEST(Train, TheActionStdFloorHoldsInCollectionAndLoss) {
   // A fresh network's log-stds are near 0 (std about 1): a floor of 3 lifts every one of them, so
   // the reported entropy is exactly the floor's; without it, it is the network's own.

@@ -1,5 +1,6 @@
 // apnav train: APPO / PPO over the vectorised environment (docs/LEARNING.md).
 #include <fmt/format.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -404,7 +405,12 @@ void Trainer::collect(Rollout& ro, ActorCriticNet& net, int iteration, int versi
 }
 
 void Trainer::learn(Rollout& ro, IterationMetrics& m) {
+  std::unique_ptr<torch::autograd::profiler::RecordProfile> profile;  // writes its file when it ends
+  if (iteration_ == req_.profile_learn_iteration && comm_.is_root())
+    profile = std::make_unique<torch::autograd::profiler::RecordProfile>(
+        (req_.out / fmt::format("learner_profile_{:06d}.json", iteration_)).string());
   const LearnStats l = ppo_->learn(ro, iteration_, critic_only(ro));
+  profile.reset();
   m.policy_loss = l.policy_loss;
   m.value_loss = l.value_loss;
   m.kl = l.kl;

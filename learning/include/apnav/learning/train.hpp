@@ -240,6 +240,10 @@ struct TrainRequest {
   /// so that a learning curve can be measured afterwards on fixed evaluation episodes
   /// (scripts/snapshot_curve.sh). An output option, not a learning setting: a run resumes with any.
   int snapshot_every = 0;
+  /// Record LibTorch's operators during this iteration's learning into
+  /// RUN/learner_profile_<iteration>.json (Chrome's trace format; rank 0; 0: never), for finding
+  /// where the learner's time goes (scripts/learner_profile.py sums it per operator). An output option.
+  int profile_learn_iteration = 0;
   std::function<void(const IterationMetrics&)> on_iteration;
   /// The ranks of a data-parallel run (`mpirun -np K apnav train`; null: this process alone). Every
   /// rank collects with its own envs, episodes and noise; gradients are averaged every minibatch, so
