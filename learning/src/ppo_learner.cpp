@@ -48,7 +48,7 @@ namespace {
 // pass: per column the count, sum and sum of squares (integers, exact in doubles up to 2^53, summed
 // over the ranks as they are), then the mean and the biased variance rounded once each from the exact
 // values. The general path converts the whole rollout to doubles first (4,096 x 9,261 cells: 300 MB)
-// and reduced it along its rows: a third of the shipped recipe's learner time
+// and reduces it along its rows: a third of the shipped recipe's learner time before
 // (docs/PERFORMANCE.md).
 void update_byte_normalizer(RunningNormImpl& norm, const Tensor& x, Communicator& comm) {
   const auto bytes = x.reshape({x.size(0), -1}).contiguous();
