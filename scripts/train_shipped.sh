@@ -32,13 +32,18 @@
 #                           the campaign's recipe (motion-only DAgger, its rewards) but n_t at the
 #                           authors' scale, no action-std floor and arrivals bootstrapped
 #                           (runs/paper_protocol_scratch)
+#   paper_protocol_floor:   not shipped (under way): Active+Grid+n_t from nothing under the paper's
+#                           episode with reference_episode_averaged's recipe (its DAgger, crash penalty,
+#                           rate cap and action-std floor), arrivals bootstrapped, one ray per endpoint
+#                           voxel while training, as two data-parallel ranks (64 envs each: the same
+#                           global batch) to 7,864,320 env steps (runs/paper_protocol_floor)
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=tuned
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -47,12 +52,13 @@ average=()  # snapshot iterations whose mean is the policy (empty: the file $pic
 campaign_rewards=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100
                   --set rewards.info_gain.form=reference --set rewards.info_gain.map=reference
                   --set rewards.info_gain.scale=100)
+launch=()  # the recipes run as one process unless one says otherwise
 train_run() {  # scenario, train config, run directory, then more apnav train arguments
   local scenario=$1 train=$2 run=$3
   shift 3
   local resume=()
   [[ -f $run/checkpoint_latest.pt ]] && resume=(--resume)
-  build/bin/apnav train "$scenario" "${sets[@]}" --config "$train" --out "$run" "${resume[@]}" "$@"
+  "${launch[@]}" build/bin/apnav train "$scenario" "${sets[@]}" --config "$train" --out "$run" "${resume[@]}" "$@"
 }
 bash scripts/build.sh
 case $which in
@@ -113,6 +119,19 @@ case $which in
     run=runs/paper_protocol_scratch model= pick=policy.pt
     set -- -t ppo.lr_max=1.5e-4 -t warm_start.imitate=motion -t ppo.bootstrap=time_limit_and_arrival \
       -t env_steps=1228800 --snapshots 40 "$@" ;;
+  paper_protocol_floor)
+    # reference_episode_averaged's recipe under the paper's own episode (the scenario's: 10 s,
+    # success on arrival), whose arrivals must be bootstrapped (docs/LEARNING.md, "Under the
+    # paper's episode"); the lighter training maps and two ranks for speed (docs/PERFORMANCE.md).
+    sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100)
+    scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_one_ray_per_voxel.yaml
+    run=runs/paper_protocol_floor model= pick=policy.pt
+    command -v mpirun > /dev/null || { echo "train_shipped.sh: $which runs as two MPI ranks: install openmpi-bin" >&2; exit 2; }
+    [[ $(id -u) == 0 ]] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    export OMP_WAIT_POLICY=PASSIVE
+    launch=(mpirun --bind-to none -np 2)
+    set -- -t num_envs=64 -t ppo.lr_max=1.5e-4 -t ppo.min_action_std=0.25 -t ppo.bootstrap=time_limit_and_arrival \
+      -t env_steps=7864320 --snapshots 80 "$@" ;;
   large_batch)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_large_batch.yaml
     run=runs/train_agnt_fast_lb model=models/policy_active_grid_nt_fast_large_batch.pt
