@@ -125,6 +125,27 @@ double env_step_ms(const fs::path& file, const std::vector<std::string>& sets, a
   return ms;
 }
 
+/// The scenario's env step stage by stage, each stage added to the one before: physics, control
+/// and rewards; the depth render and encoder; the local map and grid; the ground truth and n_t.
+struct StageCosts {
+  double physics = 0, render = 0, local = 0, full = 0;
+};
+StageCosts stage_costs(const fs::path& file, const std::vector<std::string>& base, apnav::PluginRegistry& reg,
+                       const apnav::RobotModel& robot, int physics_steps, int steps, bool training) {
+  auto with = [&](std::vector<std::string> extra, int n) {
+    std::vector<std::string> v = base;
+    v.insert(v.end(), extra.begin(), extra.end());
+    return env_step_ms(file, v, reg, robot, n, nullptr, training);
+  };
+  StageCosts c;
+  c.physics = with({"sensors=~", "encoder=~", "mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"},
+                   physics_steps);
+  c.render = with({"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"}, steps);
+  c.local = with({"mapping.ground_truth=~", "rewards.info_gain=~"}, steps);
+  c.full = with({}, steps);
+  return c;
+}
+
 struct EndToEnd {
   double steps_per_s = 0, collect_s = 0, learn_s = 0;
 };
@@ -368,20 +389,11 @@ int run(int argc, char** argv) {
   };
   if (steps_only) {
     step_lines(160);  // 5,120 env steps a line: the VM's drift within a line averages out
-    // The same setup stage by stage (each line adds a stage), as training runs it.
-    auto with = [&](std::vector<std::string> extra) {
-      std::vector<std::string> v = subset_sets;
-      v.insert(v.end(), extra.begin(), extra.end());
-      return env_step_ms(file, v, reg, robot, 160, nullptr, true);
-    };
-    const double physics = with({"sensors=~", "encoder=~", "mapping=~", "rewards.proximity=~", "rewards.info_gain=~",
-                                 "observation.grid=false"});
-    const double render = with({"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"});
-    const double local = with({"mapping.ground_truth=~", "rewards.info_gain=~"});
-    const double full = with({});
+    // The same setup stage by stage, as training runs it.
+    const auto c = stage_costs(file, subset_sets, reg, robot, 160, 160, true);
     std::printf("  by stage, one ray per endpoint voxel, as training runs it: physics + control + rewards %.3f, + depth render "
                 "and pooled code %.3f (%.3f), + local map and grid %.3f (%.3f), + ground truth and n_t %.3f (%.3f) ms\n",
-                physics, render, render - physics, local, local - render, full, full - local);
+                c.physics, c.render, c.render - c.physics, c.local, c.local - c.render, c.full, c.full - c.local);
     fs::remove_all(tmp);
     return 0;
   }
@@ -441,11 +453,7 @@ int run(int argc, char** argv) {
   }
 
   // Stage costs by difference, one core, 32 envs.
-  const double physics = env_step_ms(file, {"sensors=~", "encoder=~", "mapping=~", "rewards.proximity=~", "rewards.info_gain=~",
-                                            "observation.grid=false"}, reg, robot, 200);
-  const double render = env_step_ms(file, {"mapping=~", "rewards.proximity=~", "rewards.info_gain=~", "observation.grid=false"}, reg, robot);
-  const double local = env_step_ms(file, {"mapping.ground_truth=~", "rewards.info_gain=~"}, reg, robot);
-  const double full = env_step_ms(file, {}, reg, robot);
+  const auto [physics, render, local, full] = stage_costs(file, {}, reg, robot, 200, 40, false);
   large_env = 0;
   const double full_s2 = env_step_ms(file, stride2, reg, robot, 40, &large_env);
   std::vector<std::string> dce_sets = stride2;

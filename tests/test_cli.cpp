@@ -190,6 +190,9 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
   r = run_apnav("train " + base + " -t network.critic=asymmetric");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, AllOf(HasSubstr("train.network.critic"), HasSubstr("shared, privileged")));
+  r = run_apnav("train " + base + " --profile-learn 0");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("--profile-learn"));
   r = run_apnav("train " + base + " --resume");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("nothing to resume"));

@@ -661,7 +661,7 @@ TEST(Train, ProfilingALearnIterationWritesItsOperatorTrace) {
   ASSERT_TRUE(fs::exists(trace));
   std::ifstream in(trace);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // The learner's own operators: the backward pass of its layers, the optimiser's step.
+  // Complete-event spans of the learner's operators, its layers' backward pass among them.
   EXPECT_THAT(text, ::testing::HasSubstr("\"ph\": \"X\""));
   EXPECT_THAT(text, ::testing::HasSubstr("AddmmBackward0"));
 }

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace apnav::learning {
@@ -44,8 +45,12 @@ struct RunningNormImpl : torch::nn::Module {
     var.copy_(m2 / tot);
     count.fill_(tot);
   }
+  /// The statistics in float as forward() and forward_grid() apply them: mean, sqrt(var + eps).
+  [[nodiscard]] std::pair<torch::Tensor, torch::Tensor> float_scales() const {
+    return {mean.to(torch::kFloat).contiguous(), torch::sqrt(var.to(torch::kFloat) + eps_).contiguous()};
+  }
   torch::Tensor forward(const torch::Tensor& x) const {
-    auto m = mean.to(torch::kFloat), s = torch::sqrt(var.to(torch::kFloat) + eps_);
+    const auto [m, s] = float_scales();
     return torch::clamp((x - m) / s, -clip_, clip_);
   }
   /// forward() of a byte grid [B, side^3] with the statistics' shape 1 x side^3, in one pass: the
@@ -53,7 +58,7 @@ struct RunningNormImpl : torch::nn::Module {
   /// conversion and the three elementwise passes over the minibatch (7 % of the shipped recipe's
   /// learner). Returns [B, 1, side, side, side] float.
   torch::Tensor forward_grid(const torch::Tensor& grid, int side) const {
-    const auto m = mean.to(torch::kFloat).contiguous(), s = torch::sqrt(var.to(torch::kFloat) + eps_).contiguous();
+    const auto [m, s] = float_scales();
     const auto g = grid.contiguous();
     const std::int64_t B = g.size(0), n = static_cast<std::int64_t>(side) * side * side;
     TORCH_CHECK(g.numel() == B * n && m.numel() == n, "forward_grid: a grid of ", n, " cells per row expected");
