@@ -21,6 +21,7 @@
 #include "../fuzz/policy_input.hpp"
 #include "../learning/src/caching_cpu_allocator.hpp"
 #include "../learning/src/flop_count.hpp"
+#include "../learning/src/max_pool3d.hpp"
 #include "../learning/src/policy_file.hpp"
 #include "../learning/src/ppo_learner.hpp"
 #include "../learning/src/ppo_loss.hpp"
@@ -225,6 +226,39 @@ TEST(RunningNorm, ByteGridsGetTheStatisticsAndValuesOfTheirFloatCopies) {
   // Normalised, the byte path's values are exactly those of the float copy through forward().
   const auto rows = grid.reshape({300, 27});
   EXPECT_TRUE(torch::equal(bytes->forward_grid(rows, 3), bytes->forward(grid.to(torch::kFloat))));
+}
+
+TEST(MaxPool3d, ValuesIndicesAndGradientsAreLibTorchs) {
+  // The three-pass pooling of the paper's 3-D encoder against torch::max_pool3d: ties (small
+  // integers), NaNs, windows of -inf only, odd and even sizes, three kernel settings.
+  torch::manual_seed(11);
+  for (const auto& [k, s, p] : {std::tuple{3, 2, 1}, std::tuple{2, 2, 0}, std::tuple{3, 1, 1}}) {
+    for (const std::vector<std::int64_t>& shape : {std::vector<std::int64_t>{3, 4, 21, 21, 21}, {2, 3, 6, 7, 5}, {1, 2, 2, 3, 4}}) {
+      for (int kind = 0; kind < 3; ++kind) {
+        auto x = kind == 0 ? torch::randn(shape) : torch::randint(0, 3, shape).to(torch::kFloat);
+        if (kind == 2) {  // NaNs here and there, and a corner of -inf
+          auto flat = x.view(-1);
+          flat.index_put_({torch::randint(0, flat.numel(), {flat.numel() / 20})}, NAN);
+          x.narrow(2, 0, 2).narrow(3, 0, 2).narrow(4, 0, 2).fill_(-INFINITY);
+        }
+        SCOPED_TRACE(::testing::Message() << "kernel " << k << " stride " << s << " padding " << p << " shape "
+                                          << x.sizes() << " kind " << kind);
+        const auto [ref, ref_index] = torch::max_pool3d_with_indices(x, k, s, p);
+        const auto [out, index] = L::max_pool3d_with_indices(x, k, s, p);
+        ASSERT_EQ(out.sizes(), ref.sizes());
+        EXPECT_TRUE(torch::equal(torch::isnan(out), torch::isnan(ref)));
+        EXPECT_TRUE(torch::equal(torch::nan_to_num(out, 7.0), torch::nan_to_num(ref, 7.0)));
+        EXPECT_TRUE(torch::equal(index, ref_index));
+        if (kind == 2) continue;
+        const auto a = x.clone().requires_grad_(), b = x.clone().requires_grad_();
+        const auto weights = torch::randn(ref.sizes());
+        (L::max_pool3d(a, k, s, p) * weights).sum().backward();
+        (torch::max_pool3d(b, k, s, p) * weights).sum().backward();
+        EXPECT_TRUE(torch::equal(a.grad(), b.grad()));
+      }
+    }
+  }
+  EXPECT_THROW(L::max_pool3d(torch::zeros({1, 1, 4, 4, 4}), 3, 2, 2), c10::Error);  // padding above kernel / 2
 }
 
 TEST(PpoLoss, TermsOnAFixedBatch) {

@@ -8,6 +8,8 @@
 
 #include <torch/torch.h>
 
+#include "max_pool3d.hpp"
+
 #include <algorithm>
 #include <filesystem>
 #include <string>
@@ -94,7 +96,7 @@ struct ResStage3dImpl : torch::nn::Module {
     }
   }
   torch::Tensor forward(torch::Tensor x) {
-    x = strided_ ? conv(x) : torch::max_pool3d(conv(x), 3, 2, 1);
+    x = strided_ ? conv(x) : max_pool3d(conv(x), 3, 2, 1);  // LibTorch's values, faster (max_pool3d.hpp)
     for (std::size_t b = 0; b < a.size(); ++b) x = x + c[b](torch::elu(a[b](torch::elu(x))));
     return x;
   }
