@@ -49,5 +49,18 @@ int main() {
               1e3 * t_dce / kBatch, 1e3 * t_pool / kBatch, t_dce / t_pool);
   std::printf("dce_encoder_paper_270x480_per_image_batch32_%dthreads: %.3f ms = %.1fx the CPU default\n", threads,
               1e3 * t_paper / kBatch, t_paper / t_dce);
+  // bfloat16 inference (precision: bfloat16), where the CPU runs it natively, against float32 in the same run.
+  if (apnav::learning::cpu_has_bfloat16()) {
+    for (const char* arch : {"cpu", "paper"}) {
+      auto fp32 = apnav::learning::DceEncoder::untrained(arch, 0, threads);
+      auto bf16 = apnav::learning::DceEncoder::untrained(arch, 0, threads, apnav::learning::DcePrecision::kBFloat16);
+      const double t32 = apnav::seconds_per_call([&] { fp32->encode(images.data(), kBatch, latents.data()); });
+      const double t16 = apnav::seconds_per_call([&] { bf16->encode(images.data(), kBatch, latents.data()); });
+      std::printf("dce_encoder_%s_bfloat16_per_image_batch32_%dthreads: %.3f ms vs %.3f ms (float32) = %.2fx faster\n", arch,
+                  threads, 1e3 * t16 / kBatch, 1e3 * t32 / kBatch, t32 / t16);
+    }
+  } else {
+    std::printf("dce_encoder_bfloat16: not measured (this CPU has no AVX-512 BF16)\n");
+  }
   return 0;
 }

@@ -20,6 +20,7 @@
 
 #include "apnav/learning/actor_critic.hpp"
 #include "apnav/learning/dce_dataset.hpp"
+#include "apnav/learning/dce_encoder.hpp"
 #include "apnav/learning/dce_train.hpp"
 #include "apnav/learning/network_rates.hpp"
 #include "apnav/learning/train.hpp"
@@ -260,7 +261,7 @@ int run(int argc, char** argv) {
                   "  --fast-only  the fast setup's lines alone (about two minutes instead of seven)\n"
                   "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n"
                   "  --rates-only the networks' arithmetic rates against the GEMM rate alone\n"
-                  "  --paper-only the paper architecture end to end alone, with all rays and one per endpoint voxel\n"
+                  "  --paper-only the paper architecture end to end alone, with all rays, one per endpoint voxel, and that with the DCE in bfloat16\n"
                   "  --steps-only the fast setup's env step costs alone (seconds: for comparing two builds in alternation)\n");
       return 0;
     }
@@ -438,8 +439,8 @@ int run(int argc, char** argv) {
     p.network.grid_encoder = "resnet3d";
     p.network.grid_channels = {8, 16, 16};
     p.network.grid_downsample = "maxpool";
-    auto with_encoder = sets;
-    with_encoder.push_back(dce_paper);
+    std::vector<std::string> with_encoder{dce_paper};  // first: `sets` may set the encoder's keys
+    with_encoder.insert(with_encoder.end(), sets.begin(), sets.end());
     const auto e = train_rate(file, with_encoder, reg, robot, p, tmp / run);
     std::printf("end to end, paper architecture (ppo, DCE 270x480, 3-D ResNet with max-pool, %s): %.0f env steps/s "
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
@@ -448,6 +449,11 @@ int run(int argc, char** argv) {
   if (paper_only) {
     paper_line({}, "pixel stride 1", "run_paper");
     paper_line(one_ray, "pixel stride 1, one ray per endpoint voxel", "run_paper_subset");
+    if (apnav::learning::cpu_has_bfloat16()) {
+      auto bf16 = one_ray;
+      bf16.push_back("encoder.precision=bfloat16");
+      paper_line(bf16, "pixel stride 1, one ray per endpoint voxel, the DCE in bfloat16", "run_paper_bf16");
+    }
     fs::remove_all(tmp);
     return 0;
   }

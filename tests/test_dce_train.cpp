@@ -135,3 +135,38 @@ TEST(DceEncoder, AnImagesLatentDoesNotDependOnHowManyShareTheCall) {
     EXPECT_EQ(all, one) << architecture;
   }
 }
+
+TEST(DceEncoder, BFloat16LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
+  // The shipped trained encoder (models/dce_cpu_v1.pt) on the corridor's rendered depth images, in
+  // float32 and in bfloat16 (precision: bfloat16): the latents the policy would see.
+  const std::string weights = std::string(APNAV_SOURCE_DIR) + "/models/dce_cpu_v1.pt";
+  auto load = [&](const std::string& precision) {
+    return apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
+                                 {"encoder={plugin: apnav.encoder.dce, weights: \"" + weights + "\", precision: " + precision + "}",
+                                  "env.num_envs=8"},
+                                 apnav::test::builtin_registry());
+  };
+  if (!apnav::learning::cpu_has_bfloat16()) {
+    EXPECT_THAT([&] { load("bfloat16"); }, ::testing::ThrowsMessage<apnav::ConfigError>(HasSubstr("precision: bfloat16 needs")));
+    GTEST_SKIP() << "this CPU has no AVX-512 BF16";
+  }
+  auto fp32 = load("float32"), bf16 = load("bfloat16");
+  apnav::RobotModel robot = apnav::RobotModel::load(fp32.spec().robot);
+  apnav::VecEnv a(fp32, robot), b(bf16, robot);
+  const auto oa = a.observations(), ob = b.observations();
+  ASSERT_EQ(oa.state_dim, ob.state_dim);
+  double largest = 0, worst = 0, sum = 0;
+  int n = 0;
+  for (int e = 0; e < 8; ++e)
+    for (int k = 20; k < 84; ++k) {
+      const double x = oa.state[e * oa.state_dim + k], y = ob.state[e * ob.state_dim + k];
+      largest = std::max(largest, std::abs(x));
+      worst = std::max(worst, std::abs(x - y));
+      sum += std::abs(x - y);
+      ++n;
+    }
+  EXPECT_GT(worst, 0.0);  // bfloat16 did run
+  EXPECT_LT(worst, 0.03 * largest) << "largest |latent| " << largest;
+  EXPECT_LT(sum / n, 0.005 * largest);
+  std::printf("bfloat16 against float32: largest difference %.4g, mean %.4g, largest |latent| %.4g\n", worst, sum / n, largest);
+}

@@ -7,14 +7,22 @@
 
 namespace apnav::learning {
 
+bool cpu_has_bfloat16() { return __builtin_cpu_supports("avx512bf16") != 0; }
+
 struct DceEncoder::Impl {
   std::shared_ptr<VaeNet> vae;
   bool sample = false;
+  bool bfloat16 = false;
+  void set_precision(DcePrecision p) {
+    bfloat16 = p == DcePrecision::kBFloat16;
+    if (bfloat16) vae->to(torch::kBFloat16);
+  }
   torch::Generator gen;
   torch::Tensor pad;  // the last chunk's images (fixed_chunk)
 };
 
-DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads)
+DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads,
+                       DcePrecision precision)
     : impl_(std::make_unique<Impl>()) {
   std::error_code ec;
   if (!std::filesystem::exists(weights, ec)) throw Error(weights.string() + ": DCE weights not found");
@@ -27,17 +35,20 @@ DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::u
                 std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
   impl_->vae->eval();
+  impl_->set_precision(precision);
   impl_->sample = sample;
   impl_->gen = at::detail::createCPUGenerator(seed);
   set_compute_threads(threads);
 }
 
-std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architecture, std::uint64_t seed, int threads) {
+std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architecture, std::uint64_t seed, int threads,
+                                                  DcePrecision precision) {
   torch::manual_seed(seed);
   std::unique_ptr<DceEncoder> e(new DceEncoder());
   e->impl_ = std::make_unique<Impl>();
   e->impl_->vae = make_vae(parse_dce_architecture(architecture), 64);
   e->impl_->vae->eval();
+  e->impl_->set_precision(precision);
   e->impl_->gen = at::detail::createCPUGenerator(seed);
   set_compute_threads(threads);
   return e;
@@ -55,8 +66,10 @@ void DceEncoder::encode(const float* images, int n, float* latents) {
   // In chunks of one size: an image's latent does not depend on how many share the call.
   for (std::int64_t first = 0; first < n; first += kFixedBatch) {
     const std::int64_t rows = std::min<std::int64_t>(kFixedBatch, n - first);
-    auto [mu, logvar] = impl_->vae->encode(fixed_chunk(x, first, impl_->pad));
-    mu = mu.narrow(0, 0, rows);
+    const auto chunk = fixed_chunk(x, first, impl_->pad);
+    auto [mu, logvar] = impl_->vae->encode(impl_->bfloat16 ? chunk.to(torch::kBFloat16) : chunk);
+    mu = mu.narrow(0, 0, rows).to(torch::kFloat);
+    if (impl_->bfloat16) logvar = logvar.to(torch::kFloat);
     auto z = impl_->sample ? mu + torch::exp(0.5 * logvar.narrow(0, 0, rows)) * torch::randn(mu.sizes(), impl_->gen) : mu;
     z = z.contiguous();
     std::copy_n(z.data_ptr<float>(), static_cast<std::size_t>(rows) * dim, latents + static_cast<std::size_t>(first) * dim);

@@ -13,6 +13,7 @@ struct DceEncoderConfig {
   std::string latent = "mean";
   std::uint64_t seed = 0;
   int threads = 0;
+  std::string precision = "float32";
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -20,6 +21,16 @@ struct DceEncoderConfig {
     a("latent", latent, "mean: mu; sample: mu + sigma * eps (the reference)", one_of({"mean", "sample"}));
     a("seed", seed, "seed of the sampled latents");
     a("threads", threads, "LibTorch threads (0: leave LibTorch's default)", between(0, 1024));
+    a("precision", precision,
+      "float32, or bfloat16: the frozen encoder's weights and activations in bfloat16 (needs AVX-512 BF16; "
+      "latents within about 1 % of float32's, docs/PERFORMANCE.md)",
+      one_of({"float32", "bfloat16"}));
+  }
+  std::string validate() const {
+    if (precision == "bfloat16" && !learning::cpu_has_bfloat16())
+      return "precision: bfloat16 needs a CPU with AVX-512 BF16 (this one has none, so oneDNN would emulate it, "
+             "slower than float32); use float32";
+    return {};
   }
 };
 
@@ -27,7 +38,9 @@ class DceEncoderPlugin final : public DepthEncoder {
  public:
   using Config = DceEncoderConfig;
   explicit DceEncoderPlugin(const Config& c)
-      : model_(loading_key("weights", [&] { return learning::DceEncoder(c.weights, c.latent == "sample", c.seed, c.threads); })) {}
+      : model_(loading_key("weights", [&] { return learning::DceEncoder(c.weights, c.latent == "sample", c.seed, c.threads,
+                                                                      c.precision == "bfloat16" ? learning::DcePrecision::kBFloat16
+                                                                                                : learning::DcePrecision::kFloat32); })) {}
 
   int latent_dim() const override { return model_.latent_dim(); }
 

@@ -8,14 +8,23 @@
 
 namespace apnav::learning {
 
+/// The arithmetic of the frozen encoder's inference. bfloat16: weights and activations in bfloat16
+/// (oneDNN's AVX-512 BF16 kernels; 8 bits of mantissa), the latents returned in float.
+enum class DcePrecision { kFloat32, kBFloat16 };
+
+/// Whether this CPU runs bfloat16 convolutions natively (AVX-512 BF16); without it oneDNN emulates them, slower than float.
+[[nodiscard]] bool cpu_has_bfloat16();
+
 class DceEncoder {
  public:
   /// Loads weights written by `apnav dce train` (dce_vae.pt). `sample`: z = mu + sigma * eps, as the
   /// reference does; otherwise mu. Throws apnav::Error naming the file when it is missing or does
   /// not hold this network's weights.
-  DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads);
+  DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads,
+             DcePrecision precision = DcePrecision::kFloat32);
   /// A network with freshly initialised weights (for benchmarks): "cpu" or "paper".
-  static std::unique_ptr<DceEncoder> untrained(const std::string& architecture, std::uint64_t seed, int threads);
+  static std::unique_ptr<DceEncoder> untrained(const std::string& architecture, std::uint64_t seed, int threads,
+                                               DcePrecision precision = DcePrecision::kFloat32);
   ~DceEncoder();
   DceEncoder(const DceEncoder&) = delete;
   DceEncoder& operator=(const DceEncoder&) = delete;
