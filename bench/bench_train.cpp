@@ -322,6 +322,8 @@ int run(int argc, char** argv) {
                 r.dce_paper_latent_scale);
     line("CPU DCE encoder, inference, 32 images (135x240)", r.dce_cpu);
     line("paper 3-D grid encoder + MLP, forward + backward, 512 samples", r.grid3d_train);
+    std::printf("  its first max-pooling (3, stride 2, padding 1) of 512 x 8 x 21^3 with indices: LibTorch %.1f ms, apnav's three passes %.1f ms\n",
+                1e3 * r.max_pool_torch_s, 1e3 * r.max_pool_apnav_s);
   };
   if (rates_only) {
     rate_lines();

@@ -21,6 +21,7 @@
 #include "../fuzz/policy_input.hpp"
 #include "../learning/src/caching_cpu_allocator.hpp"
 #include "../learning/src/flop_count.hpp"
+#include "../learning/src/conv3d_same.hpp"
 #include "../learning/src/max_pool3d.hpp"
 #include "../learning/src/policy_file.hpp"
 #include "../learning/src/ppo_learner.hpp"
@@ -259,6 +260,47 @@ TEST(MaxPool3d, ValuesIndicesAndGradientsAreLibTorchs) {
     }
   }
   EXPECT_THROW(L::max_pool3d(torch::zeros({1, 1, 4, 4, 4}), 3, 2, 2), c10::Error);  // padding above kernel / 2
+}
+
+TEST(Conv3dSame, GradientsAreLibTorchsWithinRounding) {
+  // The 3-D encoder's stride-1 convolutions with apnav's weight gradient for thin inputs: the same
+  // outputs and input gradients as torch::conv3d, the weight and bias gradients within float
+  // rounding; odd sizes, an output count that is not a multiple of the kernel's block of 4, no bias.
+  torch::manual_seed(13);
+  struct Case {
+    std::vector<std::int64_t> x;
+    std::int64_t out;
+    bool bias;
+  };
+  for (const auto& t : {Case{{3, 8, 11, 11, 11}, 8, true}, Case{{2, 3, 4, 6, 7}, 5, true}, Case{{2, 8, 6, 6, 6}, 16, false},
+                        Case{{2, 1, 5, 5, 5}, 8, true}}) {
+    SCOPED_TRACE(::testing::Message() << "x " << torch::IntArrayRef(t.x) << " out " << t.out << " bias " << t.bias);
+    const auto x = torch::randn(t.x);
+    const auto w = torch::randn({t.out, t.x[1], 3, 3, 3}) * 0.2, b = t.bias ? torch::randn({t.out}) : torch::Tensor();
+    auto leaves = [&] {
+      return std::tuple{x.clone().requires_grad_(), w.clone().requires_grad_(), t.bias ? b.clone().requires_grad_() : torch::Tensor()};
+    };
+    auto [x1, w1, b1] = leaves();
+    auto [x2, w2, b2] = leaves();
+    const auto y1 = L::conv3d_same(x1, w1, b1), y2 = torch::conv3d(x2, w2, b2, 1, 1);
+    EXPECT_TRUE(torch::equal(y1, y2));
+    const auto weights = torch::randn(y2.sizes());
+    (y1 * weights).sum().backward();
+    (y2 * weights).sum().backward();
+    EXPECT_TRUE(torch::equal(x1.grad(), x2.grad()));
+    const double scale = w2.grad().abs().max().item<double>();
+    EXPECT_LT((w1.grad() - w2.grad()).abs().max().item<double>(), 1e-5 * scale);
+    if (t.bias) EXPECT_TRUE(torch::allclose(b1.grad(), b2.grad(), 1e-5, 1e-4));
+  }
+  // The samples are added in order: the same gradient on one thread and on two.
+  const auto x = torch::randn({6, 8, 5, 5, 5}), g = torch::randn({6, 8, 5, 5, 5});
+  const int threads = torch::get_num_threads();
+  torch::set_num_threads(1);
+  const auto one = L::conv3d_same_weight_grad(x, g);
+  torch::set_num_threads(2);
+  const auto two = L::conv3d_same_weight_grad(x, g);
+  torch::set_num_threads(threads);
+  EXPECT_TRUE(torch::equal(one, two));
 }
 
 TEST(PpoLoss, TermsOnAFixedBatch) {

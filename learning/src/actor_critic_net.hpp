@@ -8,6 +8,7 @@
 
 #include <torch/torch.h>
 
+#include "conv3d_same.hpp"
 #include "max_pool3d.hpp"
 
 #include <algorithm>
@@ -96,8 +97,11 @@ struct ResStage3dImpl : torch::nn::Module {
     }
   }
   torch::Tensor forward(torch::Tensor x) {
-    x = strided_ ? conv(x) : max_pool3d(conv(x), 3, 2, 1);  // LibTorch's values, faster (max_pool3d.hpp)
-    for (std::size_t b = 0; b < a.size(); ++b) x = x + c[b](torch::elu(a[b](torch::elu(x))));
+    // LibTorch's values, faster: the pooling (max_pool3d.hpp) and the stride-1 convolutions' weight
+    // gradients where the input is thin (conv3d_same.hpp).
+    auto same = [](const torch::nn::Conv3d& m, const torch::Tensor& in) { return conv3d_same(in, m->weight, m->bias); };
+    x = strided_ ? conv(x) : max_pool3d(same(conv, x), 3, 2, 1);
+    for (std::size_t b = 0; b < a.size(); ++b) x = x + same(c[b], torch::elu(same(a[b], torch::elu(x))));
     return x;
   }
   torch::nn::Conv3d conv{nullptr};

@@ -4,6 +4,7 @@
 
 #include "compute_threads.hpp"
 #include "flop_count.hpp"
+#include "max_pool3d.hpp"
 
 namespace apnav::learning {
 
@@ -64,6 +65,9 @@ NetworkRates measure_network_rates(int threads) {
           net->features(state, grid).sum().backward();
         },
         1.5);
+    const auto pooled = torch::randn({kBatch, s.grid_channels[0], s.grid_side, s.grid_side, s.grid_side});
+    r.max_pool_torch_s = seconds_per_call([&] { (void)torch::max_pool3d_with_indices(pooled, 3, 2, 1); }, 1.0);
+    r.max_pool_apnav_s = seconds_per_call([&] { (void)max_pool3d_with_indices(pooled, 3, 2, 1); }, 1.0);
   }
   return r;
 }

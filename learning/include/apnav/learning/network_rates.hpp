@@ -19,6 +19,9 @@ struct NetworkRates {
   ArithmeticRate grid3d_train;    ///< the paper's 3-D ResNet grid encoder and MLP (8/16/16, max-pool):
                                   ///< forward and backward of one minibatch of 512 samples
   double dce_paper_gflop_per_image = 0, grid3d_gflop_per_sample = 0;  ///< forward, exact
+  /// The 3-D encoder's first max-pooling (3, stride 2, padding 1) of 512 x 8 x 21^3 with indices, s
+  /// per call: LibTorch's max_pool3d and apnav's three passes (learning/src/max_pool3d.hpp).
+  double max_pool_torch_s = 0, max_pool_apnav_s = 0;
 };
 
 /// Measures them on `threads` LibTorch threads (untrained weights: the cost does not depend on them).
