@@ -32,11 +32,13 @@
 #                           the campaign's recipe (motion-only DAgger, its rewards) but n_t at the
 #                           authors' scale, no action-std floor and arrivals bootstrapped
 #                           (runs/paper_protocol_scratch)
-#   paper_protocol_floor:   not shipped (under way): Active+Grid+n_t from nothing under the paper's
-#                           episode with reference_episode_averaged's recipe (its DAgger, crash penalty,
-#                           rate cap and action-std floor), arrivals bootstrapped, one ray per endpoint
-#                           voxel while training, as two data-parallel ranks (64 envs each: the same
-#                           global batch) to 7,864,320 env steps (runs/paper_protocol_floor)
+#   paper_protocol_floor:   models/policy_active_grid_nt_fast_paper_protocol.pt (for
+#                           configs/shipped/active_grid_nt_fast_paper_protocol.yaml): Active+Grid+n_t
+#                           from nothing under the paper's episode with reference_episode_averaged's
+#                           recipe (its DAgger, crash penalty, rate cap and action-std floor), arrivals
+#                           bootstrapped, one ray per endpoint voxel while training, as two data-parallel
+#                           ranks (64 envs each: the same global batch) to 7,864,320 env steps
+#                           (runs/paper_protocol_floor); the mean of its snapshots 1280-1920
 #   large_batch:            models/policy_active_grid_nt_fast_large_batch.pt, the previous one (runs/train_agnt_fast_lb)
 #   fast:                   models/policy_active_grid_nt_fast.pt, the one before (runs/train_agnt_fast)
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
@@ -125,7 +127,8 @@ case $which in
     # paper's episode"); the lighter training maps and two ranks for speed (docs/PERFORMANCE.md).
     sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_one_ray_per_voxel.yaml
-    run=runs/paper_protocol_floor model= pick=policy.pt
+    run=runs/paper_protocol_floor model=models/policy_active_grid_nt_fast_paper_protocol.pt
+    average=(1280 1360 1440 1520 1600 1680 1760 1840 1920)  # the plateau of its curve (docs/LEARNING.md)
     command -v mpirun > /dev/null || { echo "train_shipped.sh: $which runs as two MPI ranks: install openmpi-bin" >&2; exit 2; }
     [[ $(id -u) == 0 ]] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     export OMP_WAIT_POLICY=PASSIVE

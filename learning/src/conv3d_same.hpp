@@ -1,7 +1,7 @@
 // The 3-D encoder's 3^3 convolutions with stride 1 and padding 1, whose weight gradient apnav
 // computes itself where the input has few channels. oneDNN 2.6 (LibTorch 1.13) has no direct kernel
 // for the weight gradient of an 8-channel input and falls back to its GEMM convolution, at about a
-// quarter of its forward pass's rate: 42 % of the paper architecture's learner (docs/PERFORMANCE.md).
+// quarter of its forward pass's rate: about a third of the paper architecture's learner (docs/PERFORMANCE.md).
 // Forward and input gradient stay LibTorch's (the same values); the weight gradient is the same sum
 // in another order (within float rounding, not bit for bit).
 #pragma once
