@@ -68,9 +68,9 @@ void DceEncoder::encode(const float* images, int n, float* latents) {
     const std::int64_t rows = std::min<std::int64_t>(kFixedBatch, n - first);
     const auto chunk = fixed_chunk(x, first, impl_->pad);
     auto [mu, logvar] = impl_->vae->encode(impl_->bfloat16 ? chunk.to(torch::kBFloat16) : chunk);
-    mu = mu.narrow(0, 0, rows).to(torch::kFloat);
-    if (impl_->bfloat16) logvar = logvar.to(torch::kFloat);
-    auto z = impl_->sample ? mu + torch::exp(0.5 * logvar.narrow(0, 0, rows)) * torch::randn(mu.sizes(), impl_->gen) : mu;
+    mu = mu.narrow(0, 0, rows).to(torch::kFloat);  // no copy in float32
+    auto z = impl_->sample ? mu + torch::exp(0.5 * logvar.narrow(0, 0, rows).to(torch::kFloat)) * torch::randn(mu.sizes(), impl_->gen)
+                           : mu;
     z = z.contiguous();
     std::copy_n(z.data_ptr<float>(), static_cast<std::size_t>(rows) * dim, latents + static_cast<std::size_t>(first) * dim);
   }

@@ -50,13 +50,13 @@ __attribute__((target_clones("avx2", "default"))) void max_of_rows(const float* 
 struct PlaneScratch {
   std::vector<std::int32_t> cell_index;   // 0, 1, ... : the input's own flat indices
   std::vector<float> d, h;                // after the d pass [OD][H][W], after the h pass [OD][OH][W]
-  std::vector<std::int32_t> d_index, h_index, out_index;
+  std::vector<std::int32_t> d_index, h_index;
 };
 
 // The d pass (rows of H * W), the h pass (rows of W within each od), then the w pass along the
 // contiguous axis, on the smallest of the three arrays.
 void pool_plane(const float* in, int D, int H, int W, int OD, int OH, int OW, int kernel, int stride, int padding,
-                PlaneScratch& s, float* out) {
+                PlaneScratch& s, float* out, std::int64_t* out_index) {
   const int slab = H * W;
   for (int od = 0; od < OD; ++od)
     max_of_rows(in, s.cell_index.data(), window(od, D, kernel, stride, padding), slab,
@@ -80,7 +80,7 @@ void pool_plane(const float* in, int D, int H, int W, int OD, int OH, int OW, in
           bi = row_index[c];
         }
       out[static_cast<std::ptrdiff_t>(r) * OW + o] = b;
-      s.out_index[static_cast<std::ptrdiff_t>(r) * OW + o] = bi;
+      out_index[static_cast<std::ptrdiff_t>(r) * OW + o] = bi;
     }
   }
 }
@@ -88,7 +88,7 @@ void pool_plane(const float* in, int D, int H, int W, int OD, int OH, int OW, in
 // A plane with a NaN: LibTorch's own scan (a NaN replaces the running maximum, so the last NaN of
 // a window wins, which the order above does not express).
 void pool_plane_with_nan(const float* in, int D, int H, int W, int OD, int OH, int OW, int kernel, int stride,
-                         int padding, float* out, std::int32_t* out_index) {
+                         int padding, float* out, std::int64_t* out_index) {
   for (int od = 0; od < OD; ++od)
     for (int oh = 0; oh < OH; ++oh)
       for (int ow = 0; ow < OW; ++ow) {
@@ -159,17 +159,16 @@ std::pair<torch::Tensor, torch::Tensor> max_pool3d_with_indices(const torch::Ten
     s.d_index.resize(s.d.size());
     s.h.resize(static_cast<std::size_t>(OD) * OH * W);
     s.h_index.resize(s.h.size());
-    s.out_index.resize(static_cast<std::size_t>(out_plane));
     for (std::int64_t plane = first; plane < last; ++plane) {
       const float* in_p = src + plane * in_plane;
       float* out_p = dst + plane * out_plane;
+      std::int64_t* index_p = dst_index + plane * out_plane;
       bool nan = false;
       for (std::int64_t i = 0; i < in_plane; ++i) nan |= in_p[i] != in_p[i];
       if (nan)
-        pool_plane_with_nan(in_p, D, H, W, OD, OH, OW, kernel, stride, padding, out_p, s.out_index.data());
+        pool_plane_with_nan(in_p, D, H, W, OD, OH, OW, kernel, stride, padding, out_p, index_p);
       else
-        pool_plane(in_p, D, H, W, OD, OH, OW, kernel, stride, padding, s, out_p);
-      std::copy(s.out_index.begin(), s.out_index.end(), dst_index + plane * out_plane);
+        pool_plane(in_p, D, H, W, OD, OH, OW, kernel, stride, padding, s, out_p, index_p);
     }
   });
   return {out, index};

@@ -1,9 +1,9 @@
 // 3-D max-pooling (cubic kernel, stride and padding; no dilation, floor mode) as three 1-D passes,
 // with LibTorch's own backward. LibTorch 1.13's CPU max_pool3d scans the whole k^3 window of every
 // output in scalar code: 22 % of the paper architecture's learner (docs/PERFORMANCE.md). The passes
-// (along w, then h, then d) pick what LibTorch picks: the first maximum in (d, h, w) order, the
-// last NaN where there is one, the window's first cell where all are -inf; so the values and the
-// indices are LibTorch's exactly, and the gradient is its max_pool3d_with_indices_backward of them.
+// (along d, then h, then w) pick what LibTorch picks: the largest value and among equal ones the
+// smallest index (so the window's first cell where all are -inf); planes with a NaN take LibTorch's
+// scan (the last NaN wins). So the values and the indices are LibTorch's exactly, and the gradient is its max_pool3d_with_indices_backward of them.
 #pragma once
 
 #include <torch/torch.h>

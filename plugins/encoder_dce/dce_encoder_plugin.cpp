@@ -23,7 +23,7 @@ struct DceEncoderConfig {
     a("threads", threads, "LibTorch threads (0: leave LibTorch's default)", between(0, 1024));
     a("precision", precision,
       "float32, or bfloat16: the frozen encoder's weights and activations in bfloat16 (needs AVX-512 BF16; "
-      "latents within about 1 % of float32's, docs/PERFORMANCE.md)",
+      "latents within about 1 % of float32's, docs/DCE.md)",
       one_of({"float32", "bfloat16"}));
   }
   std::string validate() const {
