@@ -82,7 +82,7 @@ PY
 run "URDF 207,000 links" error "$apnav" check "$d/links.urdf"
 
 # Policy files: 64 bytes flipped inside a tensor; a truncated file.
-policy=$PWD/models/policy_active_grid_nt_fast_tuned.pt
+policy=$PWD/models/policy_active_grid_nt_fast_paper_protocol.pt
 python3 - "$policy" "$d/flipped.pt" <<'PY'
 import sys
 data = bytearray(open(sys.argv[1], "rb").read())

@@ -9,8 +9,9 @@ rm -rf runs/main
 #    128 episodes at 30 obstacles, under the episode they were trained for (15.1 s, success judged at
 #    its end): success, crash, both exploration measures, where the camera looks.
 build/bin/apnav eval --scenarios static,active_grid_nt --obstacles 30 --episodes 128 --seed 0 --out runs/main/headline
-# 2. The shipped policy (models/policy_active_grid_nt_fast_tuned.pt, Active+Grid+n_t) on the default
-#    scenario, the paper's 30-obstacle corridor and episode (10 s, success on arrival), and on the same
+# 2. The shipped policy (models/policy_active_grid_nt_fast_paper_protocol.pt, Active+Grid+n_t, trained
+#    under the paper's protocol) on the default scenario, the paper's 30-obstacle corridor and episode
+#    (10 s, success on arrival), and on the same
 #    episodes under the reference implementation's 15.1 s episode with the policy trained for it
 #    (models/policy_active_grid_nt_fast_reference_episode_averaged.pt).
 build/bin/apnav eval --scenarios configs/shipped/active_grid_nt_fast.yaml,configs/shipped/active_grid_nt_fast_reference_episode.yaml \
