@@ -322,23 +322,31 @@ void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset 
     update(slot(c), true);
     return true;
   });
-  // Locals, not members, in the loop: a uint8_t store may alias any member, so through `this` the
-  // compiler would reload them after every byte stored.
-  float* const log_odds = log_odds_.data();
-  std::uint8_t* const state = state_.data();
+  // The walk only lists the freed voxels' slots; their log-odds are updated after it, in a loop
+  // whose iterations do not depend on each other, so the CPU overlaps their cache misses (the
+  // walk's branches kept it from running ahead: the load of a voxel's log-odds was 16 % of the map's
+  // cycles under perf). The same updates: a frame frees each voxel once and never one it hit.
   const Eigen::Vector3i lo = lo_;
   const int side = side_, mask = mask_, log2 = log2_;
+  freed_.clear();
   free_space(rays, Eigen::Vector3f::Zero(), inv, merge_run, walk, stamps, [&](int x, int y, int z) {
     if (static_cast<unsigned>(x - lo.x()) >= static_cast<unsigned>(side) ||
         static_cast<unsigned>(y - lo.y()) >= static_cast<unsigned>(side) ||
         static_cast<unsigned>(z - lo.z()) >= static_cast<unsigned>(side))
       return;
-    const std::size_t s = (static_cast<std::size_t>(x & mask) << (2 * log2)) |
-                          (static_cast<std::size_t>(y & mask) << log2) | static_cast<std::size_t>(z & mask);
+    freed_.push_back(static_cast<std::uint32_t>((static_cast<std::size_t>(x & mask) << (2 * log2)) |
+                                                (static_cast<std::size_t>(y & mask) << log2) |
+                                                static_cast<std::size_t>(z & mask)));
+  });
+  // Locals, not members, in the loop: a uint8_t store may alias any member, so through `this` the
+  // compiler would reload them after every byte stored.
+  float* const log_odds = log_odds_.data();
+  std::uint8_t* const state = state_.data();
+  for (const std::uint32_t s : freed_) {
     const float l = std::max(log_odds[s] + kMiss, kMin);  // a miss only lowers: no upper clamp needed
     log_odds[s] = l;
     state[s] = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
-  });
+  }
 }
 
 void RollingVoxelMap::extract_yaw_aligned(const Vec3& p, double yaw, LocalGrid& out) const {

@@ -229,6 +229,7 @@ class RollingVoxelMap {
   std::vector<float> log_odds_;
   int marks_log2_ = 6;  ///< the size of the ring of per-frame marks its rays need (one ring per thread)
   std::vector<std::uint32_t> walk_;  ///< the rays RaySubset::kOnePerEndpointVoxel walks
+  std::vector<std::uint32_t> freed_;  ///< the slots a frame frees, updated after its walk
 };
 
 class ObservationGrid {
