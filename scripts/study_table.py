@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Prints the camera study's table (docs/LEARNING.md) from the runs' evaluations, so every figure in
 it comes from a file a rerun writes: summary.json of each evaluation and metrics.csv of each run.
-  scripts/study_table.py ARM[=LABEL] ...   (ARM: runs/ws_ARM and runs/ws_ARM_eval; ratios to the first)
+  scripts/study_table.py ARM[=LABEL] ...   (ratios to the first)
+ARM: a camera-study arm (runs/ws_ARM, evaluated in runs/ws_ARM_eval) or a run directory with a "/"
+in its name (RUN, evaluated in RUN_eval); each evaluation's first cell is read.
 """
 import csv
 import json
@@ -19,14 +21,15 @@ def main(args):
     rows, base = [], None
     for a in args:
         arm, _, label = a.partition("=")
+        run = arm.rstrip("/") if "/" in arm else f"runs/ws_{arm}"
         try:
-            cell = json.load(open(f"runs/ws_{arm}_eval/summary.json"))["cells"][0]
+            cell = json.load(open(f"{run}_eval/summary.json"))["cells"][0]
         except (OSError, KeyError, IndexError, ValueError) as e:
-            print(f"study_table.py: runs/ws_{arm}_eval/summary.json: {e}", file=sys.stderr)
+            print(f"study_table.py: {run}_eval/summary.json: {e}", file=sys.stderr)
             return 1
         wall = ""
         try:
-            with open(f"runs/ws_{arm}/metrics.csv") as f:
+            with open(f"{run}/metrics.csv") as f:
                 last = list(csv.DictReader(f))[-1]
                 wall = f"{float(last['wall_s']):,.0f} s ({int(last['iteration'])} it.)"
         except (OSError, IndexError, KeyError, ValueError):
@@ -34,7 +37,7 @@ def main(args):
         # Exploration of the successful episodes alone: a crash ends an episode early, so the mean over
         # all episodes mixes how well a policy looks with how long it lives.
         try:
-            with open(f"runs/ws_{arm}_eval/episodes.csv") as f:
+            with open(f"{run}_eval/episodes.csv") as f:
                 won = [float(r["explored_fraction_reference"]) for r in csv.DictReader(f) if r["outcome"] == "success"]
             won_text = pct(sum(won) / len(won)) if won else "–"
         except (OSError, KeyError, ValueError):

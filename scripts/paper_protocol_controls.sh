@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Issue 20's controls at the shipped policy's full recipe and budget, under the paper's protocol:
+# Static (camera fixed, no grid, no n_t) and Active+Grid (no n_t) trained exactly as the shipped
+# Active+Grid+n_t (`scripts/train_shipped.sh paper_protocol_floor_static|_active_grid`, each the mean
+# of its snapshots 1280-1920 as the shipped policy is), all three evaluated on the same 1,000 fresh
+# episodes at 30 obstacles (seed 0), then the table of docs/LEARNING.md (scripts/study_table.py).
+# Resumable: finished trainings and evaluations are skipped. Hours: each training is ~2.7 h.
+#   scripts/paper_protocol_controls.sh [static] [active_grid]     (default: both)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+controls=("$@")
+(( ${#controls[@]} )) || controls=(static active_grid)
+evaluate() {  # scenario, policy file or '' (the scenario's own), output directory
+  local resume=() policy=()
+  [[ -f $3/eval.json ]] && resume=(--resume)
+  [[ -n $2 ]] && policy=(--set "policy={plugin: apnav.policy.actor_critic, model: $PWD/$2}")
+  build/bin/apnav eval --scenarios "$1" "${policy[@]}" --obstacles 30 --episodes 1000 --seed 0 --no-progress \
+    --out "$3" "${resume[@]}"
+}
+bash scripts/build.sh > /dev/null
+rows=()
+for c in "${controls[@]}"; do
+  case $c in
+    static) label=Static ;;
+    active_grid) label=Active+Grid ;;
+    *) echo "paper_protocol_controls.sh: unknown control '$c' (static or active_grid)" >&2; exit 2 ;;
+  esac
+  run=runs/paper_protocol_floor_$c
+  [[ -f $run/policy_averaged.pt ]] || bash scripts/train_shipped.sh "paper_protocol_floor_$c"
+  evaluate "configs/fast/$c.yaml" "$run/policy_averaged.pt" "${run}_eval"
+  rows+=("$run=$label")
+done
+rows+=(runs/paper_protocol_floor=Active+Grid+n_t)
+evaluate configs/shipped/active_grid_nt_fast.yaml "" runs/paper_protocol_floor_eval
+python3 scripts/study_table.py "${rows[@]}"
