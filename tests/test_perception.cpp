@@ -291,6 +291,27 @@ TEST(Mapping, OccupiedNeedsRepeatedMissesToClear) {
   EXPECT_EQ(map.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kFree);
 }
 
+// OctoMap's rule for one frame: every voxel it touches takes one update. Five rays of one frame share
+// the voxels near their origin; those take a single miss, however many rays cross them.
+TEST(Mapping, AFrameLowersAVoxelCrossedByManyRaysOnce) {
+  for (int merge_run : {0, 8}) {
+    apnav::RollingVoxelMap map(0.1, 6);
+    apnav::RayBundle r;
+    r.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
+    for (int k = 0; k < 5; ++k) {
+      r.endpoints.emplace_back(2.05f, 0.05f + 0.02f * static_cast<float>(k), 0.05f);
+      r.hit.push_back(k % 2);
+    }
+    map.integrate(r, merge_run);
+    const Eigen::Vector3i shared(5, 0, 0);  // (0.55, 0.05, 0.05): on every ray's path
+    EXPECT_FLOAT_EQ(map.log_odds(shared), apnav::RollingVoxelMap::kMiss) << merge_run;
+    EXPECT_EQ(map.state(shared), LocalGrid::kFree) << merge_run;
+    EXPECT_FLOAT_EQ(map.log_odds(Eigen::Vector3i(20, 0, 0)), apnav::RollingVoxelMap::kHit) << merge_run;
+    map.integrate(r, merge_run);  // the next frame: one more miss
+    EXPECT_FLOAT_EQ(map.log_odds(shared), 2 * apnav::RollingVoxelMap::kMiss) << merge_run;
+  }
+}
+
 // Two rays from one origin into one voxel (1.05, 0.05, 0.05) by different paths: the first, along
 // y = 0.05, and the second, tilted so it crosses into y < 0 near the origin (-0.1 m at x = -0.45).
 apnav::RayBundle two_rays_into_one_voxel(bool first_hits, bool second_hits) {
