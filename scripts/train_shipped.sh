@@ -2,7 +2,8 @@
 # Reproduces a shipped policy (models/MANIFEST.md), resumable: run this script again after an
 # interruption. Copies the run's policy to models/. Extra arguments go to `apnav train`
 # (e.g. --iterations 113).
-#   (no argument) or tuned: models/policy_active_grid_nt_fast_tuned.pt, the shipped policy, in two
+#   tuned:                  models/policy_active_grid_nt_fast_tuned.pt, the previous shipped policy
+#                           (configs/shipped/active_grid_nt_fast_tuned.yaml), in two
 #                           stages: runs/train_agnt_prox_ref (the large-batch recipe with the
 #                           reference's proximity override) to 1,204,224 env steps, then
 #                           runs/tune_prox_ref_lowlr from its last checkpoint (--init) with the
@@ -32,8 +33,8 @@
 #                           the campaign's recipe (motion-only DAgger, its rewards) but n_t at the
 #                           authors' scale, no action-std floor and arrivals bootstrapped
 #                           (runs/paper_protocol_scratch)
-#   paper_protocol_floor:   models/policy_active_grid_nt_fast_paper_protocol.pt (for
-#                           configs/shipped/active_grid_nt_fast_paper_protocol.yaml): Active+Grid+n_t
+#   paper_protocol_floor (or no argument): models/policy_active_grid_nt_fast_paper_protocol.pt, the shipped policy (for
+#                           configs/shipped/active_grid_nt_fast.yaml, the main job): Active+Grid+n_t
 #                           from nothing under the paper's episode with reference_episode_averaged's
 #                           recipe (its DAgger, crash penalty, rate cap and action-std floor), arrivals
 #                           bootstrapped, one ray per endpoint voxel while training, as two data-parallel
@@ -49,7 +50,7 @@
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-which=tuned
+which=paper_protocol_floor
 if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
