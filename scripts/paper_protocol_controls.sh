@@ -4,8 +4,10 @@
 # Active+Grid+n_t (`scripts/train_shipped.sh paper_protocol_floor_static|_active_grid`, each the mean
 # of its snapshots 1280-1920 as the shipped policy is), all three evaluated on the same 1,000 fresh
 # episodes at 30 obstacles (seed 0), then the table of docs/LEARNING.md (scripts/study_table.py).
-# Resumable: finished trainings and evaluations are skipped. Hours: each training is ~2.7 h.
-#   scripts/paper_protocol_controls.sh [static] [active_grid]     (default: both)
+# `motion` adds the shipped recipe with the warm start imitating the motion outputs only
+# (`train_shipped.sh paper_protocol_floor_motion`: the camera is left to RL).
+# Resumable: finished trainings and evaluations are skipped. Hours: each training is ~1.5-2.7 h.
+#   scripts/paper_protocol_controls.sh [static] [active_grid] [motion]     (default: static active_grid)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 controls=("$@")
@@ -20,14 +22,16 @@ evaluate() {  # scenario, policy file or '' (the scenario's own), output directo
 bash scripts/build.sh > /dev/null
 rows=()
 for c in "${controls[@]}"; do
+  scenario=configs/fast/$c.yaml
   case $c in
     static) label=Static ;;
     active_grid) label=Active+Grid ;;
-    *) echo "paper_protocol_controls.sh: unknown control '$c' (static or active_grid)" >&2; exit 2 ;;
+    motion) label="Active+Grid+n_t, motion-only warm start" scenario=configs/shipped/active_grid_nt_fast.yaml ;;
+    *) echo "paper_protocol_controls.sh: unknown control '$c' (static, active_grid or motion)" >&2; exit 2 ;;
   esac
   run=runs/paper_protocol_floor_$c
   [[ -f $run/policy_averaged.pt ]] || bash scripts/train_shipped.sh "paper_protocol_floor_$c"
-  evaluate "configs/fast/$c.yaml" "$run/policy_averaged.pt" "${run}_eval"
+  evaluate "$scenario" "$run/policy_averaged.pt" "${run}_eval"
   rows+=("$run=$label")
 done
 rows+=(runs/paper_protocol_floor=Active+Grid+n_t)

@@ -40,6 +40,9 @@
 #                           bootstrapped, one ray per endpoint voxel while training, as two data-parallel
 #                           ranks (64 envs each: the same global batch) to 7,864,320 env steps
 #                           (runs/paper_protocol_floor); the mean of its snapshots 1280-1920
+#   paper_protocol_floor_motion: not shipped: paper_protocol_floor with the warm start imitating the
+#                           motion outputs only (the camera's left to RL; issue 20 item 3 at the full budget)
+#                           (runs/paper_protocol_floor_motion)
 #   paper_protocol_floor_static, paper_protocol_floor_active_grid: not shipped: issue 20's controls,
 #                           paper_protocol_floor's recipe, budget, ranks and snapshot mean for the
 #                           Static variant (camera fixed, no grid, no n_t: configs/fast/static.yaml)
@@ -51,7 +54,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=paper_protocol_floor
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -127,7 +130,7 @@ case $which in
     run=runs/paper_protocol_scratch model= pick=policy.pt
     set -- -t ppo.lr_max=1.5e-4 -t warm_start.imitate=motion -t ppo.bootstrap=time_limit_and_arrival \
       -t env_steps=1228800 --snapshots 40 "$@" ;;
-  paper_protocol_floor|paper_protocol_floor_static|paper_protocol_floor_active_grid)
+  paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_static|paper_protocol_floor_active_grid)
     # reference_episode_averaged's recipe under the paper's own episode (the scenario's: 10 s,
     # success on arrival), whose arrivals must be bootstrapped (docs/LEARNING.md, "Under the
     # paper's episode"); the lighter training maps and two ranks for speed (docs/PERFORMANCE.md).
@@ -138,6 +141,7 @@ case $which in
     case $which in
       paper_protocol_floor_static) scenario=configs/fast/static.yaml model= ;;
       paper_protocol_floor_active_grid) scenario=configs/fast/active_grid.yaml model= ;;
+      paper_protocol_floor_motion) model= ; set -- -t warm_start.imitate=motion "$@" ;;
     esac
     average=(1280 1360 1440 1520 1600 1680 1760 1840 1920)  # the plateau of its curve (docs/LEARNING.md)
     command -v mpirun > /dev/null || { echo "train_shipped.sh: $which runs as two MPI ranks: install openmpi-bin" >&2; exit 2; }

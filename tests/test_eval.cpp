@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "apnav/eval/evaluation.hpp"
@@ -123,6 +125,55 @@ TEST(Eval, InterruptedThenResumedEqualsUninterrupted) {
   } catch (const apnav::Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("'episodes' was 4 and is now 5"));
   }
+}
+
+TEST(Eval, CrashesSayWhetherTheirContactWasSeenAndOlderFilesResumeInTheirFormat) {
+  apnav::test::TempDir d;
+  auto o = small(d.path() / "c", 2);
+  o.episodes = 8;
+  apnav::eval::run(o, apnav::test::builtin_registry());
+  apnav::eval::summarize(o);
+  const auto summary = nlohmann::json::parse(slurp(o.out / "summary.json"));
+  std::int64_t crashes = 0, located = 0;
+  for (const auto& c : summary["cells"]) {
+    crashes += c["crash"]["count"].get<std::int64_t>();
+    located += c["crash_contact"]["located"].get<std::int64_t>();
+    const auto& seen = c["crash_contact"]["seen"];
+    EXPECT_LE(seen["count"].get<std::int64_t>(), c["crash_contact"]["located"].get<std::int64_t>());
+  }
+  ASSERT_GT(crashes, 0) << "random flight among 10 obstacles crashes";
+  EXPECT_EQ(located, crashes) << "every crash's contact is located";
+  // The same file as a version before the crash columns wrote it: read, resumed in its own format.
+  const std::string text = slurp(o.out / "episodes.csv");
+  std::istringstream lines(text);
+  std::string line, old;
+  int kept = 0;
+  for (int n = 0; std::getline(lines, line); ++n) {
+    std::vector<std::string> f;
+    std::stringstream fields(line);
+    for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+    if (line.back() == ',') f.push_back("");
+    ASSERT_EQ(f.size(), 20u) << line;
+    if (n > 0 && ++kept > 5) break;  // the rest "not yet run"
+    f.erase(f.begin() + 14, f.begin() + 19);
+    for (std::size_t k = 0; k < f.size(); ++k) old += (k ? "," : "") + f[k];
+    old += "\n";
+  }
+  std::ofstream(o.out / "episodes.csv", std::ios::binary | std::ios::trunc) << old;
+  o.resume = true;
+  EXPECT_EQ(apnav::eval::run(o, apnav::test::builtin_registry()), 16 - 5);
+  apnav::eval::summarize(o);
+  const std::string resumed = slurp(o.out / "episodes.csv");
+  EXPECT_EQ(resumed.substr(0, old.size()), old) << "nothing already written is changed";
+  std::istringstream after(resumed);
+  int rows = 0;
+  while (std::getline(after, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 14) << "the file's own 15 fields: " << line;
+  }
+  EXPECT_EQ(rows, 17);
+  const auto old_summary = nlohmann::json::parse(slurp(o.out / "summary.json"));
+  for (const auto& c : old_summary["cells"]) EXPECT_EQ(c["crash_contact"]["located"], 0);
 }
 
 TEST(Eval, CorruptEpisodesFileIsReportedAndKept) {

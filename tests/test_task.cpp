@@ -225,6 +225,77 @@ TEST(Termination, ACrashIsNeverAlsoASuccessAndItsRewardIsTheCrashOverride) {
   EXPECT_DOUBLE_EQ(env.finished()[0].term_sums[1], -2.0);
 }
 
+TEST(CrashView, AWallFlownAtIsSeenAndOneBackedIntoIsNot) {
+  // The camera looks along +x (no actuator: the mount's direction). Flying at the front wall (x = 5)
+  // its contact (a rotor's tip) is in the frames until it comes nearer than the image's edge and the
+  // depth's minimum range; backing into the rear wall (x = -5) it is in none.
+  const std::string camera = "sensors: {depth: {plugin: apnav.sensor.depth_camera}}\n"
+                             "mapping: {local_map: {plugin: apnav.mapping.local_map}}\n";
+  auto crash_into = [&](float vx) {
+    auto s = apnav::test::scenario_from(replaced(replaced(wall_task(camera), "goal_region: {min: [0.52, 0.5, 0.5], max: [0.52, 0.5, 0.5]}",
+                                                          "goal_region: {min: [0.5, 0.95, 0.5], max: [0.5, 0.95, 0.5]}"),
+                                                 "episode_timeout_s: 3", "episode_timeout_s: 30"));
+    apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+    apnav::VecEnv env(s, robot);
+    std::vector<float> action = {vx, 0, 0, 0, 0, 0};
+    while (env.finished().empty()) env.step(action);
+    EXPECT_EQ(env.finished()[0].outcome, apnav::Outcome::kCrash);
+    return env.finished()[0].crash_view;
+  };
+  const apnav::CrashView ahead = crash_into(1.0f);
+  ASSERT_TRUE(ahead.located);
+  EXPECT_NEAR(ahead.contact_W.x(), 5.0, 0.1);  // on the wall
+  EXPECT_TRUE(ahead.seen());
+  EXPECT_GT(ahead.last_seen_s, 0.0);
+  EXPECT_LT(ahead.last_seen_s, 1.0) << "shown until less than a second before the contact";
+  EXPECT_LT(ahead.off_axis_deg, 90.0);
+  EXPECT_LT(ahead.off_travel_deg, 70.0) << "a rotor's tip ahead, to a side";
+  EXPECT_EQ(ahead.own_map_state, apnav::LocalGrid::kOccupied) << "the robot's map holds the wall it saw";
+  const apnav::CrashView behind = crash_into(-1.0f);
+  ASSERT_TRUE(behind.located);
+  EXPECT_NEAR(behind.contact_W.x(), -5.0, 0.1);
+  EXPECT_FALSE(behind.seen());
+  EXPECT_GT(behind.off_axis_deg, 120.0);
+  EXPECT_EQ(behind.own_map_state, apnav::LocalGrid::kUnknown);
+  EXPECT_LT(behind.off_travel_deg, 70.0);
+}
+
+TEST(CrashView, TheContactIsOnTheTouchedFaceAndAHiddenFaceIsNotShown) {
+  // Two slabs across the x axis, 0.2 m thick: at x = 2, 2 m wide, and at x = 4, 6 m wide.
+  apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+  apnav::World world;
+  for (double x : {2.0, 4.0}) {
+    apnav::WorldObject slab;
+    slab.size = Vec3(0.2, x == 2.0 ? 2.0 : 6.0, 2.0);
+    slab.T_W_O = apnav::Pose(Eigen::Translation3d(x, 0.0, 0.0));
+    world.add(slab);
+  }
+  world.finalize();
+  apnav::RobotCollider collider(robot);
+  EXPECT_FALSE(collider.contact_point(world, apnav::Pose(Eigen::Translation3d(0.0, 0.0, 0.0))).has_value());
+  const auto on_far = collider.contact_point(world, apnav::Pose(Eigen::Translation3d(3.75, 0.0, 0.0)));
+  ASSERT_TRUE(on_far.has_value());
+  EXPECT_NEAR(on_far->x(), 3.92, 0.04) << "at the far slab's face towards the robot";
+  // A 90-degree camera looking along +x (optical z = world x) from the origin.
+  apnav::DepthFrame camera;
+  camera.width = camera.height = 64;
+  camera.fx = camera.fy = 32.0f;
+  camera.cx = camera.cy = 32.0f;
+  camera.min_range = 0.2f;
+  camera.max_range = 10.0f;
+  apnav::Pose T_W_C = apnav::Pose::Identity();
+  T_W_C.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical x right (-y), y down (-z), z forward (+x)
+  const auto& rays = world.ray_scene();
+  EXPECT_TRUE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(1.9, 0.3, 0.0))) << "the near face";
+  EXPECT_FALSE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(3.9, 0.3, 0.0))) << "hidden by the near slab";
+  EXPECT_FALSE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(2.1, 0.3, 0.0))) << "the near slab's back";
+  EXPECT_TRUE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(3.9, 2.5, 0.0))) << "the far face beside the near slab";
+  EXPECT_FALSE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(1.9, 2.5, 0.0))) << "outside the image (52 deg off)";
+  EXPECT_FALSE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(-1.9, 0.0, 0.0))) << "behind the camera";
+  camera.max_range = 3.0f;
+  EXPECT_FALSE(apnav::frame_shows_point(camera, T_W_C, rays, Vec3(3.9, 2.5, 0.0))) << "beyond the range";
+}
+
 TEST(FovFilter, KeepsVelocityInsideTheFrustum) {
   auto f = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.fov");
   const double h = 43.5 * apnav::kPi / 180, v = 28.1 * apnav::kPi / 180;

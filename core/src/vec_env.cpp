@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "apnav/error.hpp"
+#include "apnav/mapping/voxel_map.hpp"
 #include "apnav/memory.hpp"
 
 namespace apnav {
@@ -162,6 +163,7 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
     for (RewardTerm* r : reward_terms_) e.reward_states.push_back(r->make_state());
     e.term_values.assign(reward_terms_.size(), 0.0);
     e.term_sums.assign(reward_terms_.size(), 0.0);
+    e.frame_poses.reserve(static_cast<std::size_t>(max_steps_) + 1);
   }
   reset();
 }
@@ -188,11 +190,16 @@ void VecEnv::reset() {
   observed_ = false;
 }
 
+namespace {
+double angle_deg(const Vec3& a, const Vec3& b) {
+  const double n = a.norm() * b.norm();
+  return n == 0.0 ? 0.0 : std::acos(std::clamp(a.dot(b) / n, -1.0, 1.0)) * 180.0 / kPi;
+}
+}  // namespace
+
 void CameraAxisStats::add(const Vec3& axis, const Vec3& velocity) {
-  const double speed = velocity.norm();
-  if (!(speed >= kMinSpeed)) return;
-  const double c = std::clamp(axis.normalized().dot(velocity / speed), -1.0, 1.0);
-  const double deg = std::acos(c) * 180.0 / kPi;
+  if (!(velocity.norm() >= kMinSpeed)) return;
+  const double deg = angle_deg(axis, velocity);
   ++steps;
   sum_deg += deg;
   off_axis_steps += deg > kOffAxisDeg ? 1 : 0;
@@ -211,6 +218,8 @@ void VecEnv::reset_env(Env& e, std::uint64_t episode, bool active) {
   e.step = 0;
   e.path_length = 0.0;
   e.camera.clear();
+  e.frame_poses.clear();
+  e.crash_view = CrashView{};
   e.crash_substep = -1;
   e.outcome = Outcome::kRunning;
   e.active = active;
@@ -249,12 +258,50 @@ void VecEnv::perceive(Env& e) {
   if (sensors_.empty()) return;
   const SensorContext sctx{&e.world, &e.vehicle, &e.perception.gimbal};
   for (std::size_t k = 0; k < sensors_.size(); ++k) sensors_[k]->render(*e.sensor_states[k], sctx, e.perception, e.sensor_rng);
+  e.frame_poses.push_back(e.perception.depth.T_W_C);
   const MappingContext mctx{&e.world, &e.layout, &e.vehicle};
   for (const auto& [m, k] : mapping_order_)
     if (k >= 0)
       m->update(*e.mapper_states[static_cast<std::size_t>(k)], mctx, e.perception, e.sensor_rng);
     else
       m->skip(mctx, e.sensor_rng);
+}
+
+bool frame_shows_point(const DepthFrame& camera, const Pose& T_W_C, const RayScene& scene, const Vec3& p) {
+  const Vec3 p_C = T_W_C.inverse() * p;
+  if (p_C.z() < camera.min_range || p_C.z() > camera.max_range) return false;
+  const double u = camera.fx * p_C.x() / p_C.z() + camera.cx, v = camera.fy * p_C.y() / p_C.z() + camera.cy;
+  if (u < 0.0 || u >= camera.width || v < 0.0 || v >= camera.height) return false;
+  const Vec3 ray = p - T_W_C.translation();
+  const double distance = ray.norm();
+  const float t = scene.intersect1(T_W_C.translation().cast<float>(), ray.cast<float>(), 1.0f);
+  return !(t * distance < distance - CrashView::kSurfaceToleranceM);
+}
+
+void VecEnv::view_crash(Env& e) const {
+  CrashView& v = e.crash_view;
+  const auto point = e.collider->contact_point(e.world, e.vehicle.pose());
+  if (!point || e.frame_poses.empty()) return;
+  v.located = true;
+  v.contact_W = *point;
+  // This step's frames are 0 .. step; the contact came crash_substep + 1 substeps into the step after the last.
+  const double contact_s = static_cast<double>(e.frame_poses.size() - 1) * control_dt_ + (e.crash_substep + 1) * physics_dt_;
+  for (std::size_t k = e.frame_poses.size(); k-- > 0;)
+    if (frame_shows_point(e.perception.depth, e.frame_poses[k], e.world.ray_scene(), v.contact_W)) {
+      v.last_seen_s = contact_s - static_cast<double>(k) * control_dt_;
+      break;
+    }
+  if (const RollingVoxelMap* map = e.perception.own_map) {
+    const Eigen::Vector3i c = map->cell_of(v.contact_W);
+    v.own_map_state = LocalGrid::kUnknown;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          v.own_map_state = std::max<int>(v.own_map_state, map->state(c + Eigen::Vector3i(dx, dy, dz)));
+  }
+  const Pose& last = e.frame_poses.back();
+  v.off_axis_deg = angle_deg(last.linear() * Vec3::UnitZ(), v.contact_W - last.translation());
+  v.off_travel_deg = angle_deg(e.vehicle.velocity, v.contact_W - e.vehicle.position);
 }
 
 void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) {
@@ -274,6 +321,7 @@ void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) 
     if (options_.check_collisions && e.collider->collides(e.world, e.vehicle.pose())) {
       e.crash_substep = s;
       e.outcome = Outcome::kCrash;
+      if (!sensors_.empty()) view_crash(e);
       break;
     }
   }
@@ -381,6 +429,7 @@ void VecEnv::finish_step() {
     r.explored_fraction_reference =
         e.perception.has_exploration_reference ? e.perception.exploration_reference.explored_fraction() : 0.0;
     r.camera = e.camera;
+    r.crash_view = e.crash_view;
     if (options_.on_episode_end) options_.on_episode_end(e, r);
     finished_.push_back(r);
     to_reset.emplace_back(i, take_episode());

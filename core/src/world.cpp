@@ -155,29 +155,38 @@ RobotCollider::~RobotCollider() = default;
 RobotCollider::RobotCollider(RobotCollider&&) noexcept = default;
 RobotCollider& RobotCollider::operator=(RobotCollider&&) noexcept = default;
 
-bool RobotCollider::collides(const World& world, const Pose& T_W_B) {
+// The first contact of any robot shape with any world object; with `locate`, FCL also computes
+// where it is (else the point is left at zero).
+std::optional<Vec3> RobotCollider::first_contact(const World& world, const Pose& T_W_B, bool locate) {
   if (!world.collision_) throw Error("World::finalize() must be called before collision queries");
   struct Data {
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
-    bool hit = false;
+    std::optional<Vec3> point;
   } data;
+  data.request.enable_contact = locate;
   auto callback = [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* p) -> bool {
     auto* d = static_cast<Data*>(p);
     d->result.clear();
     fcl::collide(a, b, d->request, d->result);
-    d->hit = d->result.isCollision();
-    return d->hit;  // true stops the traversal
+    if (d->result.isCollision())
+      d->point = d->request.enable_contact && d->result.numContacts() > 0 ? d->result.getContact(0).pos : Vec3::Zero();
+    return d->point.has_value();  // true stops the traversal
   };
-  for (std::size_t i = 0; i < impl_->shapes.size(); ++i) {
+  for (std::size_t i = 0; i < impl_->shapes.size() && !data.point; ++i) {
     auto& obj = *impl_->shapes[i];
     const Pose T = T_W_B * impl_->T_B_S[i];
     obj.setTransform(T.linear(), T.translation());
     obj.computeAABB();
     world.collision_->manager.collide(&obj, &data, callback);
-    if (data.hit) return true;
   }
-  return false;
+  return data.point;
+}
+
+bool RobotCollider::collides(const World& world, const Pose& T_W_B) { return first_contact(world, T_W_B, false).has_value(); }
+
+std::optional<Vec3> RobotCollider::contact_point(const World& world, const Pose& T_W_B) {
+  return first_contact(world, T_W_B, true);
 }
 
 }  // namespace apnav

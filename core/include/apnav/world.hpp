@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,7 +85,12 @@ class RobotCollider {
   /// True when any robot shape at pose T_W_B touches any world object.
   [[nodiscard]] bool collides(const World& world, const Pose& T_W_B);
 
+  /// A point where a robot at T_W_B touches the world (world frame), or none. Dearer than
+  /// collides() (FCL computes the contact), so asked once, after a collision.
+  [[nodiscard]] std::optional<Vec3> contact_point(const World& world, const Pose& T_W_B);
+
  private:
+  std::optional<Vec3> first_contact(const World& world, const Pose& T_W_B, bool locate);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

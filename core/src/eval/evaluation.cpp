@@ -30,8 +30,15 @@ namespace {
 
 const char* const kHeader =
     "variant,column,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
+    "explored_fraction,explored_fraction_reference,camera_off_axis_deg,camera_off_axis_share,camera_off_axis_hist,"
+    "crash_contact_seen,crash_contact_last_seen_s,crash_contact_off_axis_deg,crash_contact_off_travel_deg,"
+    "crash_contact_own_map,terms";
+constexpr int kFields = 20;
+// The header before the crash columns: such files are still read (and resumed), their crashes unviewed.
+const char* const kHeaderBeforeCrashView =
+    "variant,column,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
     "explored_fraction,explored_fraction_reference,camera_off_axis_deg,camera_off_axis_share,camera_off_axis_hist,terms";
-constexpr int kFields = 15;
+constexpr int kFieldsBeforeCrashView = 15;
 
 struct Row {
   std::string variant, column;
@@ -42,6 +49,11 @@ struct Row {
   double camera_off_axis_deg = 0, camera_off_axis_share = 0;
   std::array<std::int64_t, CameraAxisStats::kBins> camera_hist{};
   std::int64_t camera_steps = 0;  ///< steps in camera_hist (0: no camera, or never flown fast enough)
+  /// A crash whose contact was located (the crash_contact_ fields; empty in the file otherwise).
+  bool crash_viewed = false;
+  bool crash_seen = false;
+  double crash_last_seen_s = -1, crash_off_axis_deg = 0, crash_off_travel_deg = 0;
+  std::string crash_own_map;  ///< occupied, free, unknown, or empty (no own map)
   std::string terms;
 };
 
@@ -77,10 +89,13 @@ std::vector<Row> read_rows(const fs::path& csv) {
   std::istringstream lines(text);
   std::string line;
   int n = 0;
+  int fields = kFields;
   while (std::getline(lines, line)) {
     ++n;
     if (n == 1) {
-      if (line != kHeader)
+      if (line == kHeaderBeforeCrashView)
+        fields = kFieldsBeforeCrashView;
+      else if (line != kHeader)
         throw Error(where + ":1: not an apnav episodes file: expected the header '" + std::string(kHeader) + "'");
       continue;
     }
@@ -88,8 +103,8 @@ std::vector<Row> read_rows(const fs::path& csv) {
     auto bad = [&](const std::string& what) {
       return Error(fmt::format("{}:{}: corrupt episode row ({}); the file is left as it is", where, n, what));
     };
-    if (static_cast<int>(f.size()) != kFields)
-      throw bad(fmt::format("expected {} fields, found {}", kFields, f.size()));
+    if (static_cast<int>(f.size()) != fields)
+      throw bad(fmt::format("expected {} fields, found {}", fields, f.size()));
     Row r;
     try {
       r.variant = f[0];
@@ -111,7 +126,18 @@ std::vector<Row> read_rows(const fs::path& csv) {
         r.camera_hist[b] = std::stoll(bins[b]);
         r.camera_steps += r.camera_hist[b];
       }
-      r.terms = f[14];
+      if (fields == kFields && !f[14].empty()) {
+        r.crash_viewed = true;
+        if (f[14] != "0" && f[14] != "1") throw bad("crash_contact_seen '" + f[14] + "' is not 0, 1 or empty");
+        r.crash_seen = f[14] == "1";
+        r.crash_last_seen_s = f[15].empty() ? -1.0 : std::stod(f[15]);
+        r.crash_off_axis_deg = std::stod(f[16]);
+        r.crash_off_travel_deg = std::stod(f[17]);
+        r.crash_own_map = f[18];
+        if (!r.crash_own_map.empty() && r.crash_own_map != "occupied" && r.crash_own_map != "free" && r.crash_own_map != "unknown")
+          throw bad("crash_contact_own_map '" + r.crash_own_map + "' is not occupied, free, unknown or empty");
+      }
+      r.terms = f[static_cast<std::size_t>(fields - 1)];
     } catch (const Error&) {
       throw;
     } catch (const std::exception&) {
@@ -125,16 +151,33 @@ std::vector<Row> read_rows(const fs::path& csv) {
   return rows;
 }
 
-std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vector<std::string>& term_names) {
+// Whether the file's header has the crash columns (a file begun before them is resumed in its own format).
+bool has_crash_columns(const fs::path& csv) {
+  std::ifstream in(csv, std::ios::binary);
+  std::string first;
+  std::getline(in, first);
+  return first != kHeaderBeforeCrashView;
+}
+
+std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vector<std::string>& term_names,
+                       bool crash_columns) {
   std::string terms;
   for (std::size_t k = 0; k < term_names.size(); ++k)
     terms += fmt::format("{}{}={:.6g}", k == 0 ? "" : ";", term_names[k], r.term_sums[k]);
   std::string hist;
   for (std::size_t b = 0; b < r.camera.hist.size(); ++b) hist += fmt::format("{}{}", b == 0 ? "" : ";", r.camera.hist[b]);
-  return fmt::format("{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{},{}\n", cell.variant,
+  const CrashView& v = r.crash_view;
+  static const char* const kMapStates[] = {"unknown", "free", "occupied"};
+  const std::string crash =
+      !crash_columns ? std::string()
+      : v.located    ? fmt::format("{},{},{:.4g},{:.4g},{}", v.seen() ? 1 : 0,
+                                   v.seen() ? fmt::format("{:.3f}", v.last_seen_s) : std::string(), v.off_axis_deg,
+                                   v.off_travel_deg, v.own_map_state < 0 ? "" : kMapStates[v.own_map_state])
+                     : std::string(",,,,");
+  return fmt::format("{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{},{}{}\n", cell.variant,
                      cell.column.name, r.episode, outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
                      r.episode_return, r.explored_fraction, r.explored_fraction_reference, r.camera.mean_deg(),
-                     r.camera.off_axis_share(), hist, terms);
+                     r.camera.off_axis_share(), hist, crash_columns ? crash + "," : std::string(), terms);
 }
 
 // Appends one whole line with a single write(): lines from parallel processes never interleave.
@@ -233,6 +276,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
   const fs::path csv = o.out / "episodes.csv";
   std::set<std::string> done;
   for (const auto& r : read_rows(csv)) done.insert(key_of(r.variant, r.column) + "#" + std::to_string(r.episode));
+  const bool crash_columns = has_crash_columns(csv);
 
   // What this process still has to run.
   std::vector<std::vector<std::uint64_t>> todo(o.cells.size());
@@ -278,7 +322,7 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
     const double success_radius = scenario.spec().env.success_radius;
     auto camera_heading = [](const Env& e) { return e.perception.depth.optical_axis_heading(); };
     vo.on_episode_end = [&](const Env& e, const EpisodeResult& r) {
-      append_line(csv, format_row(cell, r, term_names));
+      append_line(csv, format_row(cell, r, term_names, crash_columns));
       ++ran;
       if (static_cast<int>(r.episode) < o.pictures) {
         auto& t = traj[r.episode];
@@ -358,6 +402,9 @@ std::string summarize(const Options& o) {
     std::int64_t n = 0, s = 0, c = 0, t = 0;
     double time_sum = 0, path_sum = 0, ret_sum = 0;
     std::vector<double> explored, explored_reference, off_axis_deg, off_axis_share;
+    std::vector<double> crash_last_seen_s, crash_off_axis_deg, crash_off_travel_deg;
+    std::int64_t crashes_viewed = 0, crashes_seen = 0;
+    std::map<std::string, std::int64_t> crash_own_map;
     std::vector<std::int64_t> hist(CameraAxisStats::kBins, 0);
     for (const Row* r : list) {
       ++n;
@@ -371,16 +418,25 @@ std::string summarize(const Options& o) {
         off_axis_share.push_back(r->camera_off_axis_share);
         for (std::size_t b = 0; b < hist.size(); ++b) hist[b] += r->camera_hist[b];
       }
+      if (r->crash_viewed) {
+        ++crashes_viewed;
+        crashes_seen += r->crash_seen;
+        if (r->crash_seen) crash_last_seen_s.push_back(r->crash_last_seen_s);
+        crash_off_axis_deg.push_back(r->crash_off_axis_deg);
+        crash_off_travel_deg.push_back(r->crash_off_travel_deg);
+        if (!r->crash_own_map.empty()) ++crash_own_map[r->crash_own_map];
+      }
       ret_sum += r->ret;
       if (r->outcome == "success") {
         time_sum += r->duration;
         path_sum += r->path;
       }
     }
-    auto rate = [&](std::int64_t k) {
-      const Interval w = wilson(k, n);
+    auto rate_of = [](std::int64_t k, std::int64_t of) {
+      const Interval w = wilson(k, of);
       return Json{{"count", k}, {"rate", w.rate}, {"ci95_low", w.low}, {"ci95_high", w.high}};
     };
+    auto rate = [&](std::int64_t k) { return rate_of(k, n); };
     Json m = {{"variant", cell.variant},
               {"scenario", cell.scenario.string()},
               {"policy", cell.policy.empty() ? "(scenario's)" : cell.policy},
@@ -394,6 +450,15 @@ std::string summarize(const Options& o) {
               {"exploration_reference", mean_interval(explored_reference, 0.0, 1.0)},
               {"camera_off_axis_deg", mean_interval(off_axis_deg, 0.0, 180.0)},
               {"camera_off_axis_share", mean_interval(off_axis_share, 0.0, 1.0)},
+              // Where the crashes touched: had a frame shown that point (CrashView, docs/EVALUATION.md)?
+              {"crash_contact",
+               {{"located", crashes_viewed},
+                {"seen", rate_of(crashes_seen, crashes_viewed)},
+                {"last_seen_s", mean_interval(crash_last_seen_s, 0.0, 1e9)},
+                {"off_axis_deg", mean_interval(crash_off_axis_deg, 0.0, 180.0)},
+                {"off_travel_deg", mean_interval(crash_off_travel_deg, 0.0, 180.0)},
+                {"own_map", {{"occupied", crash_own_map["occupied"]}, {"free", crash_own_map["free"]},
+                             {"unknown", crash_own_map["unknown"]}}}}},
               {"time_to_goal_s", s > 0 ? Json(time_sum / static_cast<double>(s)) : Json(nullptr)},
               {"path_length_m", s > 0 ? Json(path_sum / static_cast<double>(s)) : Json(nullptr)},
               {"mean_return", n > 0 ? Json(ret_sum / static_cast<double>(n)) : Json(nullptr)}};

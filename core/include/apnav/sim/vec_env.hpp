@@ -53,6 +53,30 @@ struct CameraAxisStats {
   [[nodiscard]] double off_axis_share() const { return steps == 0 ? 0.0 : static_cast<double>(off_axis_steps) / steps; }
 };
 
+/// What the camera had shown of the point where a crash touched the world: was the obstacle's surface
+/// there in some frame of the episode (inside the image, within the depth range, and not hidden behind
+/// other geometry), and how long before the contact it was last. Judged from the ground truth (the
+/// true camera poses and the world's geometry, no sensor noise).
+struct CrashView {
+  static constexpr double kSurfaceToleranceM = 0.1;  ///< a ray reaching this near the point sees it
+  bool located = false;     ///< a crash whose contact FCL located (all others: nothing below is set)
+  Vec3 contact_W = Vec3::Zero();
+  double last_seen_s = -1;  ///< seconds from the last frame that showed the contact to the contact; -1: none did
+  double off_axis_deg = 0;  ///< the last frame's optical axis against the direction from the camera to the contact
+  double off_travel_deg = 0;  ///< the velocity at the contact against the direction from the robot to the contact
+  /// What the robot's own map (the one its policy's grid is cut from) held at the contact, as it was
+  /// at the last frame: LocalGrid::kOccupied if any voxel within one voxel of the contact was
+  /// occupied, else kFree if any was free, else kUnknown; -1 without an own map. Odometry drift is
+  /// not undone (a few centimetres in 10 s at the default drift).
+  int own_map_state = -1;
+  [[nodiscard]] bool seen() const { return last_seen_s >= 0; }
+};
+
+/// Whether a frame of `camera`'s intrinsics and range taken at T_W_C shows the world point p: p in the
+/// image, within the depth range, and the first surface on the ray towards it within
+/// CrashView::kSurfaceToleranceM of it (no hit at all counts: p lies just off the surface it touches).
+[[nodiscard]] bool frame_shows_point(const DepthFrame& camera, const Pose& T_W_C, const RayScene& scene, const Vec3& p);
+
 /// One finished episode.
 struct EpisodeResult {
   std::uint64_t episode = 0;  ///< global episode index
@@ -73,6 +97,7 @@ struct EpisodeResult {
   /// The authors' measure at the end (apnav.mapping.reference_map; 0 without it)
   double explored_fraction_reference = 0.0;
   CameraAxisStats camera;          ///< empty without a camera
+  CrashView crash_view;            ///< crashes with a camera only
 };
 
 /// Everything one environment holds.
@@ -106,6 +131,8 @@ struct Env {
   int crash_substep = -1;
   double path_length = 0.0;
   CameraAxisStats camera;
+  std::vector<Pose> frame_poses;  ///< the camera's optical frame at each frame of the episode (frame k at k control steps)
+  CrashView crash_view;
 };
 
 class VecEnv {
@@ -180,6 +207,7 @@ class VecEnv {
   std::pair<std::uint64_t, bool> take_episode();
   /// One env's control step: `given` if set, else the filters applied to `raw`.
   void step_env(Env& e, std::span<const float> raw, const Command* given);
+  void view_crash(Env& e) const;
   /// Episode bookkeeping and resets after the envs have stepped.
   void finish_step();
   /// Renders the sensors and updates the maps from the env's current state.
