@@ -23,10 +23,10 @@ def wilson(k, n, z=1.96):
     return max(0.0, c - h), min(1.0, c + h)
 
 
-def quartiles(xs):
+def quartiles(xs, digits=2):
     if len(xs) < 2:
-        return " / ".join(f"{x:.2f}" for x in xs) or "-"
-    return " / ".join(f"{q:.2f}" for q in statistics.quantiles(xs, n=4))
+        return " / ".join(f"{x:.{digits}f}" for x in xs) or "-"
+    return " / ".join(f"{q:.{digits}f}" for q in statistics.quantiles(xs, n=4))
 
 
 def main():
@@ -34,7 +34,7 @@ def main():
         sys.exit(__doc__)
     lines = ["| evaluation | crashes | contact shown by some frame | last shown before the contact (s): mean; quartiles "
           "| own map at the last frame: occupied / free / unknown | contact > 43.5° off the optical axis "
-          "| contact ≥ 90° off the direction of travel |", "|---|---|---|---|---|---|---|"]
+          "| velocity against the touched surface's normal (deg; 0 head-on, 90 grazing): quartiles |", "|---|---|---|---|---|---|---|"]
     for arg in sys.argv[1:]:
         run, _, label = arg.partition("=")
         path = f"{run}/episodes.csv"
@@ -56,13 +56,13 @@ def main():
             lo, hi = wilson(len(seen), n)
             maps = [sum(r["crash_contact_own_map"] == s for r in located) for s in ("occupied", "free", "unknown")]
             off_axis = sum(float(r["crash_contact_off_axis_deg"]) > 43.5 for r in located)
-            off_travel = sum(float(r["crash_contact_off_travel_deg"]) >= 90 for r in located)
+            off_travel = [float(r["crash_contact_off_travel_deg"]) for r in located]
             name = label or f"{run} ({variant}, {column})"
             unlocated = f" ({len(crashes) - n} not located)" if len(crashes) > n else ""
             pct = lambda k: f"{100 * k / n:.0f} %" if n else "-"
             mean = f"{statistics.fmean(seen):.2f}" if seen else "-"
             lines.append(f"| {name} | {len(crashes)}{unlocated} | {100 * len(seen) / max(n, 1):.1f} [{100 * lo:.1f}, {100 * hi:.1f}] % "
-                  f"| {mean}; {quartiles(seen)} | {' / '.join(map(str, maps))} | {pct(off_axis)} | {pct(off_travel)} |")
+                  f"| {mean}; {quartiles(seen)} | {' / '.join(map(str, maps))} | {pct(off_axis)} | {quartiles(off_travel, 0)} |")
     print("\n".join(lines))
 
 

@@ -227,7 +227,7 @@ TEST(Termination, ACrashIsNeverAlsoASuccessAndItsRewardIsTheCrashOverride) {
 
 TEST(CrashView, AWallFlownAtIsSeenAndOneBackedIntoIsNot) {
   // The camera looks along +x (no actuator: the mount's direction). Flying at the front wall (x = 5)
-  // its contact (a rotor's tip) is in the frames until it comes nearer than the image's edge and the
+  // its contact (a corner of the 0.5 m collision box) is in the frames until it comes nearer than the image's edge and the
   // depth's minimum range; backing into the rear wall (x = -5) it is in none.
   const std::string camera = "sensors: {depth: {plugin: apnav.sensor.depth_camera}}\n"
                              "mapping: {local_map: {plugin: apnav.mapping.local_map}}\n";
@@ -249,7 +249,7 @@ TEST(CrashView, AWallFlownAtIsSeenAndOneBackedIntoIsNot) {
   EXPECT_GT(ahead.last_seen_s, 0.0);
   EXPECT_LT(ahead.last_seen_s, 1.0) << "shown until less than a second before the contact";
   EXPECT_LT(ahead.off_axis_deg, 90.0);
-  EXPECT_LT(ahead.off_travel_deg, 70.0) << "a rotor's tip ahead, to a side";
+  EXPECT_LT(ahead.off_travel_deg, 20.0) << "flown straight at the wall";
   EXPECT_EQ(ahead.own_map_state, apnav::LocalGrid::kOccupied) << "the robot's map holds the wall it saw";
   const apnav::CrashView behind = crash_into(-1.0f);
   ASSERT_TRUE(behind.located);
@@ -257,7 +257,7 @@ TEST(CrashView, AWallFlownAtIsSeenAndOneBackedIntoIsNot) {
   EXPECT_FALSE(behind.seen());
   EXPECT_GT(behind.off_axis_deg, 120.0);
   EXPECT_EQ(behind.own_map_state, apnav::LocalGrid::kUnknown);
-  EXPECT_LT(behind.off_travel_deg, 70.0);
+  EXPECT_LT(behind.off_travel_deg, 20.0);
 }
 
 TEST(CrashView, TheContactIsOnTheTouchedFaceAndAHiddenFaceIsNotShown) {
@@ -272,10 +272,14 @@ TEST(CrashView, TheContactIsOnTheTouchedFaceAndAHiddenFaceIsNotShown) {
   }
   world.finalize();
   apnav::RobotCollider collider(robot);
-  EXPECT_FALSE(collider.contact_point(world, apnav::Pose(Eigen::Translation3d(0.0, 0.0, 0.0))).has_value());
-  const auto on_far = collider.contact_point(world, apnav::Pose(Eigen::Translation3d(3.75, 0.0, 0.0)));
+  EXPECT_FALSE(collider.contact(world, apnav::Pose(Eigen::Translation3d(0.0, 0.0, 0.0))).has_value());
+  const auto on_far = collider.contact(world, apnav::Pose(Eigen::Translation3d(3.75, 0.0, 0.0)));
   ASSERT_TRUE(on_far.has_value());
-  EXPECT_NEAR(on_far->x(), 3.92, 0.04) << "at the far slab's face towards the robot";
+  EXPECT_NEAR(on_far->point_W.x(), 3.92, 0.04) << "at the far slab's face towards the robot";
+  EXPECT_NEAR(on_far->normal_W.x(), 1.0, 1e-6) << "into the slab";
+  const auto from_behind = collider.contact(world, apnav::Pose(Eigen::Translation3d(4.25, 0.0, 0.0)));
+  ASSERT_TRUE(from_behind.has_value());
+  EXPECT_NEAR(from_behind->normal_W.x(), -1.0, 1e-6);
   // A 90-degree camera looking along +x (optical z = world x) from the origin.
   apnav::DepthFrame camera;
   camera.width = camera.height = 64;

@@ -280,10 +280,10 @@ bool frame_shows_point(const DepthFrame& camera, const Pose& T_W_C, const RaySce
 
 void VecEnv::view_crash(Env& e) const {
   CrashView& v = e.crash_view;
-  const auto point = e.collider->contact_point(e.world, e.vehicle.pose());
-  if (!point || e.frame_poses.empty()) return;
+  const auto contact = e.collider->contact(e.world, e.vehicle.pose());
+  if (!contact || e.frame_poses.empty()) return;
   v.located = true;
-  v.contact_W = *point;
+  v.contact_W = contact->point_W;
   // This step's frames are 0 .. step; the contact came crash_substep + 1 substeps into the step after the last.
   const double contact_s = static_cast<double>(e.frame_poses.size() - 1) * control_dt_ + (e.crash_substep + 1) * physics_dt_;
   for (std::size_t k = e.frame_poses.size(); k-- > 0;)
@@ -301,7 +301,7 @@ void VecEnv::view_crash(Env& e) const {
   }
   const Pose& last = e.frame_poses.back();
   v.off_axis_deg = angle_deg(last.linear() * Vec3::UnitZ(), v.contact_W - last.translation());
-  v.off_travel_deg = angle_deg(e.vehicle.velocity, v.contact_W - e.vehicle.position);
+  v.off_travel_deg = angle_deg(e.vehicle.velocity, contact->normal_W);
 }
 
 void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) {

@@ -156,36 +156,44 @@ RobotCollider::RobotCollider(RobotCollider&&) noexcept = default;
 RobotCollider& RobotCollider::operator=(RobotCollider&&) noexcept = default;
 
 // The first contact of any robot shape with any world object; with `locate`, FCL also computes
-// where it is (else the point is left at zero).
-std::optional<Vec3> RobotCollider::first_contact(const World& world, const Pose& T_W_B, bool locate) {
+// where it is (else the contact is left at its defaults).
+std::optional<RobotCollider::Contact> RobotCollider::first_contact(const World& world, const Pose& T_W_B, bool locate) {
   if (!world.collision_) throw Error("World::finalize() must be called before collision queries");
   struct Data {
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
-    std::optional<Vec3> point;
+    const fcl::CollisionGeometryd* robot = nullptr;
+    std::optional<Contact> contact;
   } data;
   data.request.enable_contact = locate;
   auto callback = [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* p) -> bool {
     auto* d = static_cast<Data*>(p);
     d->result.clear();
     fcl::collide(a, b, d->request, d->result);
-    if (d->result.isCollision())
-      d->point = d->request.enable_contact && d->result.numContacts() > 0 ? d->result.getContact(0).pos : Vec3::Zero();
-    return d->point.has_value();  // true stops the traversal
+    if (!d->result.isCollision()) return false;
+    d->contact = Contact{};
+    if (d->request.enable_contact && d->result.numContacts() > 0) {
+      const auto& c = d->result.getContact(0);
+      d->contact->point_W = c.pos;
+      // FCL's normal points from o1 to o2: into the world object when o1 is the robot.
+      d->contact->normal_W = (c.o1 == d->robot ? 1.0 : -1.0) * c.normal.normalized();
+    }
+    return true;  // stops the traversal
   };
-  for (std::size_t i = 0; i < impl_->shapes.size() && !data.point; ++i) {
+  for (std::size_t i = 0; i < impl_->shapes.size() && !data.contact; ++i) {
     auto& obj = *impl_->shapes[i];
     const Pose T = T_W_B * impl_->T_B_S[i];
     obj.setTransform(T.linear(), T.translation());
     obj.computeAABB();
+    data.robot = obj.collisionGeometry().get();
     world.collision_->manager.collide(&obj, &data, callback);
   }
-  return data.point;
+  return data.contact;
 }
 
 bool RobotCollider::collides(const World& world, const Pose& T_W_B) { return first_contact(world, T_W_B, false).has_value(); }
 
-std::optional<Vec3> RobotCollider::contact_point(const World& world, const Pose& T_W_B) {
+std::optional<RobotCollider::Contact> RobotCollider::contact(const World& world, const Pose& T_W_B) {
   return first_contact(world, T_W_B, true);
 }
 

@@ -85,12 +85,17 @@ class RobotCollider {
   /// True when any robot shape at pose T_W_B touches any world object.
   [[nodiscard]] bool collides(const World& world, const Pose& T_W_B);
 
-  /// A point where a robot at T_W_B touches the world (world frame), or none. Dearer than
+  /// Where a robot at T_W_B touches the world (world frame): a point of the contact and the unit
+  /// normal from the robot into the touched object; none when nothing touches. Dearer than
   /// collides() (FCL computes the contact), so asked once, after a collision.
-  [[nodiscard]] std::optional<Vec3> contact_point(const World& world, const Pose& T_W_B);
+  struct Contact {
+    Vec3 point_W = Vec3::Zero();
+    Vec3 normal_W = Vec3::UnitX();
+  };
+  [[nodiscard]] std::optional<Contact> contact(const World& world, const Pose& T_W_B);
 
  private:
-  std::optional<Vec3> first_contact(const World& world, const Pose& T_W_B, bool locate);
+  std::optional<Contact> first_contact(const World& world, const Pose& T_W_B, bool locate);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -63,7 +63,9 @@ struct CrashView {
   Vec3 contact_W = Vec3::Zero();
   double last_seen_s = -1;  ///< seconds from the last frame that showed the contact to the contact; -1: none did
   double off_axis_deg = 0;  ///< the last frame's optical axis against the direction from the camera to the contact
-  double off_travel_deg = 0;  ///< the velocity at the contact against the direction from the robot to the contact
+  /// The velocity at the contact against the contact's normal into the touched object: 0 flying
+  /// straight at its surface, 90 grazing it, more moving away from it.
+  double off_travel_deg = 0;
   /// What the robot's own map (the one its policy's grid is cut from) held at the contact, as it was
   /// at the last frame: LocalGrid::kOccupied if any voxel within one voxel of the contact was
   /// occupied, else kFree if any was free, else kUnknown; -1 without an own map. Odometry drift is
