@@ -95,6 +95,8 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
     int counts[4] = {0, 0, 0, 0};
     double sum_return = 0, sum_explored = 0, sum_explored_reference = 0;
     CameraAxisStats camera;  // every finished episode's steps together
+    int crashes_located = 0, crashes_seen = 0, crashes_in_map = 0;  // CrashView of the finished crashes
+    double sum_last_seen = 0.0;
     std::vector<double> sum_terms(env.reward_terms().size(), 0.0);
     double sum_len = 0, sum_path = 0;
     int episodes = 0;
@@ -157,6 +159,12 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
         sum_explored += r.explored_fraction;
         sum_explored_reference += r.explored_fraction_reference;
         camera.merge(r.camera);
+        if (r.crash_view.located) {
+          ++crashes_located;
+          crashes_seen += r.crash_view.seen() ? 1 : 0;
+          sum_last_seen += r.crash_view.seen() ? r.crash_view.last_seen_s : 0.0;
+          crashes_in_map += r.crash_view.own_map_state == LocalGrid::kOccupied ? 1 : 0;
+        }
         for (std::size_t k = 0; k < sum_terms.size(); ++k) sum_terms[k] += r.term_sums[k];
         policy->reset(r.env, env.policy_seed(r.env));
       }
@@ -192,6 +200,11 @@ void add_run_command(CLI::App& app, const GlobalOptions& g) {
       for (std::size_t k = 0; k < sum_terms.size(); ++k)
         terms += fmt::format("  {} {:.3f}", env.reward_terms()[k], sum_terms[k] / episodes);
       if (!terms.empty()) std::cout << "mean episode sum per reward term:" << terms << "\n";
+      if (crashes_located > 0)
+        std::cout << fmt::format("crashes: {} whose contact a frame had shown (last a mean {:.2f} s before it), {} held "
+                                 "occupied by the robot's own map, of {} located (docs/EVALUATION.md)\n",
+                                 crashes_seen, crashes_seen > 0 ? sum_last_seen / crashes_seen : 0.0, crashes_in_map,
+                                 crashes_located);
     }
     std::cout << fmt::format("wall time {:.3f} s: {:.0f} env steps/s\n", wall, env_steps / std::max(wall, 1e-9));
     std::cout << fmt::format("resolved scenario: {}/scenario.resolved.yaml\n", out_dir);
