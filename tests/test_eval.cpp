@@ -176,6 +176,35 @@ TEST(Eval, CrashesSayWhetherTheirContactWasSeenAndOlderFilesResumeInTheirFormat)
   for (const auto& c : old_summary["cells"]) EXPECT_EQ(c["crash_contact"]["located"], 0);
 }
 
+TEST(Eval, ACorruptCrashFieldIsReportedAndTheFileKept) {
+  apnav::test::TempDir d;
+  auto o = small(d.path() / "c", 1);
+  o.stop_after = 1;
+  apnav::eval::run(o, apnav::test::builtin_registry());
+  const auto csv = o.out / "episodes.csv";
+  const std::string good = slurp(csv);
+  const std::string hist = "0;0;0;0;0;0;0;0;0;0;0;0;0;0;0;0;0;0";
+  const std::string head = "active,10,3,crash,5,0.5,0.4,6,-2,0.1,0.1,10,0.2," + hist + ",";
+  for (const auto& [row, what] : {std::pair{head + "yes,0.4,30,40,occupied,progress=1", "crash_contact_seen 'yes'"},
+                                  std::pair{head + "1,,30,40,occupied,progress=1", "crash_contact_last_seen_s must be given"},
+                                  std::pair{head + "0,0.4,30,40,occupied,progress=1", "crash_contact_last_seen_s must be given"},
+                                  std::pair{head + "1,-0.4,30,40,occupied,progress=1", "negative"},
+                                  std::pair{head + "1,0.4,30,40,solid,progress=1", "crash_contact_own_map 'solid'"}}) {
+    std::ofstream(csv, std::ios::binary | std::ios::trunc) << good << row << "\n";
+    const std::string before = slurp(csv);
+    o.stop_after = -1;
+    o.resume = true;
+    try {
+      apnav::eval::run(o, apnav::test::builtin_registry());
+      ADD_FAILURE() << row;
+    } catch (const apnav::Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("episodes.csv:3: corrupt episode row")) << row;
+      EXPECT_THAT(e.what(), HasSubstr(what)) << row;
+    }
+    EXPECT_EQ(slurp(csv), before);
+  }
+}
+
 TEST(Eval, CorruptEpisodesFileIsReportedAndKept) {
   apnav::test::TempDir d;
   auto o = small(d.path() / "c", 1);

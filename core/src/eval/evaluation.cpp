@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -39,6 +41,8 @@ const char* const kHeaderBeforeCrashView =
     "variant,column,episode,outcome,steps,duration_s,path_length_m,final_goal_distance_m,return,"
     "explored_fraction,explored_fraction_reference,camera_off_axis_deg,camera_off_axis_share,camera_off_axis_hist,terms";
 constexpr int kFieldsBeforeCrashView = 15;
+// crash_contact_own_map's words, indexed by CrashView::own_map_state (LocalGrid's cell states).
+constexpr std::array<const char*, 3> kOwnMapStates = {"unknown", "free", "occupied"};
 
 struct Row {
   std::string variant, column;
@@ -51,8 +55,7 @@ struct Row {
   std::int64_t camera_steps = 0;  ///< steps in camera_hist (0: no camera, or never flown fast enough)
   /// A crash whose contact was located (the crash_contact_ fields; empty in the file otherwise).
   bool crash_viewed = false;
-  bool crash_seen = false;
-  double crash_last_seen_s = -1, crash_off_axis_deg = 0, crash_off_travel_deg = 0;
+  double crash_last_seen_s = -1, crash_off_axis_deg = 0, crash_off_travel_deg = 0;  ///< -1: never shown
   std::string crash_own_map;  ///< occupied, free, unknown, or empty (no own map)
   std::string terms;
 };
@@ -75,7 +78,9 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }
 
 // Strict reading: any malformed line is an error naming the file and line; nothing is rewritten.
-std::vector<Row> read_rows(const fs::path& csv) {
+// `crash_columns`, if given, says whether the file has the crash_contact_ fields (a new file will).
+std::vector<Row> read_rows(const fs::path& csv, bool* crash_columns = nullptr) {
+  if (crash_columns != nullptr) *crash_columns = true;
   std::vector<Row> rows;
   std::error_code ec;
   if (!fs::exists(csv, ec)) return rows;
@@ -93,9 +98,10 @@ std::vector<Row> read_rows(const fs::path& csv) {
   while (std::getline(lines, line)) {
     ++n;
     if (n == 1) {
-      if (line == kHeaderBeforeCrashView)
+      if (line == kHeaderBeforeCrashView) {
         fields = kFieldsBeforeCrashView;
-      else if (line != kHeader)
+        if (crash_columns != nullptr) *crash_columns = false;
+      } else if (line != kHeader)
         throw Error(where + ":1: not an apnav episodes file: expected the header '" + std::string(kHeader) + "'");
       continue;
     }
@@ -129,12 +135,15 @@ std::vector<Row> read_rows(const fs::path& csv) {
       if (fields == kFields && !f[14].empty()) {
         r.crash_viewed = true;
         if (f[14] != "0" && f[14] != "1") throw bad("crash_contact_seen '" + f[14] + "' is not 0, 1 or empty");
-        r.crash_seen = f[14] == "1";
+        if ((f[14] == "1") == f[15].empty())
+          throw bad("crash_contact_last_seen_s must be given exactly when crash_contact_seen is 1");
         r.crash_last_seen_s = f[15].empty() ? -1.0 : std::stod(f[15]);
+        if (f[15].size() > 0 && !(r.crash_last_seen_s >= 0)) throw bad("crash_contact_last_seen_s is negative");
         r.crash_off_axis_deg = std::stod(f[16]);
         r.crash_off_travel_deg = std::stod(f[17]);
         r.crash_own_map = f[18];
-        if (!r.crash_own_map.empty() && r.crash_own_map != "occupied" && r.crash_own_map != "free" && r.crash_own_map != "unknown")
+        if (!r.crash_own_map.empty() &&
+            std::find(kOwnMapStates.begin(), kOwnMapStates.end(), r.crash_own_map) == kOwnMapStates.end())
           throw bad("crash_contact_own_map '" + r.crash_own_map + "' is not occupied, free, unknown or empty");
       }
       r.terms = f[static_cast<std::size_t>(fields - 1)];
@@ -151,14 +160,6 @@ std::vector<Row> read_rows(const fs::path& csv) {
   return rows;
 }
 
-// Whether the file's header has the crash columns (a file begun before them is resumed in its own format).
-bool has_crash_columns(const fs::path& csv) {
-  std::ifstream in(csv, std::ios::binary);
-  std::string first;
-  std::getline(in, first);
-  return first != kHeaderBeforeCrashView;
-}
-
 std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vector<std::string>& term_names,
                        bool crash_columns) {
   std::string terms;
@@ -167,12 +168,11 @@ std::string format_row(const Cell& cell, const EpisodeResult& r, const std::vect
   std::string hist;
   for (std::size_t b = 0; b < r.camera.hist.size(); ++b) hist += fmt::format("{}{}", b == 0 ? "" : ";", r.camera.hist[b]);
   const CrashView& v = r.crash_view;
-  static const char* const kMapStates[] = {"unknown", "free", "occupied"};
   const std::string crash =
       !crash_columns ? std::string()
       : v.located    ? fmt::format("{},{},{:.4g},{:.4g},{}", v.seen() ? 1 : 0,
                                    v.seen() ? fmt::format("{:.3f}", v.last_seen_s) : std::string(), v.off_axis_deg,
-                                   v.off_travel_deg, v.own_map_state < 0 ? "" : kMapStates[v.own_map_state])
+                                   v.off_travel_deg, v.own_map_state < 0 ? "" : kOwnMapStates[static_cast<std::size_t>(v.own_map_state)])
                      : std::string(",,,,");
   return fmt::format("{},{},{},{},{},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{},{}{}\n", cell.variant,
                      cell.column.name, r.episode, outcome_name(r.outcome), r.steps, r.duration_s, r.path_length_m, r.final_goal_distance_m,
@@ -275,8 +275,8 @@ std::int64_t run(const Options& o, const PluginRegistry& registry) {
   if (o.rank == 0 && o.ranks == 1) prepare(o);
   const fs::path csv = o.out / "episodes.csv";
   std::set<std::string> done;
-  for (const auto& r : read_rows(csv)) done.insert(key_of(r.variant, r.column) + "#" + std::to_string(r.episode));
-  const bool crash_columns = has_crash_columns(csv);
+  bool crash_columns = true;  // a file begun before the crash fields is resumed in its own format
+  for (const auto& r : read_rows(csv, &crash_columns)) done.insert(key_of(r.variant, r.column) + "#" + std::to_string(r.episode));
 
   // What this process still has to run.
   std::vector<std::vector<std::uint64_t>> todo(o.cells.size());
@@ -420,8 +420,10 @@ std::string summarize(const Options& o) {
       }
       if (r->crash_viewed) {
         ++crashes_viewed;
-        crashes_seen += r->crash_seen;
-        if (r->crash_seen) crash_last_seen_s.push_back(r->crash_last_seen_s);
+        if (r->crash_last_seen_s >= 0) {
+          ++crashes_seen;
+          crash_last_seen_s.push_back(r->crash_last_seen_s);
+        }
         crash_off_axis_deg.push_back(r->crash_off_axis_deg);
         crash_off_travel_deg.push_back(r->crash_off_travel_deg);
         if (!r->crash_own_map.empty()) ++crash_own_map[r->crash_own_map];
