@@ -640,12 +640,15 @@ TEST(ReferenceMap, AFrameOfABoxMatchesTheAuthorsLoopWrittenOut) {
 }
 
 TEST(Mapping, RaysLongerThanThreeMetresAreIntegrated) {
-  // 8 m (6 m for the robot's map) at 0.1 m: past the 64^3 ring's 31 cells; the plugins take a larger ring.
+  // 8 m (6.3 m for the robot's map) at 0.1 m: past the 64^3 ring's 31 cells; the plugins take a larger ring.
   auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth", "max_range: 8\nmerge_run: 0\n");
   auto lm = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.local_map",
-                                                     "max_range: 6\nregion_log2: 7\nodometry_drift: {position_walk: 0, yaw_walk: 0}\n");
+                                                     "max_range: 6.3\nregion_log2: 7\nodometry_drift: {position_walk: 0, yaw_walk: 0}\n");
   Camera c;
-  auto w = world_of({box_at(Vec3(6.5, 0, 0), Vec3(1.0, 8, 8))});  // face at x = 6.0
+  // The face in the middle of a voxel (x = 6.05), not on a voxel boundary nor at a maximum range: a
+  // depth a rounding off either (CPUs with and without AVX-512 render the last bit differently)
+  // would move the hit to the next voxel or make it no return.
+  auto w = world_of({box_at(Vec3(6.55, 0, 0), Vec3(1.0, 8, 8))});
   apnav::EpisodeLayout layout;
   layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -5, -5), Vec3(9, 5, 5));
   apnav::VehicleState v;
@@ -659,17 +662,17 @@ TEST(Mapping, RaysLongerThanThreeMetresAreIntegrated) {
   lm->update(*ls, ctx, p, rng);
   ASSERT_NE(p.observed, nullptr);
   ASSERT_NE(p.own_map, nullptr);
-  // Observed along the axis up to the wall at 6 m, nothing behind it; the robot's map (128^3 cells:
-  // +-6.4 m) free to the wall and occupied at it.
+  // Observed along the axis up to the wall at 6.05 m, nothing behind it; the robot's map (128^3
+  // cells: +-6.4 m) free to the wall and occupied at it.
   auto cell = [&](double x) {
     return Eigen::Vector3i(static_cast<int>(std::floor((x - layout.bounds.min().x()) / 0.1)),
                            static_cast<int>(std::floor((0.05 - layout.bounds.min().y()) / 0.1)),
                            static_cast<int>(std::floor((0.05 - layout.bounds.min().z()) / 0.1)));
   };
   EXPECT_TRUE(p.observed->is_observed(cell(5.05)));
-  EXPECT_TRUE(p.observed->is_observed(cell(5.95)));
-  EXPECT_FALSE(p.observed->is_observed(cell(6.55)));
-  EXPECT_EQ(p.own_map->state_at(Vec3(5.05, 0.05, 0.05)), LocalGrid::kFree);
+  EXPECT_TRUE(p.observed->is_observed(cell(6.05)));
+  EXPECT_FALSE(p.observed->is_observed(cell(6.25)));
+  EXPECT_EQ(p.own_map->state_at(Vec3(5.95, 0.05, 0.05)), LocalGrid::kFree);
   EXPECT_EQ(p.own_map->state_at(Vec3(6.05, 0.05, 0.05)), LocalGrid::kOccupied);
   // The limit is stated: 13 m at 0.1 m is refused with the cells and metres.
   EXPECT_THAT([] {
