@@ -1,5 +1,5 @@
 // Perception throughput against baselines measured in the same run (docs/PERFORMANCE.md):
-//   depth rendering 135 x 240   vs Embree's own rtcIntersect16 over the same scene and rays
+//   depth rendering 135 x 240   vs Embree's own rtcIntersect16, and rtcIntersect8, over the same scene and rays
 //   map integration (3 m, 0.1 m) vs OctoMap 1.9 inserting the same rays (insertPointCloud), with the
 //                                  share of touched voxels on which the two maps agree
 //   the fast setup's camera     free space along one ray per endpoint voxel vs along every ray: speed,
@@ -131,6 +131,44 @@ int main() {
     }
   });
   report("depth_render_135x240", ours_fps, embree_fps, "frames/s");
+  // The same rays as two 8-wide packets per tile (rows 0-1 and 2-3), the width Embree runs
+  // natively without AVX-512 and the one the camera uses there (RayScene::native_packets16).
+  std::vector<RTCRayHit8> packets8;
+  struct alignas(32) Valid8 {
+    int v[8];
+  };
+  std::vector<Valid8> valid8;
+  for (std::size_t i = 0; i < packets.size(); ++i)
+    for (int first : {0, 8}) {
+      RTCRayHit8 rh{};
+      Valid8 v{};
+      for (int l = 0; l < 8; ++l) {
+        const int k = first + l;
+        v.v[l] = valid[i].v[k];
+        rh.ray.org_x[l] = packets[i].ray.org_x[k]; rh.ray.org_y[l] = packets[i].ray.org_y[k]; rh.ray.org_z[l] = packets[i].ray.org_z[k];
+        rh.ray.dir_x[l] = packets[i].ray.dir_x[k]; rh.ray.dir_y[l] = packets[i].ray.dir_y[k]; rh.ray.dir_z[l] = packets[i].ray.dir_z[k];
+        rh.ray.mask[l] = 0xFFFFFFFFu;
+      }
+      packets8.push_back(rh);
+      valid8.push_back(v);
+    }
+  std::vector<RTCRayHit8> work8 = packets8;
+  const double embree8_fps = rate([&] {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (std::size_t i = 0; i < work8.size(); ++i) {
+      for (int l = 0; l < 8; ++l) {
+        work8[i].ray.tfar[l] = f.max_range;
+        work8[i].hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect8(valid8[i].v, scene, &ctx, &work8[i]);
+    }
+  });
+  std::printf("  Embree packets: %s natively on this CPU; our camera traces %s\n",
+              apnav::RayScene::native_packets16() ? "16-wide" : "8-wide (no AVX-512)",
+              apnav::RayScene::native_packets16() ? "one 16-wide packet per tile" : "two 8-wide packets per tile");
+  report("depth_render_135x240_vs_rtcIntersect8", ours_fps, embree8_fps, "frames/s");
 
   // ---- map integration vs OctoMap on the same rays
   apnav::RayBundle rays;

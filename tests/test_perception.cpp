@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "apnav/mapping/reference_map.hpp"
 #include "apnav/mapping/voxelized_world.hpp"
 #include "apnav/mapping/voxel_map.hpp"
@@ -110,6 +113,49 @@ TEST(DepthCamera, FieldOfViewEdges) {
   // ...and at 45 deg it is outside.
   EXPECT_EQ(seen(pole(45.0)), 0);
   EXPECT_EQ(seen(pole(-45.0)), 0);
+}
+
+TEST(RayScene, PacketsOfEitherWidthFindTheDistancesOfSingleRays) {
+  // Rays from inside a cluttered box in every direction, some lanes off and some ranges short: a
+  // 16-wide packet, two 8-wide ones (what an AVX2 CPU runs) and rtcIntersect1 per ray agree.
+  auto w = world_of({box_at(Vec3(2, 0, 0), Vec3(0.5, 3, 3)), box_at(Vec3(-1.5, 1, 0.5), Vec3(1, 1, 1), 0.6),
+                     box_at(Vec3(0, -2.5, 0), Vec3(6, 0.4, 6)), box_at(Vec3(0.3, 0.8, -1.2), Vec3(0.7, 0.3, 0.9), 1.1)});
+  const apnav::RayScene& scene = w.ray_scene();
+  apnav::Rng rng(7);
+  int hits = 0, misses = 0;
+  for (int p = 0; p < 64; ++p) {
+    apnav::RayPacket16 pk;
+    for (int l = 0; l < 16; ++l) {
+      const Eigen::Vector3f d(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()), static_cast<float>(rng.normal()));
+      pk.ox[l] = 0.1f;
+      pk.oy[l] = -0.2f;
+      pk.oz[l] = 0.05f;
+      pk.dx[l] = d.x();
+      pk.dy[l] = d.y();
+      pk.dz[l] = d.z();
+      pk.tfar[l] = (l % 5 == 0) ? 0.5f : 20.0f;
+      pk.valid[l] = (l % 7 == 3) ? 0 : -1;
+    }
+    alignas(64) float native[16], w8[16], w16[16];
+    scene.intersect16(pk, native);
+    scene.intersect16(pk, w8, apnav::PacketWidth::k8);
+    scene.intersect16(pk, w16, apnav::PacketWidth::k16);
+    for (int l = 0; l < 16; ++l) {
+      const float one = pk.valid[l] != 0 ? scene.intersect1(Eigen::Vector3f(pk.ox[l], pk.oy[l], pk.oz[l]),
+                                                            Eigen::Vector3f(pk.dx[l], pk.dy[l], pk.dz[l]), pk.tfar[l])
+                                         : std::numeric_limits<float>::infinity();
+      for (const float t : {native[l], w8[l], w16[l]}) {
+        if (std::isinf(one)) {
+          EXPECT_TRUE(std::isinf(t)) << "packet " << p << " lane " << l << ": " << t;
+        } else {
+          EXPECT_NEAR(t, one, 1e-5f * one) << "packet " << p << " lane " << l;
+        }
+      }
+      (std::isinf(one) ? misses : hits) += 1;
+    }
+  }
+  EXPECT_GT(hits, 300);   // most rays hit something, and some do not (short ranges, off lanes)
+  EXPECT_GT(misses, 100);
 }
 
 TEST(DepthCamera, MinAndMaxRangeHandling) {

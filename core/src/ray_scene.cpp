@@ -147,30 +147,60 @@ void RayScene::build(const std::vector<WorldObject>& objects) {
   scene_ = scene;
 }
 
-void RayScene::intersect16(const RayPacket16& r, float* t) const {
-  alignas(64) RTCRayHit16 rh;
-  for (int i = 0; i < 16; ++i) {
-    rh.ray.org_x[i] = r.ox[i];
-    rh.ray.org_y[i] = r.oy[i];
-    rh.ray.org_z[i] = r.oz[i];
-    rh.ray.dir_x[i] = r.dx[i];
-    rh.ray.dir_y[i] = r.dy[i];
-    rh.ray.dir_z[i] = r.dz[i];
-    rh.ray.tnear[i] = 0.0f;
-    rh.ray.tfar[i] = r.tfar[i];
-    rh.ray.time[i] = 0.0f;
-    rh.ray.mask[i] = 0xFFFFFFFFu;
-    rh.ray.id[i] = static_cast<unsigned>(i);
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+namespace {
+// Fills an Embree packet of K lanes from lanes [first, first + K) of `r` and traces it.
+template <int K, class RayHitK, class Trace>
+void trace_lanes(const RayPacket16& r, int first, RTCScene scene, float* t, Trace&& trace) {
+  alignas(64) RayHitK rh;
+  for (int k = 0; k < K; ++k) {
+    const int i = first + k;
+    rh.ray.org_x[k] = r.ox[i];
+    rh.ray.org_y[k] = r.oy[i];
+    rh.ray.org_z[k] = r.oz[i];
+    rh.ray.dir_x[k] = r.dx[i];
+    rh.ray.dir_y[k] = r.dy[i];
+    rh.ray.dir_z[k] = r.dz[i];
+    rh.ray.tnear[k] = 0.0f;
+    rh.ray.tfar[k] = r.tfar[i];
+    rh.ray.time[k] = 0.0f;
+    rh.ray.mask[k] = 0xFFFFFFFFu;
+    rh.ray.id[k] = static_cast<unsigned>(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  rtcIntersect16(r.valid, static_cast<RTCScene>(scene_), &ctx, &rh);
+  trace(r.valid + first, scene, &ctx, &rh);
   constexpr float inf = std::numeric_limits<float>::infinity();
-  for (int i = 0; i < 16; ++i) t[i] = (r.valid[i] != 0 && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) ? rh.ray.tfar[i] : inf;
+  for (int k = 0; k < K; ++k) {
+    const int i = first + k;
+    t[i] = (r.valid[i] != 0 && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) ? rh.ray.tfar[k] : inf;
+  }
+}
+}  // namespace
+
+bool RayScene::native_packets16() {
+  static const bool native = rtcGetDeviceProperty(device(), RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) != 0;
+  return native;
+}
+
+void RayScene::intersect16(const RayPacket16& r, float* t, PacketWidth width) const {
+  const auto scene = static_cast<RTCScene>(scene_);
+  if (width == PacketWidth::k16 || (width == PacketWidth::kNative && native_packets16())) {
+    trace_lanes<16, RTCRayHit16>(r, 0, scene, t, [](const int* v, RTCScene s, RTCIntersectContext* c, RTCRayHit16* h) {
+      rtcIntersect16(v, s, c, h);
+    });
+    return;
+  }
+  // Without AVX-512 Embree runs 16-wide packets through its stream layer, which unpacks and
+  // repacks them; its native 8-wide kernels take the two halves (rows 0-1 and 2-3 of a 4 x 4 tile)
+  // directly, with the same per-ray arithmetic.
+  for (int first : {0, 8})
+    trace_lanes<8, RTCRayHit8>(r, first, scene, t, [](const int* v, RTCScene s, RTCIntersectContext* c, RTCRayHit8* h) {
+      rtcIntersect8(v, s, c, h);
+    });
 }
 
 float RayScene::intersect1(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float tfar) const {

@@ -22,6 +22,10 @@ struct alignas(64) RayPacket16 {
   int valid[16];
 };
 
+/// How intersect16 hands a packet to Embree: as Embree runs fastest on this CPU (kNative), or
+/// forced to one 16-wide or two 8-wide packets (the same distances; for tests and benchmarks).
+enum class PacketWidth { kNative, k8, k16 };
+
 class RayScene {
  public:
   RayScene();
@@ -34,7 +38,11 @@ class RayScene {
 
   /// Distance along each ray to the first hit (directions need not be unit: t is in units of the
   /// direction's length); +inf for no hit within tfar or an inactive lane.
-  void intersect16(const RayPacket16& rays, float* t) const;
+  void intersect16(const RayPacket16& rays, float* t, PacketWidth width = PacketWidth::kNative) const;
+  /// Whether Embree traces 16-wide packets natively on this CPU (AVX-512); intersect16 otherwise
+  /// traces them as two 8-wide packets (Embree's stream layer would repack them: 15-25 % slower
+  /// depth frames on an AVX2 CPU, docs/PERFORMANCE.md).
+  static bool native_packets16();
   /// One ray; +inf for no hit.
   [[nodiscard]] float intersect1(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float tfar) const;
 
