@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <functional>
 #include <regex>
 
 #include "apnav/plugin/policy.hpp"
@@ -13,6 +15,7 @@
 #include "apnav/sim/vec_env.hpp"
 #include "sim_support.hpp"
 
+using apnav::LocalGrid;
 using apnav::RewardContext;
 using apnav::RewardValue;
 using apnav::Vec3;
@@ -331,6 +334,135 @@ TEST(FovFilter, KeepsVelocityInsideTheFrustum) {
   EXPECT_GT(back.x(), 0.0);
 }
 
+namespace {
+// A local grid with occupied cells where `occupied(i, j, k)` says, at 0.1 m per cell, level.
+apnav::Perception grid_where(const std::function<bool(int, int, int)>& occupied, std::uint8_t elsewhere = LocalGrid::kFree) {
+  apnav::Perception p;
+  p.has_local_grid = true;
+  p.local_grid_resolution = 0.1;
+  for (int i = 0; i < LocalGrid::kSide; ++i)
+    for (int j = 0; j < LocalGrid::kSide; ++j)
+      for (int k = 0; k < LocalGrid::kSide; ++k)
+        p.local_grid.cells[static_cast<std::size_t>(LocalGrid::index(i, j, k))] = occupied(i, j, k) ? LocalGrid::kOccupied : elsewhere;
+  return p;
+}
+}  // namespace
+
+TEST(ClearanceFilter, BoundsTheSpeedTowardOccupiedCellsAndKeepsTheRest) {
+  auto f = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance", "margin: 0.1\ndeceleration: 2.0\n");
+  const apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);  // a 0.5 m collision cube
+  f->bind(robot);
+  EXPECT_EQ(f->reads(), apnav::perception_product::kLocalGrid);
+  std::vector<float> raw(6, 0.0f);
+  auto filtered = [&](const apnav::Perception& p, const Vec3& v) {
+    apnav::ActionContext ctx;
+    ctx.perception = &p;
+    apnav::Command c;
+    c.velocity = v;
+    c.yaw_rate = 0.3;
+    f->apply(ctx, raw, c);
+    EXPECT_DOUBLE_EQ(c.yaw_rate, 0.3) << "only the velocity is bounded";
+    return c.velocity;
+  };
+  constexpr int C = LocalGrid::kCenter;
+  // A wall of cells 6 cells ahead: their cubes begin at x = 0.55 m, 0.3 m from the box's face at 0.25.
+  const auto wall6 = grid_where([&](int i, int, int) { return i == C + 6; });
+  const double allowed = std::sqrt(2.0 * 2.0 * (0.3 - 0.1));
+  const Vec3 ahead = filtered(wall6, Vec3(1.5, 0, 0));
+  EXPECT_NEAR(ahead.x(), allowed, 1e-9) << "the speed from which 2 m/s^2 stops 0.1 m short";
+  EXPECT_NEAR(ahead.y(), 0.0, 1e-12);
+  EXPECT_NEAR(ahead.z(), 0.0, 1e-12);
+  EXPECT_TRUE(filtered(wall6, Vec3(0.3, 0, 0)).isApprox(Vec3(0.3, 0, 0), 1e-12)) << "slow enough: unchanged";
+  EXPECT_TRUE(filtered(wall6, Vec3(-1.0, 0.4, 0.2)).isApprox(Vec3(-1.0, 0.4, 0.2), 1e-12)) << "away: unchanged";
+  const Vec3 slide = filtered(wall6, Vec3(1.0, 0.8, 0));
+  EXPECT_NEAR(slide.x(), allowed, 1e-9);
+  EXPECT_NEAR(slide.y(), 0.8, 1e-12) << "the speed along the wall is kept";
+  // At the margin (4 cells ahead: 0.1 m): no speed toward it, a slide along it kept.
+  const auto wall4 = grid_where([&](int i, int, int) { return i == C + 4; });
+  EXPECT_NEAR(filtered(wall4, Vec3(1.0, 0.5, 0)).x(), 0.0, 1e-6);
+  EXPECT_NEAR(filtered(wall4, Vec3(1.0, 0.5, 0)).y(), 0.5, 1e-12);
+  // A corner (walls ahead and to the left): both components bounded, a retreat kept.
+  const auto corner = grid_where([&](int i, int j, int) { return i == C + 6 || j == C + 6; });
+  const Vec3 into = filtered(corner, Vec3(1.0, 1.0, 0.0));
+  EXPECT_NEAR(into.x(), allowed, 1e-9);
+  EXPECT_NEAR(into.y(), allowed, 1e-9);
+  EXPECT_TRUE(filtered(corner, Vec3(-1.0, -1.0, 0.0)).isApprox(Vec3(-1.0, -1.0, 0.0), 1e-12));
+  // The floor 0.1 m below the box: no descent; level flight goes on.
+  const auto floor = grid_where([&](int, int, int k) { return k == C - 4; });
+  const Vec3 descent = filtered(floor, Vec3(0.3, 0, -1.0));
+  EXPECT_NEAR(descent.z(), 0.0, 1e-6);
+  EXPECT_NEAR(descent.x(), 0.3, 1e-12);
+  // Cells beyond `influence` are ignored: a wall 1.0 m ahead bounds 3 m/s, not with influence 0.9.
+  const auto far = grid_where([&](int i, int, int) { return i == C + 10; });
+  EXPECT_NEAR(filtered(far, Vec3(3.0, 0, 0)).x(), std::sqrt(2.0 * 2.0 * (0.7 - 0.1)), 1e-9);
+  auto near_only = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance", "influence: 0.9\n");
+  near_only->bind(robot);
+  {
+    apnav::ActionContext ctx;
+    ctx.perception = &far;
+    apnav::Command c;
+    c.velocity = Vec3(3.0, 0, 0);
+    near_only->apply(ctx, raw, c);
+    EXPECT_DOUBLE_EQ(c.velocity.x(), 3.0);
+  }
+  // Unknown cells are free by default and occupied when asked.
+  const auto unknown = grid_where([](int, int, int) { return false; }, LocalGrid::kUnknown);
+  EXPECT_TRUE(filtered(unknown, Vec3(1.5, 0, 0)).isApprox(Vec3(1.5, 0, 0), 1e-12));
+  auto cautious = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance", "unknown_is_occupied: true\n");
+  cautious->bind(robot);
+  apnav::ActionContext ctx;
+  ctx.perception = &unknown;
+  apnav::Command c;
+  c.velocity = Vec3(1.5, 0, 0);
+  cautious->apply(ctx, raw, c);
+  EXPECT_LT(c.velocity.x(), 1e-12);
+}
+
+TEST(ClearanceFilter, WithoutALocalGridItSaysWhatItNeeds) {
+  auto f = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance");
+  f->bind(apnav::RobotModel::load(apnav::test::kRobot));
+  apnav::Perception none;
+  apnav::ActionContext ctx;
+  ctx.perception = &none;
+  std::vector<float> raw(6, 0.0f);
+  apnav::Command c;
+  EXPECT_THAT([&] { f->apply(ctx, raw, c); },
+              ::testing::ThrowsMessage<apnav::ConfigError>(HasSubstr("apnav.mapping.local_map")));
+  EXPECT_THAT([] { (void)apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance", "deceleration: 0\n"); },
+              ::testing::Throws<apnav::ConfigError>());
+}
+
+TEST(ClearanceFilter, AFlightAtAWallStopsShortOfItInsteadOfCrashing) {
+  // wall_task's front wall is 5 m ahead; full speed at it crashes without the filter (the
+  // Termination test above) and stops short of it with it, seen by the camera and mapped.
+  const std::string perceive = "sensors: {depth: {plugin: apnav.sensor.depth_camera}}\n"
+                               "mapping: {local_map: {plugin: apnav.mapping.local_map}}\n";
+  auto fly = [&](bool filter) {
+    std::string task = replaced(replaced(wall_task(perceive), "goal_region: {min: [0.52, 0.5, 0.5], max: [0.52, 0.5, 0.5]}",
+                                         "goal_region: {min: [0.5, 0.95, 0.5], max: [0.5, 0.95, 0.5]}"),
+                                "episode_timeout_s: 3", "episode_timeout_s: 15");
+    if (filter)
+      task = replaced(task, "action_filters: {scale: {plugin: apnav.action_filter.scale}}",
+                      "action_filters: {scale: {plugin: apnav.action_filter.scale}, clearance: {plugin: apnav.action_filter.clearance}}");
+    auto s = apnav::test::scenario_from(task);
+    apnav::RobotModel robot = apnav::RobotModel::load(apnav::test::kRobot);
+    apnav::VecEnv env(s, robot);
+    std::vector<float> forward = {1, 0, 0, 0, 0, 0};
+    double closest = 1e9;
+    while (env.finished().empty()) {
+      env.step(forward);
+      closest = std::min(closest, 5.0 - 0.25 - env.observations().privileged[0].vehicle->position.x());
+    }
+    return std::make_pair(env.finished()[0], closest);
+  };
+  const auto [unfiltered, unfiltered_gap] = fly(false);
+  EXPECT_EQ(unfiltered.outcome, apnav::Outcome::kCrash);
+  const auto [filtered, gap] = fly(true);
+  EXPECT_EQ(filtered.outcome, apnav::Outcome::kTimeout) << "held in front of the wall until the episode's end";
+  EXPECT_GT(gap, 0.0);
+  EXPECT_LT(gap, 0.6) << "it came near before it stopped";
+}
+
 TEST(Task, ObservationLayoutMatchesTheDocs) {
   std::ifstream docs(std::string(APNAV_SOURCE_DIR) + "/docs/TASK.md");
   std::stringstream ss;
@@ -513,6 +645,10 @@ TEST(VecEnv, TrainingLeavesOutTheMapsNothingReadsAndNothingElseChanges) {
   // state, stays the same frame after frame.
   EXPECT_EQ(skipped_and_same("static", {"rewards.proximity.enabled=false"}),
             (V{"mapping.local_map", "mapping.ground_truth", "mapping.reference_map"}));
+  // ...unless an action filter reads its grid (ActionFilter::reads).
+  EXPECT_EQ(skipped_and_same("static", {"rewards.proximity.enabled=false",
+                                        "action_filters.clearance={plugin: apnav.action_filter.clearance}"}),
+            (V{"mapping.ground_truth", "mapping.reference_map"}));
 }
 
 TEST(VecEnv, ASecondDepthCameraIsRefusedNotHalfUsed) {

@@ -87,7 +87,7 @@ const Command& OnboardPipeline::step(const Inputs& in) {
     obs.grid = perception_.local_grid.cells.data();
   }
   policy_.act(obs, raw_);
-  const ActionContext actx{&in.vehicle, &robot_, in.gimbal.pitch, in.gimbal.yaw};
+  const ActionContext actx{&in.vehicle, &robot_, in.gimbal.pitch, in.gimbal.yaw, &perception_};
   apply_action_filters(filters_, actx, raw_, command_);
   previous_action_ = command_.as_array();
   return command_;

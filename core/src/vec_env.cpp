@@ -94,6 +94,7 @@ VecEnv::VecEnv(const Scenario& scenario, const RobotModel& robot, Options option
   obs_settings_ = scenario.spec().observation;
   PerceptionProducts read = options_.extra_reads | (obs_settings_.grid ? perception_product::kLocalGrid : 0u);
   for (const RewardTerm* r : reward_terms_) read |= r->reads();
+  for (const ActionFilter* f : filters_) read |= f->reads();
   for (const auto& [key_path, m] : stage_entries<Mapper>(scenario, "mapping")) {
     if (options_.skip_unread_mappers && (m->writes() & read) == 0) {
       skipped_mappers_.push_back(key_path);
@@ -310,7 +311,7 @@ void VecEnv::step_env(Env& e, std::span<const float> raw, const Command* given) 
   if (given != nullptr) {
     e.command = *given;
   } else {
-    const ActionContext ctx{&e.vehicle, &robot_, e.perception.gimbal.pitch, e.perception.gimbal.yaw};
+    const ActionContext ctx{&e.vehicle, &robot_, e.perception.gimbal.pitch, e.perception.gimbal.yaw, &e.perception};
     apply_action_filters(filters_, ctx, raw, e.command);
   }
 

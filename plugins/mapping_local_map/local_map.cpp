@@ -99,6 +99,7 @@ class LocalMap final : public Mapper {
       io.local_grid_attitude = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
     }
     io.has_local_grid = true;
+    io.local_grid_resolution = c_.rays.resolution;
     io.own_map = &s.map;
   }
 

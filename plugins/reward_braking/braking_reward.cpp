@@ -10,6 +10,7 @@
 
 #include "apnav/error.hpp"
 #include "apnav/plugin/task_plugins.hpp"
+#include "apnav/sim/grid_clearance.hpp"
 
 namespace apnav::plugins {
 
@@ -44,12 +45,10 @@ class BrakingReward final : public RewardTerm {
       for (int j = 0; j < S; ++j)
         for (int k = 0; k < S; ++k) {
           const Vec3 o = Vec3(i - C, j - C, k - C) * c.resolution;
-          Vec3 gap;
-          for (int a = 0; a < 3; ++a)
-            gap[a] = std::max(0.0, std::abs(o[a]) - c.half_extent[static_cast<std::size_t>(a)] - 0.5 * c.resolution);
+          const double gap = cell_clearance(o, Vec3(c.half_extent[0], c.half_extent[1], c.half_extent[2]), c.resolution).gap;
           Cell& cell = cells_[static_cast<std::size_t>(LocalGrid::index(i, j, k))];
           cell.direction = o.norm() > 0 ? Vec3(o.normalized()) : Vec3::Zero();
-          cell.allowed = std::max(0.0, gap.norm() - c.margin) / c.stop_time;
+          cell.allowed = std::max(0.0, gap - c.margin) / c.stop_time;
         }
   }
 

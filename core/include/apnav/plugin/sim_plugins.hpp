@@ -61,6 +61,8 @@ struct ActionContext {
   const RobotModel* robot = nullptr;
   double camera_pitch = 0.0;  ///< current (measured) camera angles, rad
   double camera_yaw = 0.0;
+  /// What the policy observed this step (its local grid among it); null where no perception runs.
+  const Perception* perception = nullptr;
 };
 
 /// Transforms the action on its way from the policy to the vehicle, in the order the scenario lists
@@ -72,6 +74,9 @@ class ActionFilter : public Plugin {
   ~ActionFilter() override;
   virtual void bind(const RobotModel& robot) = 0;
   virtual void apply(const ActionContext& context, std::span<const float> raw, Command& command) const = 0;
+  /// The perception products apply() reads from ActionContext::perception (a training run keeps
+  /// the mappers that write them); none unless a filter says so.
+  [[nodiscard]] virtual PerceptionProducts reads() const { return perception_product::kNone; }
 };
 
 /// Runs `filters` in order on the raw action (none: the raw action is taken as physical units).

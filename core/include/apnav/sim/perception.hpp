@@ -93,6 +93,7 @@ struct Perception {
   LocalGrid local_grid;
   bool has_local_grid = false;
   Quat local_grid_attitude = Quat::Identity();  ///< world from the grid's axes (yaw-aligned or body)
+  double local_grid_resolution = 0.0;  ///< m per grid cell (the local map's); 0 until a grid is written
   const RollingVoxelMap* own_map = nullptr;  ///< the robot's map, when a mapping plugin keeps one
   ExplorationStats exploration;
   bool has_exploration = false;

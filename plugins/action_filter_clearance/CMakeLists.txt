@@ -1,0 +1,1 @@
+apnav_add_plugin(apnav_action_filter_clearance SOURCES clearance_action_filter.cpp)
