@@ -354,16 +354,17 @@ TEST(ClearanceFilter, BoundsTheSpeedTowardOccupiedCellsAndKeepsTheRest) {
   f->bind(robot);
   EXPECT_EQ(f->reads(), apnav::perception_product::kLocalGrid);
   std::vector<float> raw(6, 0.0f);
-  auto filtered = [&](const apnav::Perception& p, const Vec3& v) {
+  auto through = [&](const apnav::ActionFilter& filter, const apnav::Perception& p, const Vec3& v) {
     apnav::ActionContext ctx;
     ctx.perception = &p;
     apnav::Command c;
     c.velocity = v;
     c.yaw_rate = 0.3;
-    f->apply(ctx, raw, c);
+    filter.apply(ctx, raw, c);
     EXPECT_DOUBLE_EQ(c.yaw_rate, 0.3) << "only the velocity is bounded";
     return c.velocity;
   };
+  auto filtered = [&](const apnav::Perception& p, const Vec3& v) { return through(*f, p, v); };
   constexpr int C = LocalGrid::kCenter;
   // A wall of cells 6 cells ahead: their cubes begin at x = 0.55 m, 0.3 m from the box's face at 0.25.
   const auto wall6 = grid_where([&](int i, int, int) { return i == C + 6; });
@@ -397,25 +398,13 @@ TEST(ClearanceFilter, BoundsTheSpeedTowardOccupiedCellsAndKeepsTheRest) {
   EXPECT_NEAR(filtered(far, Vec3(3.0, 0, 0)).x(), std::sqrt(2.0 * 2.0 * (0.7 - 0.1)), 1e-9);
   auto near_only = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance", "influence: 0.9\n");
   near_only->bind(robot);
-  {
-    apnav::ActionContext ctx;
-    ctx.perception = &far;
-    apnav::Command c;
-    c.velocity = Vec3(3.0, 0, 0);
-    near_only->apply(ctx, raw, c);
-    EXPECT_DOUBLE_EQ(c.velocity.x(), 3.0);
-  }
+  EXPECT_DOUBLE_EQ(through(*near_only, far, Vec3(3.0, 0, 0)).x(), 3.0);
   // Unknown cells are free by default and occupied when asked.
   const auto unknown = grid_where([](int, int, int) { return false; }, LocalGrid::kUnknown);
   EXPECT_TRUE(filtered(unknown, Vec3(1.5, 0, 0)).isApprox(Vec3(1.5, 0, 0), 1e-12));
   auto cautious = apnav::test::make_plugin<apnav::ActionFilter>("apnav.action_filter.clearance", "unknown_is_occupied: true\n");
   cautious->bind(robot);
-  apnav::ActionContext ctx;
-  ctx.perception = &unknown;
-  apnav::Command c;
-  c.velocity = Vec3(1.5, 0, 0);
-  cautious->apply(ctx, raw, c);
-  EXPECT_LT(c.velocity.x(), 1e-12);
+  EXPECT_LT(through(*cautious, unknown, Vec3(1.5, 0, 0)).x(), 1e-12);
 }
 
 TEST(ClearanceFilter, WithoutALocalGridItSaysWhatItNeeds) {
