@@ -5,9 +5,9 @@
 // of each direction bounds the commanded velocity's component toward it: at a gap g between the box
 // and the cell, at most sqrt(2 a (g' - margin)), the speed from which deceleration a stops the robot
 // `margin` short of it (zero at g' <= margin), where g' is g less the distance the robot covers
-// toward the cell at its present velocity in `response_time` (the velocity controller's lag). The command becomes the admissible velocity closest to
-// it (a small quadratic programme: the component along a wall is kept, so the robot slides past
-// instead of stopping). Only the nearest cell per direction counts: the cells of one flat wall
+// toward the cell at its present velocity in `response_time` (the velocity controller's lag). The
+// command becomes the admissible velocity closest to it (a small quadratic programme: the component
+// along a wall is kept, so the robot slides past instead of stopping). Only the nearest cell per direction counts: the cells of one flat wall
 // beside the nearest one would each bound a slide along the wall that never brings it nearer.
 // Nothing privileged is read, so it runs unchanged on a robot (apnav node policy). Apply after
 // apnav.action_filter.scale (it works in m/s in the vehicle frame).
@@ -103,21 +103,16 @@ class ClearanceActionFilter final : public ActionFilter {
           const int cls = 2 * axis + (b.normal[axis] < 0 ? 1 : 0);
           if (b.gap < nearest[static_cast<std::size_t>(cls)].gap) nearest[static_cast<std::size_t>(cls)] = b;
         }
-    std::array<Bound, 6> bounds;
-    int count = 0;
-    for (const Bound& b : nearest) {
-      if (!std::isfinite(b.gap)) continue;
-      bounds[static_cast<std::size_t>(count++)] = b;
-    }
+    // The directions with a cell, first in the array; each one's allowed speed with the lag.
+    const auto end = std::remove_if(nearest.begin(), nearest.end(), [](const Bound& b) { return !std::isfinite(b.gap); });
+    const int count = static_cast<int>(end - nearest.begin());
     if (count == 0) return;
-    // The present velocity in the vehicle frame, for the controller's lag.
     const Vec3 now = ctx.vehicle != nullptr
                          ? Vec3(Eigen::AngleAxisd(-yaw_of(ctx.vehicle->attitude), Vec3::UnitZ()) * ctx.vehicle->velocity)
-                         : Vec3::Zero();
-    for (int b = 0; b < count; ++b) {
-      Bound& c = bounds[static_cast<std::size_t>(b)];
-      const double gap = c.gap - c_.response_time * std::max(0.0, now.dot(c.normal));
-      c.allowed = std::sqrt(2.0 * c_.deceleration * std::max(0.0, gap - c_.margin));
+                         : Vec3::Zero();  // the present velocity in the vehicle frame
+    for (auto b = nearest.begin(); b != end; ++b) {
+      const double gap = b->gap - c_.response_time * std::max(0.0, now.dot(b->normal));
+      b->allowed = std::sqrt(2.0 * c_.deceleration * std::max(0.0, gap - c_.margin));
     }
     // The admissible velocity nearest the command: min |v - v_cmd|^2 subject to n_i . v <= allowed_i,
     // by Hildreth's dual coordinate ascent (exact for these few constraints in a few sweeps).
@@ -126,7 +121,7 @@ class ClearanceActionFilter final : public ActionFilter {
     for (int sweep = 0; sweep < 100; ++sweep) {
       double largest = 0.0;
       for (int b = 0; b < count; ++b) {
-        const Bound& c = bounds[static_cast<std::size_t>(b)];
+        const Bound& c = nearest[static_cast<std::size_t>(b)];
         double& l = lambda[static_cast<std::size_t>(b)];
         const double next = std::max(0.0, l + (c.normal.dot(v) - c.allowed));
         v -= (next - l) * c.normal;
