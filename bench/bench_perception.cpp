@@ -2,8 +2,8 @@
 //   depth rendering 135 x 240   vs Embree's own rtcIntersect16, and rtcIntersect8, over the same scene and rays
 //   map integration (3 m, 0.1 m) vs OctoMap 1.9 inserting the same rays (insertPointCloud), with the
 //                                  share of touched voxels on which the two maps agree
-//   the fast setup's camera     free space along one ray per endpoint voxel vs along every ray: speed,
-//                                  voxels agreeing, and the grid and n_t along a flight
+//   the fast setup's camera     free space along one ray per endpoint voxel, and by projection, vs along
+//                                  every ray: speed, voxels agreeing, and the grid and n_t along a flight
 //   local-grid extraction 21^3  vs a per-cell lookup of the same grid
 //   the authors' map (apnav.mapping.reference_map) vs their per-pixel loop written out (101 samples,
 //                                  the index formula per sample, one byte per point), with the counts
@@ -286,15 +286,34 @@ int main() {
     std::printf("map_agreement_120x68_one_ray_per_endpoint_voxel: %zu of %zu touched voxels agree with all %zu rays' map "
                 "= %.2f%%\n", agree, touched, fr.endpoints.size(), 100.0 * static_cast<double>(agree) / static_cast<double>(touched));
 
-    apnav::RollingVoxelMap fly_all(0.1, 6), fly_sub(0.1, 6);
-    apnav::ObservationGrid seen_all, seen_sub;
+    // The projected map (free_space: projection) of the same frames (every pixel), timed for the map and the grid.
+    const double proj_fps = rate([&] {
+      sub_map.reset();
+      sub_map.integrate_projected(fr, pf.depth, pf.depth.T_W_C, 3.0f);
+    });
+    report("map_integration_120x68_projected_free_space", proj_fps, all_fps, "frames/s");
+    std::printf("  the same against one ray per endpoint voxel (the training setting): %.2fx\n", proj_fps / sub_fps);
+    {
+      std::size_t touched_p = 0, agree_p = 0;
+      for (const auto& [k, st] : a) {
+        ++touched_p;
+        agree_p += sub_map.state(Eigen::Vector3i(k[0], k[1], k[2])) == st;
+      }
+      sub_map.for_each_known([&](const Eigen::Vector3i& c, std::uint8_t) { touched_p += a.count({c.x(), c.y(), c.z()}) == 0; });
+      std::printf("map_agreement_120x68_projected_free_space: %zu of %zu touched voxels agree with all %zu rays' map = %.2f%%\n",
+                  agree_p, touched_p, fr.endpoints.size(), 100.0 * static_cast<double>(agree_p) / static_cast<double>(touched_p));
+    }
+
+    apnav::RollingVoxelMap fly_all(0.1, 6), fly_sub(0.1, 6), fly_proj(0.1, 6);
+    apnav::ObservationGrid seen_all, seen_sub, seen_proj;
     seen_all.reset(fx.layout.bounds, 0.1);
     seen_sub.reset(fx.layout.bounds, 0.1);
+    seen_proj.reset(fx.layout.bounds, 0.1);
     apnav::VehicleState v = fx.vehicle;
-    apnav::LocalGrid ga, gb;
-    std::size_t cells = 0, same = 0, known_all = 0, known_sub = 0;
-    std::uint64_t n_all = 0, n_sub = 0;
-    double walked_all = 0, walked_sub = 0;
+    apnav::LocalGrid ga, gb, gp;
+    std::size_t cells = 0, same = 0, known_all = 0, known_sub = 0, same_proj = 0, known_proj = 0;
+    std::uint64_t n_all = 0, n_sub = 0, n_proj = 0;
+    double walked_all = 0, walked_sub = 0, projected = 0, seen_walked_sub = 0, seen_projected = 0;
     const apnav::Vec3 dir = (fx.layout.goal - fx.layout.start).normalized();
     for (int t = 0; t < 80; ++t) {
       const double yaw = std::atan2(dir.y(), dir.x()) + 0.6 * std::sin(0.2 * t);
@@ -304,24 +323,46 @@ int main() {
       apnav::rays_from_depth(pf.depth, pf.depth.T_W_C, 3.0f, fr);
       fly_all.recenter(v.position);
       fly_sub.recenter(v.position);
+      fly_proj.recenter(v.position);
       const auto t0 = Clock::now();
       fly_all.integrate(fr, 8);
       const auto t1 = Clock::now();
       fly_sub.integrate(fr, 8, sub);
       const auto t2 = Clock::now();
+      fly_proj.integrate_projected(fr, pf.depth, pf.depth.T_W_C, 3.0f);
+      const auto t3 = Clock::now();
       walked_all += std::chrono::duration<double>(t1 - t0).count();
       walked_sub += std::chrono::duration<double>(t2 - t1).count();
+      projected += std::chrono::duration<double>(t3 - t2).count();
       n_all += seen_all.integrate(fr, 8);
+      const auto t4 = Clock::now();
       n_sub += seen_sub.integrate(fr, 8, sub);
+      const auto t5 = Clock::now();
+      n_proj += seen_proj.integrate_projected(fr, pf.depth, pf.depth.T_W_C, 3.0f);
+      const auto t6 = Clock::now();
+      seen_walked_sub += std::chrono::duration<double>(t5 - t4).count();
+      seen_projected += std::chrono::duration<double>(t6 - t5).count();
       fly_all.extract_yaw_aligned(v.position, yaw, ga);
       fly_sub.extract_yaw_aligned(v.position, yaw, gb);
+      fly_proj.extract_yaw_aligned(v.position, yaw, gp);
       for (int i = 0; i < apnav::LocalGrid::kCells; ++i) {
         cells += 1;
         same += ga.cells[i] == gb.cells[i];
+        same_proj += ga.cells[i] == gp.cells[i];
         known_all += ga.cells[i] != apnav::LocalGrid::kUnknown;
         known_sub += gb.cells[i] != apnav::LocalGrid::kUnknown;
+        known_proj += gp.cells[i] != apnav::LocalGrid::kUnknown;
       }
     }
+    std::printf("flight_120x68_projected_free_space (80 frames): local grid cells equal to all rays' %.2f%% (known %.1f%% vs "
+                "%.1f%%); n_t summed %llu vs all rays' %llu (%.2f%%); map %.3f ms per frame vs one ray per endpoint voxel "
+                "%.3f = %.2fx; ground truth %.3f vs %.3f ms = %.2fx\n",
+                100.0 * static_cast<double>(same_proj) / static_cast<double>(cells),
+                100.0 * static_cast<double>(known_proj) / static_cast<double>(cells),
+                100.0 * static_cast<double>(known_all) / static_cast<double>(cells),
+                static_cast<unsigned long long>(n_proj), static_cast<unsigned long long>(n_all),
+                100.0 * static_cast<double>(n_proj) / static_cast<double>(n_all), 1e3 * projected / 80, 1e3 * walked_sub / 80,
+                walked_sub / projected, 1e3 * seen_projected / 80, 1e3 * seen_walked_sub / 80, seen_walked_sub / seen_projected);
     std::printf("flight_120x68_one_ray_per_endpoint_voxel (80 frames): local grid cells equal %.2f%% (known %.1f%% vs all "
                 "rays' %.1f%%); n_t summed %llu vs %llu (%.2f%%); map integration %.3f vs %.3f ms per frame = %.2fx\n",
                 100.0 * static_cast<double>(same) / static_cast<double>(cells),

@@ -288,6 +288,9 @@ int run(int argc, char** argv) {
                                             "mapping.ground_truth.one_ray_per_endpoint_voxel=true"};
   std::vector<std::string> subset_sets = fast_sets;
   subset_sets.insert(subset_sets.end(), one_ray.begin(), one_ray.end());
+  // Free space by projection in both maps (configs/train/active_grid_nt_fast_projected.yaml).
+  std::vector<std::string> projected_sets = fast_sets;
+  for (const char* m : {"local_map", "ground_truth"}) projected_sets.push_back(std::string("mapping.") + m + ".free_space=projection");
   auto mpi_lines = [&] {
     if (std::system("command -v mpirun > /dev/null") != 0) {
       std::printf("data-parallel (mpirun): not measured, mpirun not found (openmpi-bin)\n");
@@ -303,6 +306,9 @@ int run(int argc, char** argv) {
     const auto o = mpi_rate(2, file, subset_sets, tmp / "run_mpi2_subset");
     std::printf("data-parallel, -np 2, the same with one_ray_per_endpoint_voxel in both maps: %.0f env steps/s (rank 0: collect "
                 "%.2f s, learn %.2f s per 2048 of its steps)\n", o.steps_per_s, o.collect_s, o.learn_s);
+    const auto pr = mpi_rate(2, file, projected_sets, tmp / "run_mpi2_projected");
+    std::printf("data-parallel, -np 2, the same with free_space: projection in both maps: %.0f env steps/s (rank 0: collect "
+                "%.2f s, learn %.2f s per 2048 of its steps)\n", pr.steps_per_s, pr.collect_s, pr.learn_s);
   };
   auto rate_lines = [] {
     const int threads = apnav::ThreadPool::hardware_threads();
@@ -361,6 +367,10 @@ int run(int argc, char** argv) {
     std::printf("end to end, the same with one_ray_per_endpoint_voxel in both maps: %.0f env steps/s "
                 "(collect %.2f s, learn %.2f s per 2048 steps)\n",
                 o.steps_per_s, o.collect_s, o.learn_s);
+    const auto pr = train_rate(file, projected_sets, reg, robot, f, tmp / "run_fast_lb_projected", 10);
+    std::printf("end to end, the same with free_space: projection in both maps: %.0f env steps/s "
+                "(collect %.2f s, learn %.2f s per 2048 steps)\n",
+                pr.steps_per_s, pr.collect_s, pr.learn_s);
   };
   // Policy inference alone, one thread, batch 32, and its heap allocations of 64 KiB or more.
   auto inference = [&](const fs::path& policy, const std::vector<std::string>& sets, const char* what, double large_env) {
@@ -389,6 +399,8 @@ int run(int argc, char** argv) {
                 env_step_ms(file, fast_sets, reg, robot, steps, nullptr, true));
     std::printf("  as training runs it with one_ray_per_endpoint_voxel in both maps %.3f ms\n",
                 env_step_ms(file, subset_sets, reg, robot, steps, nullptr, true));
+    std::printf("  as training runs it with free_space: projection in both maps %.3f ms\n",
+                env_step_ms(file, projected_sets, reg, robot, steps, nullptr, true));
   };
   if (steps_only) {
     step_lines(160);  // 5,120 env steps a line: the VM's drift within a line averages out
@@ -397,6 +409,10 @@ int run(int argc, char** argv) {
     std::printf("  by stage, one ray per endpoint voxel, as training runs it: physics + control + rewards %.3f, + depth render "
                 "and pooled code %.3f (%.3f), + local map and grid %.3f (%.3f), + ground truth and n_t %.3f (%.3f) ms\n",
                 c.physics, c.render, c.render - c.physics, c.local, c.local - c.render, c.full, c.full - c.local);
+    const auto pc = stage_costs(file, projected_sets, reg, robot, 160, 160, true);
+    std::printf("  by stage, free space by projection, as training runs it: physics + control + rewards %.3f, + depth render "
+                "and pooled code %.3f (%.3f), + local map and grid %.3f (%.3f), + ground truth and n_t %.3f (%.3f) ms\n",
+                pc.physics, pc.render, pc.render - pc.physics, pc.local, pc.local - pc.render, pc.full, pc.full - pc.local);
     fs::remove_all(tmp);
     return 0;
   }

@@ -449,6 +449,118 @@ TEST(Mapping, OneRayPerEndpointVoxelIsAMappingKey) {
                apnav::ConfigError);
 }
 
+// free_space: projection. The voxels whose centres the camera sees in front of the surface are free,
+// the hit voxels occupied as the rays make them, and what the wall hides or the view leaves out unknown.
+TEST(Mapping, ProjectedFreeSpaceIsTheViewInFrontOfTheSurface) {
+  Camera c;
+  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});  // face at x = 2.0
+  apnav::VehicleState v;
+  auto p = c.render(w, v);
+  apnav::RayBundle rays;
+  apnav::rays_from_depth(p.depth, p.depth.T_W_C, 3.0f, rays);
+  apnav::RollingVoxelMap projected(0.1, 6), walked(0.1, 6);
+  projected.integrate_projected(rays, p.depth, p.depth.T_W_C, 3.0f);
+  walked.integrate(rays, 0);  // exact traversal
+  EXPECT_EQ(projected.state_at(Vec3(1.0, 0.05, 0.05)), LocalGrid::kFree);
+  EXPECT_EQ(projected.state_at(Vec3(1.9, 0.05, 0.05)), LocalGrid::kFree);
+  EXPECT_EQ(projected.state_at(Vec3(1.5, 0.65, -0.45)), LocalGrid::kFree);
+  EXPECT_EQ(projected.state_at(Vec3(2.05, 0.05, 0.05)), LocalGrid::kOccupied);
+  EXPECT_EQ(projected.state_at(Vec3(2.45, 0.05, 0.05)), LocalGrid::kUnknown);  // behind the wall
+  EXPECT_EQ(projected.state_at(Vec3(-1.0, 0.05, 0.05)), LocalGrid::kUnknown);  // behind the camera
+  EXPECT_EQ(projected.state_at(Vec3(1.0, 1.55, 0.05)), LocalGrid::kUnknown);   // 59 deg off the axis: outside the 87 deg view
+  EXPECT_FLOAT_EQ(projected.log_odds(projected.cell_of(Vec3(1.0, 0.05, 0.05))), apnav::RollingVoxelMap::kMiss);  // one miss a frame
+  // The same occupied voxels as the rays', and free space that agrees with theirs on nearly every voxel.
+  std::size_t touched = 0, agree = 0, occupied = 0;
+  walked.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t st) {
+    ++touched;
+    agree += projected.state(cell) == st;
+    if (st == LocalGrid::kOccupied) {
+      ++occupied;
+      EXPECT_EQ(projected.state(cell), LocalGrid::kOccupied) << cell.transpose();
+    }
+  });
+  projected.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t st) {
+    touched += walked.state(cell) == LocalGrid::kUnknown;
+    if (st == LocalGrid::kOccupied) EXPECT_EQ(walked.state(cell), LocalGrid::kOccupied) << cell.transpose();
+  });
+  EXPECT_GT(occupied, 100u);
+  EXPECT_GT(static_cast<double>(agree), 0.97 * static_cast<double>(touched)) << agree << " of " << touched;
+  // All it reads of the rays is their hits: at a range of 2.2 m, which the wall's centre is within
+  // (1.9 m) and its corners are not, the bundle of the hits alone makes the same map as all rays.
+  {
+    apnav::RayBundle all, hits;
+    apnav::rays_from_depth(p.depth, p.depth.T_W_C, 2.2f, all);
+    apnav::rays_from_depth(p.depth, p.depth.T_W_C, 2.2f, hits, 1, /*hits_only=*/true);
+    EXPECT_LT(hits.endpoints.size(), all.endpoints.size());
+    EXPECT_GT(hits.endpoints.size(), 0u);
+    apnav::RollingVoxelMap from_all(0.1, 6), from_hits(0.1, 6);
+    from_all.integrate_projected(all, p.depth, p.depth.T_W_C, 2.2f);
+    from_hits.integrate_projected(hits, p.depth, p.depth.T_W_C, 2.2f);
+    std::size_t differ = 0, known = 0;
+    from_all.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t st) {
+      ++known;
+      differ += from_hits.state(cell) != st || from_hits.log_odds(cell) != from_all.log_odds(cell);
+    });
+    from_hits.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t) { differ += from_all.state(cell) == LocalGrid::kUnknown; });
+    EXPECT_EQ(differ, 0u) << "of " << known;
+    EXPECT_GT(known, 1000u);
+  }
+  // A second frame: one more miss in front, the wall's voxels still hit.
+  projected.integrate_projected(rays, p.depth, p.depth.T_W_C, 3.0f);
+  EXPECT_FLOAT_EQ(projected.log_odds(projected.cell_of(Vec3(1.0, 0.05, 0.05))), 2 * apnav::RollingVoxelMap::kMiss);
+  EXPECT_FLOAT_EQ(projected.log_odds(projected.cell_of(Vec3(2.05, 0.05, 0.05))), 2 * apnav::RollingVoxelMap::kHit);
+}
+
+TEST(Mapping, ProjectedFreeSpaceStopsAtTheHitOrTheRangeAndNotThroughInvalidPixels) {
+  // One wide pixel (fx = 1: +-26.6 deg) along +x from the origin.
+  apnav::DepthFrame f;
+  f.width = 1;
+  f.height = 1;
+  f.fx = f.fy = 1;
+  f.cx = f.cy = 0.5f;
+  Pose T = Pose::Identity();
+  T.linear() = apnav::optical_in_link().toRotationMatrix();
+  auto integrate = [&](float depth) {
+    f.metres = {depth};
+    apnav::RayBundle rays;
+    apnav::rays_from_depth(f, T, 3.0f, rays);
+    apnav::RollingVoxelMap map(0.1, 6);
+    map.integrate_projected(rays, f, T, 3.0f);
+    return map;
+  };
+  const auto open = integrate(std::numeric_limits<float>::infinity());  // no return: free to the range
+  EXPECT_EQ(open.state_at(Vec3(2.85, 0.05, 0.05)), LocalGrid::kFree);
+  EXPECT_EQ(open.state_at(Vec3(2.55, 1.05, 0.55)), LocalGrid::kFree);   // 2.8 m away, inside the pixel
+  EXPECT_EQ(open.state_at(Vec3(3.15, 0.05, 0.05)), LocalGrid::kUnknown);
+  EXPECT_EQ(open.state_at(Vec3(2.65, 1.25, 0.65)), LocalGrid::kUnknown);  // 3.0 m: past the range
+  EXPECT_EQ(open.state_at(Vec3(1.05, 0.75, 0.05)), LocalGrid::kUnknown);  // 35 deg: outside the pixel
+  const auto wall = integrate(1.0f);  // a return at 1 m
+  EXPECT_EQ(wall.state_at(Vec3(0.55, 0.05, 0.05)), LocalGrid::kFree);
+  EXPECT_EQ(wall.state_at(Vec3(0.95, 0.25, 0.05)), LocalGrid::kFree);
+  EXPECT_EQ(wall.state_at(Vec3(1.05, 0.05, 0.05)), LocalGrid::kOccupied);  // the hit's voxel (the ray's endpoint 1.0 m)
+  EXPECT_EQ(wall.state_at(Vec3(1.25, 0.05, 0.05)), LocalGrid::kUnknown);
+  std::size_t known = 0;
+  integrate(std::numeric_limits<float>::quiet_NaN()).for_each_known([&](const Eigen::Vector3i&, std::uint8_t) { ++known; });
+  EXPECT_EQ(known, 0u);  // an invalid pixel frees nothing
+}
+
+TEST(Mapping, FreeSpaceIsAMappingKey) {
+  for (const char* plugin : {"apnav.mapping.local_map", "apnav.mapping.ground_truth"}) {
+    EXPECT_NE(apnav::test::make_plugin<apnav::Mapper>(plugin, "free_space: projection\n"), nullptr);
+    auto message = [&](const std::string& yaml) {
+      try {
+        (void)apnav::test::make_plugin<apnav::Mapper>(plugin, yaml);
+      } catch (const apnav::ConfigError& e) {
+        return std::string(e.what());
+      }
+      return std::string();
+    };
+    EXPECT_THAT(message("free_space: sideways\n"), HasSubstr("free_space")) << plugin;
+    EXPECT_THAT(message("free_space: projection\none_ray_per_endpoint_voxel: true\n"),
+                HasSubstr("free_space: projection walks none")) << plugin;
+  }
+}
+
 TEST(Mapping, RollingRegionForgetsWhatItLeaves) {
   apnav::RollingVoxelMap map(0.1, 6);
   map.integrate(single_ray(Vec3(0.05, 0.05, 0.05), Vec3(1.05, 0.05, 0.05), true), 0);
@@ -534,6 +646,46 @@ TEST(GroundTruth, CountsNewlyObservedVoxelsOnce) {
   EXPECT_EQ(p.exploration.new_voxels, 0u);
   EXPECT_DOUBLE_EQ(p.exploration.explored_fraction(), f1);
   // Looking the other way adds more.
+  Perception q = c.render(w, v, GimbalState{0.0, apnav::kPi / 4});
+  gt->update(*st, ctx, q, rng);
+  EXPECT_GT(q.exploration.new_voxels, 0u);
+}
+
+TEST(GroundTruth, ProjectedFreeSpaceCountsNewlyObservedVoxelsOnce) {
+  Camera c;
+  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});
+  apnav::EpisodeLayout layout;
+  layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -3, -2), Vec3(5, 3, 2));
+  apnav::VehicleState v;
+  apnav::MappingContext ctx{&w, &layout, &v};
+  apnav::Rng rng(1);
+  std::uint64_t by_rays = 0;
+  {
+    auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth", "pixel_stride: 1\nmerge_run: 0\n");
+    auto st = gt->make_state();
+    gt->reset(*st, ctx, rng);
+    Perception p = c.render(w, v);
+    gt->update(*st, ctx, p, rng);
+    by_rays = p.exploration.new_voxels;
+  }
+  auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth", "free_space: projection\n");
+  auto st = gt->make_state();
+  gt->reset(*st, ctx, rng);
+  Perception p = c.render(w, v);
+  gt->update(*st, ctx, p, rng);
+  EXPECT_EQ(p.exploration.observed_voxels, p.exploration.new_voxels);
+  // The voxels in front of the wall within 3 m and the wall's own: within 3 % of the exact rays'.
+  EXPECT_NEAR(static_cast<double>(p.exploration.new_voxels), static_cast<double>(by_rays), 0.03 * static_cast<double>(by_rays));
+  ASSERT_NE(p.observed, nullptr);
+  auto cell = [&](const Vec3& q) {
+    const Vec3 g = (q - layout.bounds.min()) / 0.1;
+    return Eigen::Vector3i(static_cast<int>(std::floor(g.x())), static_cast<int>(std::floor(g.y())), static_cast<int>(std::floor(g.z())));
+  };
+  EXPECT_TRUE(p.observed->is_observed(cell(Vec3(1.0, 0.05, 0.05))));
+  EXPECT_TRUE(p.observed->is_observed(cell(Vec3(2.05, 0.05, 0.05))));  // the wall
+  EXPECT_FALSE(p.observed->is_observed(cell(Vec3(2.45, 0.05, 0.05))));
+  gt->update(*st, ctx, p, rng);  // the same view again: nothing new
+  EXPECT_EQ(p.exploration.new_voxels, 0u);
   Perception q = c.render(w, v, GimbalState{0.0, apnav::kPi / 4});
   gt->update(*st, ctx, q, rng);
   EXPECT_GT(q.exploration.new_voxels, 0u);

@@ -43,8 +43,13 @@ class GroundTruth final : public Mapper {
 
   void update(PluginState& ps, const MappingContext& /*ctx*/, Perception& io, Rng& /*rng*/) const override {
     auto& s = state_as<State>(ps);
-    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
-    io.exploration.new_voxels = s.grid.integrate(s.rays, c_.rays.merge_run, c_.rays.ray_subset());
+    // By projection the free space comes from the frame itself and only the rays' hits are read.
+    rays_from_depth(io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride,
+                    c_.rays.projected());
+    io.exploration.new_voxels =
+        c_.rays.projected()
+            ? s.grid.integrate_projected(s.rays, io.depth, io.depth.T_W_C, static_cast<float>(c_.rays.max_range))
+            : s.grid.integrate(s.rays, c_.rays.merge_run, c_.rays.ray_subset());
     io.exploration.observed_voxels = s.grid.observed();
     io.exploration.total_voxels = s.grid.total();
     io.has_exploration = true;

@@ -88,8 +88,11 @@ class LocalMap final : public Mapper {
     const Pose T_W_C = drift * io.depth.T_W_C;
 
     s.map.recenter(T_W_B.translation());
-    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride);
-    s.map.integrate(s.rays, c_.rays.merge_run, c_.rays.ray_subset());
+    // By projection the free space comes from the frame itself and only the rays' hits are read.
+    rays_from_depth(io.depth, T_W_C, static_cast<float>(c_.rays.max_range), s.rays, c_.rays.pixel_stride,
+                    c_.rays.projected());
+    if (c_.rays.projected()) s.map.integrate_projected(s.rays, io.depth, T_W_C, static_cast<float>(c_.rays.max_range));
+    else s.map.integrate(s.rays, c_.rays.merge_run, c_.rays.ray_subset());
     if (body_) {
       s.map.extract_rotated(T_W_B.translation(), T_W_B.linear(), io.local_grid);
       io.local_grid_attitude = Quat(T_W_B.linear());

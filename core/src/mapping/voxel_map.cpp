@@ -208,6 +208,81 @@ FrameStamps& frame_marks(int log2) {
   ring->next_frame();
   return *ring;
 }
+
+// Projective free space: calls visit(x, y, z, free) for every cell of [lo, hi) (cells of `res` from
+// `offset`) in the view of the camera at T_W_C: its centre within max_range of the optical centre
+// and the voxel reaching into the image; `free` if the centre lies in front of the planar depth its
+// pixel measured (no return: free to max_range; an invalid pixel frees nothing). Each column along z is clipped to the
+// view's four side planes and the range ball in closed form, so only the frustum's cells are
+// visited, z fastest (the maps' slot order), with no ray walked and no per-frame marks needed.
+template <class Visit>
+void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range, const Eigen::Vector3f& offset,
+                        float res, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Visit&& visit) {
+  if (f.width <= 0 || f.height <= 0 || !(f.fx > 0) || !(f.fy > 0) || !(max_range > 0)) return;
+  const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
+  const Eigen::Vector3f o = T_W_C.translation().cast<float>();
+  const float W = static_cast<float>(f.width), H = static_cast<float>(f.height);
+  // The image's sides as planes through the optical centre: n . (p - o) >= 0 inside (u >= 0, u <= W, ...).
+  const std::array<Eigen::Vector3f, 4> side = {R * Eigen::Vector3f(f.fx, 0, f.cx), R * Eigen::Vector3f(-f.fx, 0, W - f.cx),
+                                              R * Eigen::Vector3f(0, f.fy, f.cy), R * Eigen::Vector3f(0, -f.fy, H - f.cy)};
+  // A voxel is in view when it reaches into the image, not only its centre: the image's edges move
+  // out by half a voxel's diagonal (sqrt(3) / 2 of a voxel) and such a voxel reads the nearest edge
+  // pixel. With the centre alone, a frame's free space missed the voxels the edge rays cross (the
+  // rays' map knew 15 % more voxels of a frame; with the margin the two agree on 97.8 %: test
+  // Mapping.ProjectedFreeSpaceIsTheViewInFrontOfTheSurface).
+  const float half_diagonal = 0.5f * std::sqrt(3.0f) * res;
+  const std::array<float, 4> widen = {half_diagonal * f.fx, half_diagonal * f.fx, half_diagonal * f.fy, half_diagonal * f.fy};
+  // The pyramid to depth max_range holds the view within the range ball.
+  Eigen::AlignedBox3f box(o);
+  for (const float u : {0.0f, W})
+    for (const float v : {0.0f, H}) box.extend(o + R * Eigen::Vector3f((u - f.cx) / f.fx, (v - f.cy) / f.fy, 1.0f) * max_range);
+  const float inv = 1.0f / res;
+  Eigen::Vector3i c0, c1;  // inclusive
+  for (int k = 0; k < 3; ++k) {
+    c0[k] = std::max(lo[k], static_cast<int>(std::floor((box.min()[k] - offset[k]) * inv)));
+    c1[k] = std::min(hi[k] - 1, static_cast<int>(std::floor((box.max()[k] - offset[k]) * inv)));
+  }
+  const Eigen::Matrix3f Rt = R.transpose();
+  const Eigen::Vector3f step = Rt.col(2) * res;  // optical-frame change per cell along z
+  const float r2 = max_range * max_range;
+  const float* const depth = f.metres.data();
+  const std::size_t width = static_cast<std::size_t>(f.width);
+  for (int x = c0.x(); x <= c1.x(); ++x) {
+    const float dx = offset.x() + (static_cast<float>(x) + 0.5f) * res - o.x();
+    for (int y = c0.y(); y <= c1.y(); ++y) {
+      const float dy = offset.y() + (static_cast<float>(y) + 0.5f) * res - o.y();
+      const float rem = r2 - dx * dx - dy * dy;
+      if (rem < 0) continue;
+      float dz_lo = -std::sqrt(rem), dz_hi = -dz_lo;
+      bool outside = false;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3f& n = side[static_cast<std::size_t>(k)];
+        const float b = -(n.x() * dx + n.y() * dy) - widen[static_cast<std::size_t>(k)];  // n.z dz >= b
+        if (n.z() > 0) dz_lo = std::max(dz_lo, b / n.z());
+        else if (n.z() < 0) dz_hi = std::min(dz_hi, b / n.z());
+        else outside |= b > 0;
+      }
+      if (outside || dz_lo > dz_hi) continue;
+      // The cells whose centres offset.z + (z + 0.5) res - o.z lie in [dz_lo, dz_hi].
+      const int z0 = std::max(c0.z(), static_cast<int>(std::ceil((o.z() + dz_lo - offset.z()) * inv - 0.5f)));
+      const int z1 = std::min(c1.z(), static_cast<int>(std::floor((o.z() + dz_hi - offset.z()) * inv - 0.5f)));
+      if (z0 > z1) continue;
+      Eigen::Vector3f pc = Rt * Eigen::Vector3f(dx, dy, offset.z() + (static_cast<float>(z0) + 0.5f) * res - o.z());
+      for (int z = z0; z <= z1; ++z, pc += step) {
+        // The closed-form clip can be a rounding off at the edges: the pixel is checked.
+        if (!(pc.z() > 0)) continue;
+        const float iz = 1.0f / pc.z();
+        const float u = f.fx * pc.x() * iz + f.cx, v = f.fy * pc.y() * iz + f.cy;
+        const float mu = widen[0] * iz, mv = widen[2] * iz;
+        if (!(u >= -mu && u < W + mu && v >= -mv && v < H + mv)) continue;
+        const float uc = std::clamp(u, 0.0f, W - 1.0f), vc = std::clamp(v, 0.0f, H - 1.0f);
+        // Whether free or behind the surface, the voxel is visited: a branch on it would mispredict
+        // wherever a column passes in and out of the surface's shadow.
+        visit(x, y, z, pc.z() < depth[static_cast<std::size_t>(vc) * width + static_cast<std::size_t>(uc)]);
+      }
+    }
+  }
+}
 }  // namespace
 
 void PixelRays::update(const DepthFrame& f) {
@@ -225,7 +300,7 @@ void PixelRays::update(const DepthFrame& f) {
     }
 }
 
-void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out, int stride) {
+void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, RayBundle& out, int stride, bool hits_only) {
   out.clear();
   out.endpoints.reserve(f.metres.size());
   out.hit.reserve(f.metres.size());
@@ -233,12 +308,16 @@ void rays_from_depth(const DepthFrame& f, const Pose& T_W_C, float max_range, Ra
   out.origin = T_W_C.translation().cast<float>();
   out.pixels.for_each_range(f, stride, [&](std::size_t i, float range) {
     const bool hit = range <= max_range;
+    if (hits_only && !hit) return;
     out.endpoints.push_back(out.origin + (R * out.pixels.dirs[i]) * (hit ? range : max_range));
     out.hit.push_back(hit ? 1 : 0);
   });
 }
 
 std::string RayIntegrationSettings::validate() const {
+  if (projected() && one_ray_per_endpoint_voxel)
+    return "one_ray_per_endpoint_voxel chooses the rays free space is walked along; free_space: projection walks none "
+           "(set one of the two)";
   if (max_range / resolution > kMaxRayCells)
     return "max_range / resolution must be at most " + std::to_string(kMaxRayCells) + " cells (" +
            std::to_string(kMaxRayCells * resolution) + " m at this resolution)";
@@ -349,6 +428,32 @@ void RollingVoxelMap::integrate(const RayBundle& rays, int merge_run, RaySubset 
   }
 }
 
+void RollingVoxelMap::integrate_projected(const RayBundle& rays, const DepthFrame& frame, const Pose& T_W_C, float max_range) {
+  FrameStamps& stamps = frame_marks(marks_log2_);
+  const FrameStamps::View marks = stamps.view();
+  const float inv = static_cast<float>(1.0 / res_);
+  mark_endpoints(rays, Eigen::Vector3f::Zero(), inv, marks, RaySubset::kAll, walk_, [&](const Eigen::Vector3i& c) {
+    if (!in_region(c)) return false;
+    update(slot(c), true);
+    return true;
+  });
+  // Locals in the loop (see integrate). A voxel hit this frame takes no miss: occupied wins.
+  float* const log_odds = log_odds_.data();
+  std::uint8_t* const state = state_.data();
+  const int mask = mask_, log2 = log2_;
+  project_free_space(frame, T_W_C, max_range, Eigen::Vector3f::Zero(), static_cast<float>(res_), lo_,
+                     lo_ + Eigen::Vector3i::Constant(side_), [&](int x, int y, int z, bool free) {
+                       // Without branches (see project_free_space): a voxel not freed keeps its values.
+                       const bool miss = free & (marks.get(marks.slot(x, y, z)) != 2);
+                       const std::size_t s = FrameStamps::slot(x, y, z, log2, mask);
+                       const float before = log_odds[s];
+                       const float l = std::max(before + (miss ? kMiss : 0.0f), miss ? kMin : before);
+                       log_odds[s] = l;
+                       const std::uint8_t now = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
+                       state[s] = miss ? now : state[s];
+                     });
+}
+
 void RollingVoxelMap::extract_yaw_aligned(const Vec3& p, double yaw, LocalGrid& out) const {
   constexpr int S = LocalGrid::kSide, C = LocalGrid::kCenter;
   const double cy = std::cos(yaw), sy = std::sin(yaw);
@@ -434,6 +539,29 @@ std::uint32_t ObservationGrid::integrate(const RayBundle& rays, int merge_run, R
     return true;
   });
   free_space(rays, off, inv, merge_run, walk, stamps, [&](int x, int y, int z) { mark(Eigen::Vector3i(x, y, z)); });
+  observed_ += fresh;
+  return fresh;
+}
+
+std::uint32_t ObservationGrid::integrate_projected(const RayBundle& rays, const DepthFrame& frame, const Pose& T_W_C,
+                                                   float max_range) {
+  FrameStamps& stamps = frame_marks(marks_log2_);
+  std::uint32_t fresh = 0;
+  const float inv = static_cast<float>(1.0 / res_);
+  const Eigen::Vector3f off = origin_.cast<float>();
+  std::uint64_t* const bits = bits_.data();
+  const std::size_t ny = static_cast<std::size_t>(dims_.y()), nz = static_cast<std::size_t>(dims_.z());
+  auto mark_inside = [&](int x, int y, int z, bool seen) {  // without branches (see project_free_space)
+    const std::size_t i = (static_cast<std::size_t>(x) * ny + static_cast<std::size_t>(y)) * nz + static_cast<std::size_t>(z);
+    const std::uint64_t bit = static_cast<std::uint64_t>(seen) << (i & 63);
+    fresh += (bits[i >> 6] & bit) == 0 && seen;
+    bits[i >> 6] |= bit;
+  };
+  mark_endpoints(rays, off, inv, stamps.view(), RaySubset::kAll, walk_, [&](const Eigen::Vector3i& c) {
+    if ((c.array() >= 0).all() && (c.array() < dims_.array()).all()) mark_inside(c.x(), c.y(), c.z(), true);
+    return true;
+  });
+  project_free_space(frame, T_W_C, max_range, off, static_cast<float>(res_), Eigen::Vector3i::Zero(), dims_, mark_inside);
   observed_ += fresh;
   return fresh;
 }

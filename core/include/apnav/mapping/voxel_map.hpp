@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "apnav/config/archive.hpp"
@@ -70,8 +71,10 @@ struct RayBundle {
 /// Rays of `frame` seen from camera pose `T_W_C`, truncated at `max_range` metres along each ray.
 /// Invalid pixels are skipped; no-return pixels give free space up to max_range. `stride` > 1 takes
 /// every stride-th pixel across and down (at 3 m, 240 x 135 pixels over 87 deg are 2.4 cm apart:
-/// a stride of 2 still puts several rays through every 0.1 m voxel).
-void rays_from_depth(const DepthFrame& frame, const Pose& T_W_C, float max_range, RayBundle& out, int stride = 1);
+/// a stride of 2 still puts several rays through every 0.1 m voxel). `hits_only` leaves out the rays
+/// without a return within max_range (all that integrate_projected reads of them is their hits).
+void rays_from_depth(const DepthFrame& frame, const Pose& T_W_C, float max_range, RayBundle& out, int stride = 1,
+                     bool hits_only = false);
 
 /// Per-frame "already visited" marks for the voxels near the camera: a ring of 2^n bytes per side
 /// keyed by the global cell, each holding a 6-bit frame number and a 2-bit mark. Rays of one frame
@@ -141,6 +144,7 @@ struct RayIntegrationSettings {
   int merge_run = 8;
   int pixel_stride = 1;
   bool one_ray_per_endpoint_voxel = false;
+  std::string free_space = "rays";
   template <class A>
   void describe(A& a) {
     using namespace config;
@@ -161,8 +165,14 @@ struct RayIntegrationSettings {
       "walk free space along only the first ray of a frame that ends in each voxel (the occupied voxels are those "
       "of all rays); at the fast setup's 120 x 68 camera the map integrates ~1.8x as fast and the local grid agrees "
       "with all rays' in 99.6 % of its cells along a flight (docs/MAPPING.md)");
+    a("free_space", free_space,
+      "rays: free space is walked along each ray to its endpoint (OctoMap's rule); projection: every voxel of the "
+      "camera's view within max_range whose centre lies in front of the depth its pixel measured is free (a "
+      "projective integrator, as nvblox's): no ray is walked, the hit voxels are the same (docs/MAPPING.md)",
+      one_of({"rays", "projection"}));
   }
   [[nodiscard]] std::string validate() const;
+  [[nodiscard]] bool projected() const { return free_space == "projection"; }
   [[nodiscard]] RaySubset ray_subset() const {
     return one_ray_per_endpoint_voxel ? RaySubset::kOnePerEndpointVoxel : RaySubset::kAll;
   }
@@ -179,6 +189,10 @@ class RollingVoxelMap {
   /// Moves the region so that `p` lies in its central voxel; voxels that leave are forgotten.
   void recenter(const Vec3& p);
   void integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
+  /// The frame's hits from `rays` (rays_from_depth of `frame`) as integrate's; its free space by
+  /// projection (RayIntegrationSettings::free_space = projection): every voxel whose centre the
+  /// camera at `T_W_C` sees within max_range, in front of its pixel's depth, takes one miss.
+  void integrate_projected(const RayBundle& rays, const DepthFrame& frame, const Pose& T_W_C, float max_range);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
   void set_max_ray_cells(int cells) { marks_log2_ = FrameStamps::log2_for(cells); }
 
@@ -238,6 +252,8 @@ class ObservationGrid {
   void reset(const Eigen::AlignedBox3d& bounds, double resolution);
   /// Marks the voxels the rays reach; returns how many were new.
   std::uint32_t integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
+  /// As RollingVoxelMap::integrate_projected: the hits of `rays`, the free space by projection.
+  std::uint32_t integrate_projected(const RayBundle& rays, const DepthFrame& frame, const Pose& T_W_C, float max_range);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
   void set_max_ray_cells(int cells) { marks_log2_ = FrameStamps::log2_for(cells); }
   [[nodiscard]] std::uint64_t observed() const { return observed_; }
