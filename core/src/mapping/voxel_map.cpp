@@ -215,9 +215,11 @@ FrameStamps& frame_marks(int log2) {
 // pixel measured (no return: free to max_range; an invalid pixel frees nothing). Each column along z is clipped to the
 // view's four side planes and the range ball in closed form, so only the frustum's cells are
 // visited, z fastest (the maps' slot order), with no ray walked and no per-frame marks needed.
-template <class Visit>
+// prefetch(x, y, z0, z1) is told each column's cells one column ahead.
+template <class Visit, class Prefetch>
 void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range, const Eigen::Vector3f& offset,
-                        float res, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Visit&& visit) {
+                        float res, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Visit&& visit,
+                        Prefetch&& prefetch) {
   if (f.width <= 0 || f.height <= 0 || !(f.fx > 0) || !(f.fy > 0) || !(max_range > 0)) return;
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Eigen::Vector3f o = T_W_C.translation().cast<float>();
@@ -247,39 +249,54 @@ void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range,
   const float r2 = max_range * max_range;
   const float* const depth = f.metres.data();
   const std::size_t width = static_cast<std::size_t>(f.width);
+  // The cells [z0, z1] of column (x, y) inside the view: false if none.
+  auto column = [&](float dx, int y, int& z0, int& z1) {
+    const float dy = offset.y() + (static_cast<float>(y) + 0.5f) * res - o.y();
+    const float rem = r2 - dx * dx - dy * dy;
+    if (rem < 0) return false;
+    float dz_lo = -std::sqrt(rem), dz_hi = -dz_lo;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3f& n = side[static_cast<std::size_t>(k)];
+      const float b = -(n.x() * dx + n.y() * dy) - widen[static_cast<std::size_t>(k)];  // n.z dz >= b
+      if (n.z() > 0) dz_lo = std::max(dz_lo, b / n.z());
+      else if (n.z() < 0) dz_hi = std::min(dz_hi, b / n.z());
+      else if (b > 0) return false;
+    }
+    if (dz_lo > dz_hi) return false;
+    // The cells whose centres offset.z + (z + 0.5) res - o.z lie in [dz_lo, dz_hi].
+    z0 = std::max(c0.z(), static_cast<int>(std::ceil((o.z() + dz_lo - offset.z()) * inv - 0.5f)));
+    z1 = std::min(c1.z(), static_cast<int>(std::floor((o.z() + dz_hi - offset.z()) * inv - 0.5f)));
+    return z0 <= z1;
+  };
   for (int x = c0.x(); x <= c1.x(); ++x) {
     const float dx = offset.x() + (static_cast<float>(x) + 0.5f) * res - o.x();
+    int z0 = 0, z1 = -1;
+    bool inside = column(dx, c0.y(), z0, z1);
     for (int y = c0.y(); y <= c1.y(); ++y) {
-      const float dy = offset.y() + (static_cast<float>(y) + 0.5f) * res - o.y();
-      const float rem = r2 - dx * dx - dy * dy;
-      if (rem < 0) continue;
-      float dz_lo = -std::sqrt(rem), dz_hi = -dz_lo;
-      bool outside = false;
-      for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3f& n = side[static_cast<std::size_t>(k)];
-        const float b = -(n.x() * dx + n.y() * dy) - widen[static_cast<std::size_t>(k)];  // n.z dz >= b
-        if (n.z() > 0) dz_lo = std::max(dz_lo, b / n.z());
-        else if (n.z() < 0) dz_hi = std::min(dz_hi, b / n.z());
-        else outside |= b > 0;
+      // The next column's range first, so that its cells are fetched while this one's are visited:
+      // in training each env's map has left the cache by its next frame.
+      int next_z0 = 0, next_z1 = -1;
+      const bool next_inside = y < c1.y() && column(dx, y + 1, next_z0, next_z1);
+      if (next_inside) prefetch(x, y + 1, next_z0, next_z1);
+      if (inside) {
+        const float dy = offset.y() + (static_cast<float>(y) + 0.5f) * res - o.y();
+        Eigen::Vector3f pc = Rt * Eigen::Vector3f(dx, dy, offset.z() + (static_cast<float>(z0) + 0.5f) * res - o.z());
+        for (int z = z0; z <= z1; ++z, pc += step) {
+          // The closed-form clip can be a rounding off at the edges: the pixel is checked.
+          if (!(pc.z() > 0)) continue;
+          const float iz = 1.0f / pc.z();
+          const float u = f.fx * pc.x() * iz + f.cx, v = f.fy * pc.y() * iz + f.cy;
+          const float mu = widen[0] * iz, mv = widen[2] * iz;
+          if (!(u >= -mu && u < W + mu && v >= -mv && v < H + mv)) continue;
+          const float uc = std::clamp(u, 0.0f, W - 1.0f), vc = std::clamp(v, 0.0f, H - 1.0f);
+          // Whether free or behind the surface, the voxel is visited: a branch on it would mispredict
+          // wherever a column passes in and out of the surface's shadow.
+          visit(x, y, z, pc.z() < depth[static_cast<std::size_t>(vc) * width + static_cast<std::size_t>(uc)]);
+        }
       }
-      if (outside || dz_lo > dz_hi) continue;
-      // The cells whose centres offset.z + (z + 0.5) res - o.z lie in [dz_lo, dz_hi].
-      const int z0 = std::max(c0.z(), static_cast<int>(std::ceil((o.z() + dz_lo - offset.z()) * inv - 0.5f)));
-      const int z1 = std::min(c1.z(), static_cast<int>(std::floor((o.z() + dz_hi - offset.z()) * inv - 0.5f)));
-      if (z0 > z1) continue;
-      Eigen::Vector3f pc = Rt * Eigen::Vector3f(dx, dy, offset.z() + (static_cast<float>(z0) + 0.5f) * res - o.z());
-      for (int z = z0; z <= z1; ++z, pc += step) {
-        // The closed-form clip can be a rounding off at the edges: the pixel is checked.
-        if (!(pc.z() > 0)) continue;
-        const float iz = 1.0f / pc.z();
-        const float u = f.fx * pc.x() * iz + f.cx, v = f.fy * pc.y() * iz + f.cy;
-        const float mu = widen[0] * iz, mv = widen[2] * iz;
-        if (!(u >= -mu && u < W + mu && v >= -mv && v < H + mv)) continue;
-        const float uc = std::clamp(u, 0.0f, W - 1.0f), vc = std::clamp(v, 0.0f, H - 1.0f);
-        // Whether free or behind the surface, the voxel is visited: a branch on it would mispredict
-        // wherever a column passes in and out of the surface's shadow.
-        visit(x, y, z, pc.z() < depth[static_cast<std::size_t>(vc) * width + static_cast<std::size_t>(uc)]);
-      }
+      inside = next_inside;
+      z0 = next_z0;
+      z1 = next_z1;
     }
   }
 }
@@ -451,6 +468,14 @@ void RollingVoxelMap::integrate_projected(const RayBundle& rays, const DepthFram
                        log_odds[s] = l;
                        const std::uint8_t now = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
                        state[s] = miss ? now : state[s];
+                     },
+                     [&](int x, int y, int z0, int z1) {
+                       // A column is contiguous in the ring but for its wrap in z: a line per 16 floats.
+                       for (int z = z0; z <= z1 + 15; z += 16) {
+                         const std::size_t s = FrameStamps::slot(x, y, std::min(z, z1), log2, mask);
+                         __builtin_prefetch(log_odds + s, 1);
+                         __builtin_prefetch(state + s, 1);
+                       }
                      });
 }
 
@@ -561,7 +586,12 @@ std::uint32_t ObservationGrid::integrate_projected(const RayBundle& rays, const 
     if ((c.array() >= 0).all() && (c.array() < dims_.array()).all()) mark_inside(c.x(), c.y(), c.z(), true);
     return true;
   });
-  project_free_space(frame, T_W_C, max_range, off, static_cast<float>(res_), Eigen::Vector3i::Zero(), dims_, mark_inside);
+  project_free_space(frame, T_W_C, max_range, off, static_cast<float>(res_), Eigen::Vector3i::Zero(), dims_, mark_inside,
+                     [&](int x, int y, int z0, int z1) {
+                       const std::size_t i = (static_cast<std::size_t>(x) * ny + static_cast<std::size_t>(y)) * nz;
+                       __builtin_prefetch(bits + ((i + static_cast<std::size_t>(z0)) >> 6), 1);
+                       __builtin_prefetch(bits + ((i + static_cast<std::size_t>(z1)) >> 6), 1);
+                     });
   observed_ += fresh;
   return fresh;
 }
