@@ -625,14 +625,22 @@ TEST(LocalGrid, FollowsYawButNotRollOrPitchInTheVehicleFrame) {
   }
 }
 
+namespace {
+// The ground-truth tests' scene: a wall whose face is 2 m ahead (x = 2.0) in a 6 x 6 x 4 m volume.
+struct WallInAVolume {
+  apnav::World w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});
+  apnav::EpisodeLayout layout;
+  apnav::VehicleState v;
+  apnav::MappingContext ctx{&w, &layout, &v};
+  WallInAVolume() { layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -3, -2), Vec3(5, 3, 2)); }
+};
+}  // namespace
+
 TEST(GroundTruth, CountsNewlyObservedVoxelsOnce) {
   auto gt = apnav::test::make_plugin<apnav::Mapper>("apnav.mapping.ground_truth");
   Camera c;
-  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});
-  apnav::EpisodeLayout layout;
-  layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -3, -2), Vec3(5, 3, 2));
-  apnav::VehicleState v;
-  apnav::MappingContext ctx{&w, &layout, &v};
+  WallInAVolume scene;
+  auto& [w, layout, v, ctx] = scene;
   auto st = gt->make_state();
   apnav::Rng rng(1);
   gt->reset(*st, ctx, rng);
@@ -653,11 +661,8 @@ TEST(GroundTruth, CountsNewlyObservedVoxelsOnce) {
 
 TEST(GroundTruth, ProjectedFreeSpaceCountsNewlyObservedVoxelsOnce) {
   Camera c;
-  auto w = world_of({box_at(Vec3(2.5, 0, 0), Vec3(1.0, 4, 4))});
-  apnav::EpisodeLayout layout;
-  layout.bounds = Eigen::AlignedBox3d(Vec3(-1, -3, -2), Vec3(5, 3, 2));
-  apnav::VehicleState v;
-  apnav::MappingContext ctx{&w, &layout, &v};
+  WallInAVolume scene;
+  auto& [w, layout, v, ctx] = scene;
   apnav::Rng rng(1);
   std::uint64_t by_rays = 0;
   {
