@@ -212,9 +212,9 @@ FrameStamps& frame_marks(int log2) {
 // Projective free space: calls visit(x, y, z, free) for every cell of [lo, hi) (cells of `res` from
 // `offset`) in the view of the camera at T_W_C: its centre within max_range of the optical centre
 // and the voxel reaching into the image; `free` if the centre lies in front of the planar depth its
-// pixel measured (no return: free to max_range; an invalid pixel frees nothing). Each column along z is clipped to the
-// view's four side planes and the range ball in closed form, so only the frustum's cells are
-// visited, z fastest (the maps' slot order), with no ray walked and no per-frame marks needed.
+// pixel measured (no return: free to max_range; an invalid pixel frees nothing). Each column along
+// z is clipped to the view's four side planes and the range ball in closed form, so only the
+// frustum's cells are visited, z fastest (the maps' slot order), with no ray walked.
 // prefetch(x, y, z0, z1) is told each column's cells one column ahead.
 template <class Visit, class Prefetch>
 void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range, const Eigen::Vector3f& offset,

@@ -190,8 +190,9 @@ class RollingVoxelMap {
   void recenter(const Vec3& p);
   void integrate(const RayBundle& rays, int merge_run, RaySubset subset = RaySubset::kAll);
   /// The frame's hits from `rays` (rays_from_depth of `frame`) as integrate's; its free space by
-  /// projection (RayIntegrationSettings::free_space = projection): every voxel whose centre the
-  /// camera at `T_W_C` sees within max_range, in front of its pixel's depth, takes one miss.
+  /// projection (RayIntegrationSettings::free_space = projection): every voxel of the view of the
+  /// camera at `T_W_C` within max_range whose centre lies in front of its pixel's depth, and that
+  /// this frame did not hit, takes one miss.
   void integrate_projected(const RayBundle& rays, const DepthFrame& frame, const Pose& T_W_C, float max_range);
   /// Rays of up to `cells` cells are integrated from now on (3.1 m at 0.1 m without a call).
   void set_max_ray_cells(int cells) { marks_log2_ = FrameStamps::log2_for(cells); }
