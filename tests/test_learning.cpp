@@ -615,6 +615,41 @@ TEST(Train, AResumedRunKeepsItsStatisticsWindow) {
   EXPECT_NEAR(metrics_column(rows[3], 6), static_cast<double>(after.second) / after.first, 1e-4);
 }
 
+/// `file` without its first line equal to `line`, which must be there.
+void drop_line(const fs::path& file, const std::string& line) {
+  auto lines = lines_of(file);
+  const auto at = std::find(lines.begin(), lines.end(), line);
+  ASSERT_NE(at, lines.end()) << file << " has no line '" << line << "'";
+  lines.erase(at);
+  std::ofstream out(file);
+  for (const auto& l : lines) out << l << "\n";
+}
+
+TEST(Train, AResumeTakesSettingsThatLackOnlyKeysAddedSinceAtTheirDefaults) {
+  // A run started before apnav had a key (here: written without it) ran as the key's default does;
+  // resuming it with the default is the same run. Another value is still another run.
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.max_iterations = 1;
+  L::train_policy(req);
+  const auto scenario_saved = lines_of(req.out / "scenario.yaml");
+  drop_line(req.out / "scenario.yaml", "  physics_substeps: 10");
+  drop_line(req.out / "train.yaml", "threads: 0");
+  req.resume = true;
+  L::train_policy(req);
+  EXPECT_EQ(lines_of(req.out / "metrics.csv").size(), 3u);
+  EXPECT_EQ(lines_of(req.out / "scenario.yaml").size() + 1, scenario_saved.size()) << "the saved record was rewritten";
+  L::TrainRequest other = req;
+  other.settings.stats_window = 9;
+  EXPECT_THAT([&] { L::train_policy(other); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("train.yaml: the run was started with other settings"),
+                                                           HasSubstr("stats_window: 8"))));
+  std::ofstream(req.out / "scenario.yaml", std::ios::app) << "not_a_scenario_key: 1\n";
+  EXPECT_THAT([&] { L::train_policy(req); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("scenario.yaml: the run was started with other settings"),
+                                                           HasSubstr("does not load"), HasSubstr("not_a_scenario_key"))));
+}
+
 TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   SmallTaskRun t;
   L::TrainRequest req = t.request();

@@ -802,7 +802,14 @@ TrainResult Trainer::run() {
   schedule_ = plan_threads();
   set_compute_threads(schedule_.collector_threads());
   RunDirectory dir(req_.out, comm_);
-  dir.open(req_.resume, config::to_yaml(req_.scenario->resolved()), config::to_yaml(config::Writer::write(s_)));
+  // Saved settings are read back as a file apart from the run directory ("(as saved)" is no file), so
+  // their paths, written relative to the working directory, stay relative to it.
+  const auto reresolve = [this](const std::string& name, const std::string& saved) {
+    const config::Node tree = config::parse_yaml(saved, (req_.out / name).string() + " (as saved)");
+    if (name == "scenario.yaml") return config::to_yaml(Scenario::from_tree(tree, *req_.registry).resolved());
+    return config::to_yaml(config::Writer::write(config::parse<TrainSettings>(tree, "")));
+  };
+  dir.open(req_.resume, config::to_yaml(req_.scenario->resolved()), config::to_yaml(config::Writer::write(s_)), reresolve);
   seed_rank();
   probe_sizes();
   build_networks();
