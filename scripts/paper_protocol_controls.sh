@@ -5,9 +5,11 @@
 # of its snapshots 1280-1920 as the shipped policy is), all three evaluated on the same 1,000 fresh
 # episodes at 30 obstacles (seed 0), then the table of docs/LEARNING.md (scripts/study_table.py).
 # `motion` adds the shipped recipe with the warm start imitating the motion outputs only
-# (`train_shipped.sh paper_protocol_floor_motion`: the camera is left to RL).
+# (`train_shipped.sh paper_protocol_floor_motion`: the camera is left to RL); `projected` the shipped
+# recipe with the maps' free space found by projection while training (`..._projected`).
+# The controls committed in models/ (Static, Active+Grid) are evaluated as they are unless RETRAIN=1.
 # Resumable: finished trainings and evaluations are skipped. Hours: each training is ~1.5-2.7 h.
-#   scripts/paper_protocol_controls.sh [static] [active_grid] [motion]     (default: static active_grid)
+#   scripts/paper_protocol_controls.sh [static] [active_grid] [motion] [projected]   (default: static active_grid)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 controls=("$@")
@@ -22,16 +24,22 @@ evaluate() {  # scenario, policy file or '' (the scenario's own), output directo
 bash scripts/build.sh > /dev/null
 rows=()
 for c in "${controls[@]}"; do
-  scenario=configs/fast/$c.yaml
+  scenario=configs/fast/$c.yaml shipped=
   case $c in
-    static) label=Static ;;
-    active_grid) label=Active+Grid ;;
+    static) label=Static shipped=models/policy_static_fast_paper_protocol.pt ;;
+    active_grid) label=Active+Grid shipped=models/policy_active_grid_fast_paper_protocol.pt ;;
     motion) label="Active+Grid+n_t, motion-only warm start" scenario=configs/shipped/active_grid_nt_fast.yaml ;;
-    *) echo "paper_protocol_controls.sh: unknown control '$c' (static, active_grid or motion)" >&2; exit 2 ;;
+    projected) label="Active+Grid+n_t, free space by projection while training" scenario=configs/shipped/active_grid_nt_fast.yaml ;;
+    *) echo "paper_protocol_controls.sh: unknown control '$c' (static, active_grid, motion or projected)" >&2; exit 2 ;;
   esac
-  run=runs/paper_protocol_floor_$c
-  [[ -f $run/policy_averaged.pt ]] || bash scripts/train_shipped.sh "paper_protocol_floor_$c"
-  evaluate "$scenario" "$run/policy_averaged.pt" "${run}_eval"
+  run=runs/paper_protocol_floor_$c policy=runs/paper_protocol_floor_$c/policy_averaged.pt
+  if [[ ! -f $policy && -n $shipped && -f $shipped && -z ${RETRAIN:-} ]]; then
+    # A committed control is that run's policy_averaged.pt (models/MANIFEST.md): evaluated, not retrained.
+    echo "paper_protocol_controls.sh: $label: $shipped (RETRAIN=1 trains it again)" >&2
+    policy=$shipped
+  fi
+  [[ -f $policy ]] || bash scripts/train_shipped.sh "paper_protocol_floor_$c"
+  evaluate "$scenario" "$policy" "${run}_eval"
   rows+=("$run=$label")
 done
 rows+=(runs/paper_protocol_floor=Active+Grid+n_t)

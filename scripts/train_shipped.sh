@@ -43,6 +43,11 @@
 #   paper_protocol_floor_motion: not shipped: paper_protocol_floor with the warm start imitating the
 #                           motion outputs only (the camera's left to RL; issue 20 item 3 at the full budget)
 #                           (runs/paper_protocol_floor_motion)
+#   paper_protocol_floor_projected: not shipped: paper_protocol_floor with the maps' free space found by
+#                           projection while training (configs/train/active_grid_nt_fast_projected.yaml:
+#                           ~25 % more env steps/s), to compare its curve and policy with the shipped
+#                           run's before projection becomes the recipe's (issue 21 item 1)
+#                           (runs/paper_protocol_floor_projected)
 #   paper_protocol_floor_static, paper_protocol_floor_active_grid: not shipped: issue 20's controls,
 #                           paper_protocol_floor's recipe, budget, ranks and snapshot mean for the
 #                           Static variant (camera fixed, no grid, no n_t: configs/fast/static.yaml)
@@ -54,7 +59,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=paper_protocol_floor
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_projected|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -130,7 +135,7 @@ case $which in
     run=runs/paper_protocol_scratch model= pick=policy.pt
     set -- -t ppo.lr_max=1.5e-4 -t warm_start.imitate=motion -t ppo.bootstrap=time_limit_and_arrival \
       -t env_steps=1228800 --snapshots 40 "$@" ;;
-  paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_static|paper_protocol_floor_active_grid)
+  paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_projected|paper_protocol_floor_static|paper_protocol_floor_active_grid)
     # reference_episode_averaged's recipe under the paper's own episode (the scenario's: 10 s,
     # success on arrival), whose arrivals must be bootstrapped (docs/LEARNING.md, "Under the
     # paper's episode"); the lighter training maps and two ranks for speed (docs/PERFORMANCE.md).
@@ -142,6 +147,7 @@ case $which in
       paper_protocol_floor_static) scenario=configs/fast/static.yaml model= ;;
       paper_protocol_floor_active_grid) scenario=configs/fast/active_grid.yaml model= ;;
       paper_protocol_floor_motion) model= ; set -- -t warm_start.imitate=motion "$@" ;;
+      paper_protocol_floor_projected) model= train=configs/train/active_grid_nt_fast_projected.yaml ;;
     esac
     average=(1280 1360 1440 1520 1600 1680 1760 1840 1920)  # the plateau of its curve (docs/LEARNING.md)
     command -v mpirun > /dev/null || { echo "train_shipped.sh: $which runs as two MPI ranks: install openmpi-bin" >&2; exit 2; }
