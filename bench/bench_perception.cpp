@@ -354,22 +354,18 @@ int main() {
         known_proj += gp.cells[i] != apnav::LocalGrid::kUnknown;
       }
     }
+    const auto pct = [](auto part, auto whole) { return 100.0 * static_cast<double>(part) / static_cast<double>(whole); };
     std::printf("flight_120x68_projected_free_space (80 frames): local grid cells equal to all rays' %.2f%% (known %.1f%% vs "
                 "%.1f%%); n_t summed %llu vs all rays' %llu (%.2f%%); map %.3f ms per frame vs one ray per endpoint voxel "
                 "%.3f = %.2fx; ground truth %.3f vs %.3f ms = %.2fx\n",
-                100.0 * static_cast<double>(same_proj) / static_cast<double>(cells),
-                100.0 * static_cast<double>(known_proj) / static_cast<double>(cells),
-                100.0 * static_cast<double>(known_all) / static_cast<double>(cells),
-                static_cast<unsigned long long>(n_proj), static_cast<unsigned long long>(n_all),
-                100.0 * static_cast<double>(n_proj) / static_cast<double>(n_all), 1e3 * projected / 80, 1e3 * walked_sub / 80,
-                walked_sub / projected, 1e3 * seen_projected / 80, 1e3 * seen_walked_sub / 80, seen_walked_sub / seen_projected);
+                pct(same_proj, cells), pct(known_proj, cells), pct(known_all, cells),
+                static_cast<unsigned long long>(n_proj), static_cast<unsigned long long>(n_all), pct(n_proj, n_all),
+                1e3 * projected / 80, 1e3 * walked_sub / 80, walked_sub / projected, 1e3 * seen_projected / 80,
+                1e3 * seen_walked_sub / 80, seen_walked_sub / seen_projected);
     std::printf("flight_120x68_one_ray_per_endpoint_voxel (80 frames): local grid cells equal %.2f%% (known %.1f%% vs all "
                 "rays' %.1f%%); n_t summed %llu vs %llu (%.2f%%); map integration %.3f vs %.3f ms per frame = %.2fx\n",
-                100.0 * static_cast<double>(same) / static_cast<double>(cells),
-                100.0 * static_cast<double>(known_sub) / static_cast<double>(cells),
-                100.0 * static_cast<double>(known_all) / static_cast<double>(cells),
-                static_cast<unsigned long long>(n_sub), static_cast<unsigned long long>(n_all),
-                100.0 * static_cast<double>(n_sub) / static_cast<double>(n_all), 1e3 * walked_sub / 80, 1e3 * walked_all / 80,
+                pct(same, cells), pct(known_sub, cells), pct(known_all, cells), static_cast<unsigned long long>(n_sub),
+                static_cast<unsigned long long>(n_all), pct(n_sub, n_all), 1e3 * walked_sub / 80, 1e3 * walked_all / 80,
                 walked_all / walked_sub);
   }
   // As a training thread steps its envs: one map per env, each integrating its frame in turn, so

@@ -802,8 +802,8 @@ TrainResult Trainer::run() {
   schedule_ = plan_threads();
   set_compute_threads(schedule_.collector_threads());
   RunDirectory dir(req_.out, comm_);
-  // Saved settings are read back as a file apart from the run directory ("(as saved)" is no file), so
-  // their paths, written relative to the working directory, stay relative to it.
+  // Both texts are parsed as from no file ("(as saved)" names none), so their relative paths resolve
+  // alike, against the working directory, and compare equal when they name the same file.
   const auto reresolve = [this](const std::string& name, const std::string& saved) {
     const config::Node tree = config::parse_yaml(saved, (req_.out / name).string() + " (as saved)");
     if (name == "scenario.yaml") return config::to_yaml(Scenario::from_tree(tree, *req_.registry).resolved());
