@@ -650,6 +650,32 @@ TEST(Train, AResumeTakesSettingsThatLackOnlyKeysAddedSinceAtTheirDefaults) {
                                                            HasSubstr("does not load"), HasSubstr("not_a_scenario_key"))));
 }
 
+TEST(Train, AResumeMayMoveTheBudgetAndNothingElse) {
+  // env_steps is where a run stops: a finished run trains on when resumed with a larger one, and the
+  // record takes the new budget. Any other setting is still another run.
+  SmallTaskRun t;
+  L::TrainRequest req = t.request();
+  req.settings.env_steps = 128;  // one iteration of 8 envs x 16 steps
+  L::train_policy(req);
+  ASSERT_EQ(lines_of(req.out / "metrics.csv").size(), 2u);
+  req.resume = true;
+  req.settings.env_steps = 384;
+  L::train_policy(req);
+  EXPECT_EQ(lines_of(req.out / "metrics.csv").size(), 4u) << "two more iterations to the new budget";
+  const auto train_yaml = lines_of(req.out / "train.yaml");
+  EXPECT_NE(std::find(train_yaml.begin(), train_yaml.end(), "env_steps: 384"), train_yaml.end());
+  req.settings.env_steps = 256;  // below what is done: nothing more to do, and the record keeps 384
+  L::train_policy(req);
+  EXPECT_EQ(lines_of(req.out / "metrics.csv").size(), 4u);
+  EXPECT_EQ(lines_of(req.out / "train.yaml"), train_yaml);
+  req.settings.env_steps = 1024;
+  req.settings.stats_window = 9;
+  EXPECT_THAT([&] { L::train_policy(req); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("train.yaml: the run was started with other settings"),
+                                                           HasSubstr("stats_window: 8"))));
+  EXPECT_EQ(lines_of(req.out / "metrics.csv").size(), 4u);
+}
+
 TEST(Train, InitStartsANewRunFromAPolicysNetwork) {
   SmallTaskRun t;
   L::TrainRequest req = t.request();

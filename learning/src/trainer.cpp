@@ -65,6 +65,16 @@ bool bootstraps_value(const PpoSettings& s, bool truncated, bool success) {
 
 namespace {
 
+/// A saved run's budget (train.yaml's env_steps), or 0 where the file is missing or does not load
+/// (the resume's own checks then say why).
+std::int64_t saved_env_steps(const fs::path& train_yaml) {
+  try {
+    return config::parse<TrainSettings>(config::load_yaml_file(train_yaml), "").env_steps;
+  } catch (const Error&) {
+    return 0;
+  }
+}
+
 struct EpisodeStats {
   Outcome outcome;
   double ret;
@@ -809,7 +819,22 @@ TrainResult Trainer::run() {
     if (name == "scenario.yaml") return config::to_yaml(Scenario::from_tree(tree, *req_.registry).resolved());
     return config::to_yaml(config::Writer::write(config::parse<TrainSettings>(tree, "")));
   };
-  dir.open(req_.resume, config::to_yaml(req_.scenario->resolved()), config::to_yaml(config::Writer::write(s_)), reresolve);
+  // The budget says where a run stops, not what it learns: a resume may move it (train on past the
+  // first budget, or stop sooner). The rest is compared at the saved budget, and the record then
+  // takes the new one.
+  TrainSettings as_compared = s_;
+  const std::int64_t saved_budget = req_.resume && comm_.is_root() ? saved_env_steps(req_.out / "train.yaml") : 0;
+  if (saved_budget > 0) as_compared.env_steps = saved_budget;
+  dir.open(req_.resume, config::to_yaml(req_.scenario->resolved()), config::to_yaml(config::Writer::write(as_compared)),
+           reresolve);
+  if (saved_budget > 0 && saved_budget != s_.env_steps) {
+    // A raised budget is the run's from now on; a lowered one stops this session sooner.
+    const bool raised = s_.env_steps > saved_budget;
+    if (raised) write_file_atomically(req_.out / "train.yaml", config::to_yaml(config::Writer::write(s_)));
+    std::cerr << fmt::format("apnav train: {}: env_steps {} -> {} ({}; nothing else changed)\n",
+                             (req_.out / "train.yaml").string(), saved_budget, s_.env_steps,
+                             raised ? "the run's budget from now on" : "this session stops there; the record keeps its budget");
+  }
   seed_rank();
   probe_sizes();
   build_networks();
