@@ -116,7 +116,13 @@ int main() {
         valid.push_back(v);
       }
   }
-  auto scene = static_cast<RTCScene>(fx.world.ray_scene().native_handle());
+  // The baseline traces every triangle of the world, walls included (apnav's camera tests its
+  // axis-aligned walls analytically and keeps them out of its BVH; docs/PERFORMANCE.md).
+  apnav::RayScene all_triangles;
+  all_triangles.build(fx.world.objects(), apnav::RayScene::Walls::kInBvh);
+  const auto scene = static_cast<RTCScene>(all_triangles.native_handle());
+  std::printf("  walls tested analytically by the camera: %d; the baseline's BVH holds all the world's triangles\n",
+              fx.world.ray_scene().analytic_walls());
   std::vector<RTCRayHit16> work = packets;
   const double embree_fps = rate([&] {
     RTCIntersectContext ctx;

@@ -158,6 +158,73 @@ TEST(RayScene, PacketsOfEitherWidthFindTheDistancesOfSingleRays) {
   EXPECT_GT(misses, 100);
 }
 
+TEST(RayScene, WallsTestedAnalyticallyFindWhatTheirTrianglesWould) {
+  // A room of axis-aligned wall slabs (tested analytically), a turned wall slab (which is not) and
+  // obstacles; the same objects all as obstacles (all triangles in the BVH) are the reference. Rays
+  // from inside the room, from inside a wall slab, along the axes and with short ranges.
+  auto wall = [](const Vec3& c, const Vec3& s, double yaw = 0) {
+    apnav::WorldObject o = box_at(c, s, yaw);
+    o.cls = apnav::ObjectClass::kWall;
+    return o;
+  };
+  const std::vector<apnav::WorldObject> objects = {
+      wall(Vec3(-0.1, 0, 1.5), Vec3(0.2, 20, 20)),  wall(Vec3(10.1, 0, 1.5), Vec3(0.2, 20, 20)),
+      wall(Vec3(5, -3.1, 1.5), Vec3(20, 0.2, 20)),  wall(Vec3(5, 3.1, 1.5), Vec3(20, 0.2, 20)),
+      wall(Vec3(5, 0, -0.1), Vec3(20, 20, 0.2)),    wall(Vec3(7, 1, 1), Vec3(0.2, 2, 2), 0.3),
+      box_at(Vec3(3, 0.5, 1), Vec3(0.6, 0.6, 2)),   box_at(Vec3(5, -1, 2), Vec3(1, 0.3, 0.4), 0.7)};
+  apnav::World walls, reference, rest;  // rest: what the BVH holds (to count the hits on analytic walls)
+  for (auto o : objects) {
+    walls.add(o);
+    if (o.cls != apnav::ObjectClass::kWall || o.T_W_O.linear() != Eigen::Matrix3d::Identity()) rest.add(o);
+    o.cls = apnav::ObjectClass::kObstacle;
+    reference.add(o);
+  }
+  for (auto* w : {&walls, &reference, &rest}) w->finalize();
+  ASSERT_EQ(walls.ray_scene().analytic_walls(), 5) << "the turned slab stays in the BVH";
+  ASSERT_EQ(reference.ray_scene().analytic_walls(), 0);
+  apnav::Rng rng(11);
+  int hits = 0, misses = 0, on_walls = 0;
+  for (int p = 0; p < 96; ++p) {
+    apnav::RayPacket16 pk;
+    for (int l = 0; l < 16; ++l) {
+      Eigen::Vector3f o(static_cast<float>(rng.uniform(0.2, 9.8)), static_cast<float>(rng.uniform(-2.8, 2.8)),
+                        static_cast<float>(rng.uniform(0.1, 4.0)));
+      if (l == 1) o.x() = -0.05f;  // inside the first slab
+      Eigen::Vector3f d(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()), static_cast<float>(rng.normal()));
+      if (l == 2) d = Eigen::Vector3f(p % 2 == 0 ? 1.0f : -1.0f, 0, 0);
+      if (l == 3) d = Eigen::Vector3f(0, 0, p % 2 == 0 ? 0.5f : -2.0f);
+      pk.ox[l] = o.x();
+      pk.oy[l] = o.y();
+      pk.oz[l] = o.z();
+      pk.dx[l] = d.x();
+      pk.dy[l] = d.y();
+      pk.dz[l] = d.z();
+      pk.tfar[l] = (l % 5 == 0) ? 0.7f : 30.0f;
+      pk.valid[l] = (l % 7 == 6) ? 0 : -1;
+    }
+    alignas(64) float ours[16], ours8[16], ref[16];
+    walls.ray_scene().intersect16(pk, ours);
+    walls.ray_scene().intersect16(pk, ours8, apnav::PacketWidth::k8);
+    reference.ray_scene().intersect16(pk, ref);
+    for (int l = 0; l < 16; ++l) {
+      const Eigen::Vector3f o(pk.ox[l], pk.oy[l], pk.oz[l]), d(pk.dx[l], pk.dy[l], pk.dz[l]);
+      const float one = pk.valid[l] != 0 ? walls.ray_scene().intersect1(o, d, pk.tfar[l]) : std::numeric_limits<float>::infinity();
+      for (const float t : {ours[l], ours8[l], one}) {
+        if (std::isinf(ref[l])) {
+          EXPECT_TRUE(std::isinf(t)) << "packet " << p << " lane " << l << ": " << t;
+        } else {
+          EXPECT_NEAR(t, ref[l], 1e-5f * std::max(1.0f, ref[l])) << "packet " << p << " lane " << l;
+        }
+      }
+      if (pk.valid[l] != 0 && std::isfinite(ref[l]) && !(rest.ray_scene().intersect1(o, d, pk.tfar[l]) <= ref[l])) ++on_walls;
+      (std::isinf(ref[l]) ? misses : hits) += 1;
+    }
+  }
+  EXPECT_GT(hits, 800);  // nearly every ray ends on a wall or an obstacle; short ranges and off lanes miss
+  EXPECT_GT(misses, 200);
+  EXPECT_GT(on_walls, 600);
+}
+
 TEST(DepthCamera, MinAndMaxRangeHandling) {
   Camera c;
   apnav::VehicleState v;

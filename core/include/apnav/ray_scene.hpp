@@ -1,6 +1,9 @@
 // Ray casting of a world's geometry with Embree 3. Primitives are triangulated into one geometry per
 // scene; meshes are Embree instances of a per-mesh scene built once and shared by every world that
 // holds the mesh. Embree runs on the caller's thread only (its own thread pool is disabled).
+// Axis-aligned wall boxes (ObjectClass::kWall) stay out of the BVH and are tested analytically
+// first: they bound the scene, so nearly every ray would otherwise descend to their large faces,
+// which cost Embree as much as all the obstacles together (docs/PERFORMANCE.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -33,7 +36,10 @@ class RayScene {
   RayScene(RayScene&&) noexcept;
   RayScene& operator=(RayScene&&) noexcept;
 
-  void build(const std::vector<WorldObject>& objects);
+  /// Where the axis-aligned walls go: tested analytically (the default), or triangulated into the
+  /// BVH like everything else (what apnav did before; a baseline for benchmarks).
+  enum class Walls { kAnalytic, kInBvh };
+  void build(const std::vector<WorldObject>& objects, Walls walls = Walls::kAnalytic);
   [[nodiscard]] bool empty() const { return scene_ == nullptr; }
 
   /// Distance along each ray to the first hit (directions need not be unit: t is in units of the
@@ -46,13 +52,16 @@ class RayScene {
   /// One ray; +inf for no hit.
   [[nodiscard]] float intersect1(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float tfar) const;
 
-  /// The RTCScene, for benchmarks that call Embree directly.
+  /// The RTCScene of everything but the analytic walls, for benchmarks that call Embree directly.
   [[nodiscard]] void* native_handle() const { return scene_; }
   /// The process-wide RTCDevice.
   static void* native_device();
+  /// How many wall boxes are tested analytically instead of in the BVH.
+  [[nodiscard]] int analytic_walls() const { return static_cast<int>(walls_.size() / 6); }
 
  private:
   void* scene_ = nullptr;
+  std::vector<float> walls_;  ///< per analytic wall: min x, y, z, max x, y, z (world frame)
 };
 
 /// Appends the triangles of a primitive world object (box, sphere, cylinder) in world coordinates.
