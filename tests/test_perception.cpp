@@ -127,14 +127,7 @@ TEST(RayScene, PacketsOfEitherWidthFindTheDistancesOfSingleRays) {
     apnav::RayPacket16 pk;
     for (int l = 0; l < 16; ++l) {
       const Eigen::Vector3f d(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()), static_cast<float>(rng.normal()));
-      pk.ox[l] = 0.1f;
-      pk.oy[l] = -0.2f;
-      pk.oz[l] = 0.05f;
-      pk.dx[l] = d.x();
-      pk.dy[l] = d.y();
-      pk.dz[l] = d.z();
-      pk.tfar[l] = (l % 5 == 0) ? 0.5f : 20.0f;
-      pk.valid[l] = (l % 7 == 3) ? 0 : -1;
+      pk.set(l, Eigen::Vector3f(0.1f, -0.2f, 0.05f), d, (l % 5 == 0) ? 0.5f : 20.0f, l % 7 != 3);
     }
     alignas(64) float native[16], w8[16], w16[16];
     scene.intersect16(pk, native);
@@ -193,14 +186,7 @@ TEST(RayScene, WallsTestedAnalyticallyFindWhatTheirTrianglesWould) {
       Eigen::Vector3f d(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()), static_cast<float>(rng.normal()));
       if (l == 2) d = Eigen::Vector3f(p % 2 == 0 ? 1.0f : -1.0f, 0, 0);
       if (l == 3) d = Eigen::Vector3f(0, 0, p % 2 == 0 ? 0.5f : -2.0f);
-      pk.ox[l] = o.x();
-      pk.oy[l] = o.y();
-      pk.oz[l] = o.z();
-      pk.dx[l] = d.x();
-      pk.dy[l] = d.y();
-      pk.dz[l] = d.z();
-      pk.tfar[l] = (l % 5 == 0) ? 0.7f : 30.0f;
-      pk.valid[l] = (l % 7 == 6) ? 0 : -1;
+      pk.set(l, o, d, (l % 5 == 0) ? 0.7f : 30.0f, l % 7 != 6);
     }
     alignas(64) float ours[16], ours8[16], ref[16];
     walls.ray_scene().intersect16(pk, ours);

@@ -39,14 +39,7 @@ void critic_features(const PrivilegedView& pv, float* out) {
     RayPacket16 packet;
     for (int k = 0; k < 16; ++k) {
       const Vec3 d = R * rays.dirs[static_cast<std::size_t>(16 * p + k)];
-      packet.ox[k] = static_cast<float>(v.position.x());
-      packet.oy[k] = static_cast<float>(v.position.y());
-      packet.oz[k] = static_cast<float>(v.position.z());
-      packet.dx[k] = static_cast<float>(d.x());
-      packet.dy[k] = static_cast<float>(d.y());
-      packet.dz[k] = static_cast<float>(d.z());
-      packet.tfar[k] = static_cast<float>(kCriticRayRange);
-      packet.valid[k] = -1;
+      packet.set(k, v.position.cast<float>(), d.cast<float>(), static_cast<float>(kCriticRayRange));
     }
     if (scene.empty())
       std::fill(t, t + 16, INFINITY);

@@ -163,15 +163,7 @@ class DepthCamera final : public Sensor {
     for (std::size_t tile = 0; tile < lanes_.size() / 16; ++tile) {
       for (int l = 0; l < 16; ++l) {
         const std::size_t i = tile * 16 + static_cast<std::size_t>(l);
-        const Eigen::Vector3f d = R * dirs_[i];
-        pk.ox[l] = o.x();
-        pk.oy[l] = o.y();
-        pk.oz[l] = o.z();
-        pk.dx[l] = d.x();
-        pk.dy[l] = d.y();
-        pk.dz[l] = d.z();
-        pk.tfar[l] = far;
-        pk.valid[l] = lanes_[i] >= 0 ? -1 : 0;
+        pk.set(l, o, R * dirs_[i], far, lanes_[i] >= 0);
       }
       scene.intersect16(pk, t);
       for (int l = 0; l < 16; ++l) {

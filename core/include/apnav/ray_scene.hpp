@@ -23,6 +23,17 @@ struct alignas(64) RayPacket16 {
   float dx[16], dy[16], dz[16];
   float tfar[16];
   int valid[16];
+  /// One lane: origin, direction, range, and whether it is traced.
+  void set(int lane, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float range, bool active = true) {
+    ox[lane] = origin.x();
+    oy[lane] = origin.y();
+    oz[lane] = origin.z();
+    dx[lane] = dir.x();
+    dy[lane] = dir.y();
+    dz[lane] = dir.z();
+    tfar[lane] = range;
+    valid[lane] = active ? -1 : 0;
+  }
 };
 
 /// How intersect16 hands a packet to Embree: as Embree runs fastest on this CPU (kNative), or
