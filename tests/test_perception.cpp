@@ -597,6 +597,44 @@ TEST(Mapping, ProjectedFreeSpaceStopsAtTheHitOrTheRangeAndNotThroughInvalidPixel
   EXPECT_EQ(known, 0u);  // an invalid pixel frees nothing
 }
 
+// Projection judges a frame's cells a column at a time and hands the maps the column's runs: the
+// local map's rings cut them where they wrap (every 64 cells, here at z = 6.4 m), the observed-voxel
+// grid at its 64-bit words. Two maps of one size and origin fed the same frames must then know the
+// same cells, on both sides of the wrap, and the grid count each once.
+TEST(Mapping, ProjectedColumnsMarkTheSameCellsInTheLocalMapAndTheObservedGrid) {
+  Camera c;
+  const Vec3 at(6.4, 6.4, 6.42);  // the optical centre 6.45 m up: the view spans the wrap
+  const auto w = world_of({box_at(at + Vec3(2.2, 0.3, -0.8), Vec3(0.6, 1.5, 1.0)),
+                           box_at(at + Vec3(1.5, -1.2, 0.4), Vec3(0.4, 0.4, 2.0)),
+                           box_at(at + Vec3(2.6, 0, -1.9), Vec3(8, 8, 0.2))});
+  apnav::VehicleState v;
+  v.position = at;
+  apnav::RollingVoxelMap map(0.1, 6);
+  map.recenter(at);
+  apnav::ObservationGrid grid;
+  grid.reset(Eigen::AlignedBox3d(Vec3::Zero(), Vec3::Constant(12.8)), 0.1);
+  std::uint64_t fresh = 0;
+  for (const GimbalState g : {GimbalState{0.0, 0.0}, GimbalState{apnav::kPi / 4, 0.5}, GimbalState{-0.5, -0.6}}) {
+    Perception p = c.render(w, v, g);
+    apnav::RayBundle rays;
+    apnav::rays_from_depth(p.depth, p.depth.T_W_C, 3.0f, rays);
+    map.integrate_projected(rays, p.depth, p.depth.T_W_C, 3.0f);
+    fresh += grid.integrate_projected(rays, p.depth, p.depth.T_W_C, 3.0f);
+  }
+  std::uint64_t known = 0, occupied = 0, below = 0, above = 0;
+  map.for_each_known([&](const Eigen::Vector3i& cell, std::uint8_t st) {
+    ++known;
+    occupied += st == LocalGrid::kOccupied;
+    (cell.z() < 64 ? below : above) += 1;
+    EXPECT_TRUE(grid.is_observed(cell)) << cell.transpose();
+  });
+  EXPECT_EQ(known, fresh);  // every cell the grid counted is one the map knows, each once
+  EXPECT_EQ(grid.observed(), fresh);
+  EXPECT_GT(occupied, 500u);
+  EXPECT_GT(below, 2000u);
+  EXPECT_GT(above, 2000u);
+}
+
 TEST(Mapping, FreeSpaceIsAMappingKey) {
   for (const char* plugin : {"apnav.mapping.local_map", "apnav.mapping.ground_truth"}) {
     EXPECT_NE(apnav::test::make_plugin<apnav::Mapper>(plugin, "free_space: projection\n"), nullptr);

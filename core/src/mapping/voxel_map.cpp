@@ -5,7 +5,10 @@
 #include "apnav/memory.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 
@@ -209,13 +212,101 @@ FrameStamps& frame_marks(int log2) {
   return *ring;
 }
 
-// Projective free space: calls visit(x, y, z, free) for every cell of [lo, hi) (cells of `res` from
-// `offset`) in the view of the camera at T_W_C: its centre within max_range of the optical centre
-// and the voxel reaching into the image; `free` if the centre lies in front of the planar depth its
-// pixel measured (no return: free to max_range; an invalid pixel frees nothing). Each column along
+// Cells of a column judged at a time (a column within the range ball has at most 2 * 127 + 2; a
+// multiple of judge_column's 8 lanes).
+constexpr int kColumnChunk = 256;
+
+// What judge_column needs of a column (x, y) and the camera. Cell z's centre lies at dz(z) =
+// (z_offset + (z + 0.5) res) - camera_z above the optical centre, its optical-frame position at
+// base + dz(z) * axis: each cell's from its own z (no running sum), so a cell's verdict does not
+// depend on the lane or chunk it falls in.
+struct ColumnView {
+  float base_x, base_y, base_z;  // the column's horizontal offset from the optical centre, optical frame
+  float axis_x, axis_y, axis_z;  // the world's z axis in the optical frame
+  float z_offset, camera_z, res;
+  float fx, fy, cx, cy, width, height, widen_u, widen_v;
+  const float* depth;
+  int stride;  // pixels per image row
+};
+
+// Eight lanes of floats and of 32-bit masks (GCC's vector extensions: AVX registers in the AVX2
+// clone, two SSE registers in the baseline one; the same IEEE operations, the same bits, in both).
+using Floats8 = float __attribute__((vector_size(32)));
+using Masks8 = std::int32_t __attribute__((vector_size(32)));
+
+// in_front[k] = 1 where cell z_first + k is in view (the voxel reaching into the image, the centre
+// in front of the camera) and in front of its pixel's planar depth, else 0, for k < n rounded up
+// to 8 (in_front has room for them; cells past n are judged like the others and not read). An AVX2
+// clone where the CPU has it, without FMA: the products and sums round as in the baseline build.
+__attribute__((target_clones("avx2", "default"))) void judge_column(const ColumnView& view, int z_first, int n,
+                                                                    std::uint8_t* __restrict in_front) {
+  // Locals: a byte stored through in_front may alias any member, which would be reloaded after it.
+  const ColumnView c = view;
+  const float* __restrict const depth = c.depth;
+  const Floats8 lane = {0, 1, 2, 3, 4, 5, 6, 7}, zero = {};
+  const Floats8 one = zero + 1.0f, last_u = zero + (c.width - 1.0f), last_v = zero + (c.height - 1.0f);
+  for (int k = 0; k < n; k += 8) {
+    const Floats8 z = static_cast<float>(z_first + k) + lane;  // exact: cells are far below 2^24
+    const Floats8 dz = (c.z_offset + (z + 0.5f) * c.res) - c.camera_z;
+    const Floats8 px = c.base_x + dz * c.axis_x, py = c.base_y + dz * c.axis_y, pz = c.base_z + dz * c.axis_z;
+    // The closed-form clip can be a rounding off at the edges: each cell's pixel is checked.
+    const Floats8 iz = one / pz;
+    const Floats8 u = c.fx * px * iz + c.cx, v = c.fy * py * iz + c.cy;
+    const Floats8 mu = c.widen_u * iz, mv = c.widen_v * iz;
+    const Masks8 in_view = (pz > zero) & (u >= -mu) & (u < c.width + mu) & (v >= -mv) & (v < c.height + mv);
+    // Out of view the pixel read is the first one (u, v may be anything there, NaN included).
+    const Floats8 u0 = u > zero ? u : zero, v0 = v > zero ? v : zero;
+    const Floats8 uc = in_view ? (u0 < last_u ? u0 : last_u) : zero;
+    const Floats8 vc = in_view ? (v0 < last_v ? v0 : last_v) : zero;
+    const Masks8 pixel = __builtin_convertvector(vc, Masks8) * c.stride + __builtin_convertvector(uc, Masks8);
+    Floats8 d;
+    for (int l = 0; l < 8; ++l) d[l] = depth[pixel[l]];
+    const Masks8 flag = in_view & (pz < d);
+    for (int l = 0; l < 8; ++l) in_front[k + l] = static_cast<std::uint8_t>(flag[l] & 1);
+  }
+}
+
+// A projected frame's misses on a run of consecutive ring slots of the local map: a cell in front
+// of the surface and not hit this frame (its mark is not hit_mark) takes a miss. Plain arrays
+// without branches.
+void miss_run(float* __restrict log_odds, std::uint8_t* __restrict state, const std::uint8_t* __restrict marks,
+              const std::uint8_t* __restrict in_front, int n, std::uint8_t hit_mark) {
+  for (int j = 0; j < n; ++j) {
+    const bool miss = (in_front[j] != 0) & (marks[j] != hit_mark);
+    const float before = log_odds[j];
+    const float l = miss ? std::max(before + RollingVoxelMap::kMiss, RollingVoxelMap::kMin) : before;  // a miss only lowers
+    log_odds[j] = l;
+    const std::uint8_t now = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
+    state[j] = miss ? now : state[j];
+  }
+}
+
+// Bits k of `word` = in_front[k] (0 or 1) for k < n <= 64; in_front holds whole groups of 8.
+std::uint64_t flag_bits(const std::uint8_t* in_front, int n) {
+  static_assert(std::endian::native == std::endian::little, "eight flags are read as one little-endian word");
+  std::uint64_t word = 0;
+  for (int b = 0; b < n; b += 8) {
+    std::uint64_t eight;
+    std::memcpy(&eight, in_front + b, sizeof eight);
+    // Byte i's 0 or 1 lands on bit 56 + i and no two products overlap: the top byte is the 8 flags.
+    word |= ((eight * 0x0102040810204080ull) >> 56) << b;
+  }
+  return n < 64 ? word & ((std::uint64_t{1} << n) - 1) : word;
+}
+
+// Projective free space: for every column (x, y) of cells of [lo, hi) (cells of `res` from
+// `offset`) that reaches into the view of the camera at T_W_C, calls visit(x, y, z0, n, in_front)
+// with in_front[k] = 1 where cell (x, y, z0 + k) is in view (its centre within max_range of the optical
+// centre, the voxel reaching into the image) and lies in front of the planar depth its pixel
+// measured (no return: free to max_range; an invalid pixel frees nothing), else 0. Each column along
 // z is clipped to the view's four side planes and the range ball in closed form, so only the
-// frustum's cells are visited, z fastest (the maps' slot order), with no ray walked.
+// frustum's cells are looked at, z fastest (the maps' slot order), with no ray walked.
 // prefetch(x, y, z0, z1) is told each column's cells one column ahead.
+// A column is judged first and updated after, both without branches: the judging runs in vector
+// lanes (judge_column), a map's update never waits on the projection of the next cell, and the
+// cells in and out of the surface's shadow (the flag flips where a column passes behind it) cost no
+// mispredicted branch (perf put the per-cell loop's branch on the flag among its costliest
+// instructions).
 template <class Visit, class Prefetch>
 void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range, const Eigen::Vector3f& offset,
                         float res, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Visit&& visit,
@@ -245,10 +336,25 @@ void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range,
     c1[k] = std::min(hi[k] - 1, static_cast<int>(std::floor((box.max()[k] - offset[k]) * inv)));
   }
   const Eigen::Matrix3f Rt = R.transpose();
-  const Eigen::Vector3f step = Rt.col(2) * res;  // optical-frame change per cell along z
   const float r2 = max_range * max_range;
-  const float* const depth = f.metres.data();
-  const std::size_t width = static_cast<std::size_t>(f.width);
+  ColumnView view{};
+  view.axis_x = Rt(0, 2);
+  view.axis_y = Rt(1, 2);
+  view.axis_z = Rt(2, 2);
+  view.z_offset = offset.z();
+  view.camera_z = o.z();
+  view.res = res;
+  view.fx = f.fx;
+  view.fy = f.fy;
+  view.cx = f.cx;
+  view.cy = f.cy;
+  view.width = W;
+  view.height = H;
+  view.widen_u = widen[0];
+  view.widen_v = widen[2];
+  view.depth = f.metres.data();
+  view.stride = f.width;
+  std::array<std::uint8_t, kColumnChunk> in_front;
   // The cells [z0, z1] of column (x, y) inside the view: false if none.
   auto column = [&](float dx, int y, int& z0, int& z1) {
     const float dy = offset.y() + (static_cast<float>(y) + 0.5f) * res - o.y();
@@ -280,18 +386,13 @@ void project_free_space(const DepthFrame& f, const Pose& T_W_C, float max_range,
       if (next_inside) prefetch(x, y + 1, next_z0, next_z1);
       if (inside) {
         const float dy = offset.y() + (static_cast<float>(y) + 0.5f) * res - o.y();
-        Eigen::Vector3f pc = Rt * Eigen::Vector3f(dx, dy, offset.z() + (static_cast<float>(z0) + 0.5f) * res - o.z());
-        for (int z = z0; z <= z1; ++z, pc += step) {
-          // The closed-form clip can be a rounding off at the edges: the pixel is checked.
-          if (!(pc.z() > 0)) continue;
-          const float iz = 1.0f / pc.z();
-          const float u = f.fx * pc.x() * iz + f.cx, v = f.fy * pc.y() * iz + f.cy;
-          const float mu = widen[0] * iz, mv = widen[2] * iz;
-          if (!(u >= -mu && u < W + mu && v >= -mv && v < H + mv)) continue;
-          const float uc = std::clamp(u, 0.0f, W - 1.0f), vc = std::clamp(v, 0.0f, H - 1.0f);
-          // Whether free or behind the surface, the voxel is visited: a branch on it would mispredict
-          // wherever a column passes in and out of the surface's shadow.
-          visit(x, y, z, pc.z() < depth[static_cast<std::size_t>(vc) * width + static_cast<std::size_t>(uc)]);
+        view.base_x = Rt(0, 0) * dx + Rt(0, 1) * dy;
+        view.base_y = Rt(1, 0) * dx + Rt(1, 1) * dy;
+        view.base_z = Rt(2, 0) * dx + Rt(2, 1) * dy;
+        for (int first = z0; first <= z1; first += kColumnChunk) {
+          const int n = std::min(kColumnChunk, z1 - first + 1);
+          judge_column(view, first, n, in_front.data());
+          visit(x, y, first, n, in_front.data());
         }
       }
       inside = next_inside;
@@ -458,16 +559,22 @@ void RollingVoxelMap::integrate_projected(const RayBundle& rays, const DepthFram
   float* const log_odds = log_odds_.data();
   std::uint8_t* const state = state_.data();
   const int mask = mask_, log2 = log2_;
+  // A mark of this frame's hit, as the ring stores it (FrameStamps::View::get(slot) == 2).
+  const std::uint8_t hit_mark = static_cast<std::uint8_t>((marks.frame << 2) | 2u);
   project_free_space(frame, T_W_C, max_range, Eigen::Vector3f::Zero(), static_cast<float>(res_), lo_,
-                     lo_ + Eigen::Vector3i::Constant(side_), [&](int x, int y, int z, bool free) {
-                       // Without branches (see project_free_space): a voxel not freed keeps its values.
-                       const bool miss = free & (marks.get(marks.slot(x, y, z)) != 2);
-                       const std::size_t s = FrameStamps::slot(x, y, z, log2, mask);
-                       const float before = log_odds[s];
-                       const float l = std::max(before + (miss ? kMiss : 0.0f), miss ? kMin : before);
-                       log_odds[s] = l;
-                       const std::uint8_t now = l > 0.0f ? LocalGrid::kOccupied : LocalGrid::kFree;
-                       state[s] = miss ? now : state[s];
+                     lo_ + Eigen::Vector3i::Constant(side_), [&](int x, int y, int z0, int n, const std::uint8_t* in_front) {
+                       // Both rings hold a column contiguously but for its wrap in z: the column's
+                       // runs between wraps are plain arrays.
+                       const std::size_t base = FrameStamps::slot(x, y, 0, log2, mask);
+                       const std::size_t mark_base = marks.slot(x, y, 0);
+                       for (int k = 0; k < n;) {
+                         const int z = z0 + k;
+                         const int run = std::min({n - k, mask + 1 - (z & mask), marks.mask + 1 - (z & marks.mask)});
+                         const std::size_t s = base + static_cast<std::size_t>(z & mask);
+                         miss_run(log_odds + s, state + s, marks.stamp + mark_base + static_cast<std::size_t>(z & marks.mask),
+                                  in_front + k, run, hit_mark);
+                         k += run;
+                       }
                      },
                      [&](int x, int y, int z0, int z1) {
                        // A column is contiguous in the ring but for its wrap in z: a line per 16 floats.
@@ -576,17 +683,31 @@ std::uint32_t ObservationGrid::integrate_projected(const RayBundle& rays, const 
   const Eigen::Vector3f off = origin_.cast<float>();
   std::uint64_t* const bits = bits_.data();
   const std::size_t ny = static_cast<std::size_t>(dims_.y()), nz = static_cast<std::size_t>(dims_.z());
-  auto mark_inside = [&](int x, int y, int z, bool seen) {  // without branches (see project_free_space)
-    const std::size_t i = (static_cast<std::size_t>(x) * ny + static_cast<std::size_t>(y)) * nz + static_cast<std::size_t>(z);
-    const std::uint64_t bit = static_cast<std::uint64_t>(seen) << (i & 63);
-    fresh += (bits[i >> 6] & bit) == 0 && seen;
-    bits[i >> 6] |= bit;
-  };
   mark_endpoints(rays, off, inv, stamps.view(), RaySubset::kAll, walk_, [&](const Eigen::Vector3i& c) {
-    if ((c.array() >= 0).all() && (c.array() < dims_.array()).all()) mark_inside(c.x(), c.y(), c.z(), true);
+    if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return true;
+    const std::size_t i = (static_cast<std::size_t>(c.x()) * ny + static_cast<std::size_t>(c.y())) * nz + static_cast<std::size_t>(c.z());
+    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
+    fresh += (bits[i >> 6] & bit) == 0;
+    bits[i >> 6] |= bit;
     return true;
   });
-  project_free_space(frame, T_W_C, max_range, off, static_cast<float>(res_), Eigen::Vector3i::Zero(), dims_, mark_inside,
+  // A column's cells are consecutive bits: its flags are gathered 64 at a time into a word, which
+  // lands on at most two of the grid's words, each word's new bits counted once.
+  auto merge = [&](std::uint64_t& w, std::uint64_t add) {
+    fresh += static_cast<std::uint32_t>(std::popcount(add & ~w));
+    w |= add;
+  };
+  auto mark_column = [&](int x, int y, int z0, int n, const std::uint8_t* in_front) {
+    const std::size_t i0 = (static_cast<std::size_t>(x) * ny + static_cast<std::size_t>(y)) * nz + static_cast<std::size_t>(z0);
+    for (int k = 0; k < n; k += 64) {
+      const std::uint64_t word = flag_bits(in_front + k, std::min(64, n - k));
+      const std::size_t i = i0 + static_cast<std::size_t>(k);
+      const unsigned shift = static_cast<unsigned>(i & 63);
+      merge(bits[i >> 6], word << shift);
+      if (shift != 0 && (word >> (64 - shift)) != 0) merge(bits[(i >> 6) + 1], word >> (64 - shift));
+    }
+  };
+  project_free_space(frame, T_W_C, max_range, off, static_cast<float>(res_), Eigen::Vector3i::Zero(), dims_, mark_column,
                      [&](int x, int y, int z0, int z1) {
                        const std::size_t i = (static_cast<std::size_t>(x) * ny + static_cast<std::size_t>(y)) * nz;
                        __builtin_prefetch(bits + ((i + static_cast<std::size_t>(z0)) >> 6), 1);
