@@ -4,6 +4,7 @@
 #include <malloc.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <thread>
@@ -61,6 +62,26 @@ int main() {
     }
   } else {
     std::printf("dce_encoder_bfloat16: not measured (this CPU has no AVX-512 BF16)\n");
+  }
+  // int8 inference (precision: int8) against float32 in the same run, and how far its latents are.
+  if (apnav::learning::int8_inference_available()) {
+    std::vector<float> reference(latents.size());
+    for (const char* arch : {"cpu", "paper"}) {
+      auto fp32 = apnav::learning::DceEncoder::untrained(arch, 0, threads);
+      auto int8 = apnav::learning::DceEncoder::untrained(arch, 0, threads, apnav::learning::DcePrecision::kInt8);
+      const double t32 = apnav::seconds_per_call([&] { fp32->encode(images.data(), kBatch, reference.data()); });
+      const double t8 = apnav::seconds_per_call([&] { int8->encode(images.data(), kBatch, latents.data()); });
+      float worst = 0.0f, scale = 0.0f;
+      for (std::size_t i = 0; i < latents.size(); ++i) {
+        worst = std::max(worst, std::abs(latents[i] - reference[i]));
+        scale = std::max(scale, std::abs(reference[i]));
+      }
+      std::printf("dce_encoder_%s_int8_per_image_batch32_%dthreads: %.3f ms vs %.3f ms (float32) = %.2fx faster; "
+                  "latents within %.4f of float32's (largest |latent| %.3f)\n",
+                  arch, threads, 1e3 * t8 / kBatch, 1e3 * t32 / kBatch, t32 / t8, worst, scale);
+    }
+  } else {
+    std::printf("dce_encoder_int8: not measured (this LibTorch has no oneDNN quantized engine)\n");
   }
   return 0;
 }

@@ -262,6 +262,7 @@ int run(int argc, char** argv) {
                   "  --mpi-only   the fast recipe under mpirun with 1 and 2 ranks alone\n"
                   "  --rates-only the networks' arithmetic rates against the GEMM rate alone\n"
                   "  --paper-only the paper architecture end to end alone, with all rays, one per endpoint voxel, and that with the DCE in bfloat16\n"
+                  "              and in int8 (and int8 with free space by projection)\n"
                   "  --steps-only the fast setup's env step costs alone (seconds: for comparing two builds in alternation)\n");
       return 0;
     }
@@ -471,6 +472,14 @@ int run(int argc, char** argv) {
       auto bf16 = one_ray;
       bf16.push_back("encoder.precision=bfloat16");
       paper_line(bf16, "pixel stride 1, one ray per endpoint voxel, the DCE in bfloat16", "run_paper_bf16");
+    }
+    if (apnav::learning::int8_inference_available()) {
+      auto int8 = one_ray;
+      int8.push_back("encoder.precision=int8");
+      paper_line(int8, "pixel stride 1, one ray per endpoint voxel, the DCE in int8", "run_paper_int8");
+      std::vector<std::string> projected{"encoder.precision=int8"};
+      for (const char* m : {"local_map", "ground_truth"}) projected.push_back(std::string("mapping.") + m + ".free_space=projection");
+      paper_line(projected, "pixel stride 1, free space by projection, the DCE in int8", "run_paper_int8_projected");
     }
     fs::remove_all(tmp);
     return 0;

@@ -120,8 +120,11 @@ TEST(DceEncoder, AnImagesLatentDoesNotDependOnHowManyShareTheCall) {
   // LibTorch's convolutions round a row differently with the batch's size; the encoder runs in
   // chunks of one size, so an env's latent is the same whatever the number of envs (issue 22:
   // an evaluation's table must not depend on --envs or its MPI ranks).
-  for (const char* architecture : {"cpu", "paper"}) {
-    auto enc = apnav::learning::DceEncoder::untrained(architecture, 3, 1);
+  // int8's too (its calibration seeded: two encoders quantize alike).
+  using apnav::learning::DcePrecision;
+  for (const char* architecture : {"cpu", "paper"})
+    for (const DcePrecision precision : {DcePrecision::kFloat32, DcePrecision::kInt8}) {
+    auto enc = apnav::learning::DceEncoder::untrained(architecture, 3, 1, precision);
     const int n = 11, pixels = 135 * 240, dim = enc->latent_dim();
     std::vector<float> images(static_cast<std::size_t>(n) * pixels);
     apnav::Rng rng(4);
@@ -133,40 +136,68 @@ TEST(DceEncoder, AnImagesLatentDoesNotDependOnHowManyShareTheCall) {
     for (int i = 0; i < n; ++i) enc->encode(images.data() + i * pixels, 1, one.data() + i * dim);
     EXPECT_EQ(all, parts) << architecture;
     EXPECT_EQ(all, one) << architecture;
+    if (precision == DcePrecision::kInt8) {
+      std::vector<float> again(all.size());
+      apnav::learning::DceEncoder::untrained(architecture, 3, 1, precision)->encode(images.data(), n, again.data());
+      EXPECT_EQ(all, again) << architecture << ": a second int8 encoder";
+    }
   }
 }
 
-TEST(DceEncoder, BFloat16LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
-  // The shipped trained encoder (models/dce_cpu_v1.pt) on the corridor's rendered depth images, in
-  // float32 and in bfloat16 (precision: bfloat16): the latents the policy would see.
+namespace {
+struct LatentDifference {
+  double largest = 0, worst = 0, mean = 0;  // the largest |latent| of float32, the largest and mean differences
+};
+
+/// The shipped trained encoder (models/dce_cpu_v1.pt) on the corridor's rendered depth images, in
+/// float32 and in `precision`: the latents the policy would see.
+LatentDifference trained_latents_against_float32(const std::string& precision) {
   const std::string weights = std::string(APNAV_SOURCE_DIR) + "/models/dce_cpu_v1.pt";
-  auto load = [&](const std::string& precision) {
+  auto load = [&](const std::string& p) {
     return apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
-                                 {"encoder={plugin: apnav.encoder.dce, weights: \"" + weights + "\", precision: " + precision + "}",
+                                 {"encoder={plugin: apnav.encoder.dce, weights: \"" + weights + "\", precision: " + p + "}",
                                   "env.num_envs=8"},
                                  apnav::test::builtin_registry());
   };
-  if (!apnav::learning::cpu_has_bfloat16()) {
-    EXPECT_THAT([&] { load("bfloat16"); }, ::testing::ThrowsMessage<apnav::ConfigError>(HasSubstr("precision: bfloat16 needs")));
-    GTEST_SKIP() << "this CPU has no AVX-512 BF16";
-  }
-  auto fp32 = load("float32"), bf16 = load("bfloat16");
+  auto fp32 = load("float32"), reduced = load(precision);
   apnav::RobotModel robot = apnav::RobotModel::load(fp32.spec().robot);
-  apnav::VecEnv a(fp32, robot), b(bf16, robot);
+  apnav::VecEnv a(fp32, robot), b(reduced, robot);
   const auto oa = a.observations(), ob = b.observations();
-  ASSERT_EQ(oa.state_dim, ob.state_dim);
-  double largest = 0, worst = 0, sum = 0;
+  EXPECT_EQ(oa.state_dim, ob.state_dim);
+  LatentDifference d;
   int n = 0;
   for (int e = 0; e < 8; ++e)
     for (int k = 20; k < 84; ++k) {
       const double x = oa.state[e * oa.state_dim + k], y = ob.state[e * ob.state_dim + k];
-      largest = std::max(largest, std::abs(x));
-      worst = std::max(worst, std::abs(x - y));
-      sum += std::abs(x - y);
+      d.largest = std::max(d.largest, std::abs(x));
+      d.worst = std::max(d.worst, std::abs(x - y));
+      d.mean += std::abs(x - y);
       ++n;
     }
-  EXPECT_GT(worst, 0.0);  // bfloat16 did run
-  EXPECT_LT(worst, 0.03 * largest) << "largest |latent| " << largest;
-  EXPECT_LT(sum / n, 0.005 * largest);
-  std::printf("bfloat16 against float32: largest difference %.4g, mean %.4g, largest |latent| %.4g\n", worst, sum / n, largest);
+  d.mean /= n;
+  std::printf("%s against float32: largest difference %.4g, mean %.4g, largest |latent| %.4g\n", precision.c_str(), d.worst,
+              d.mean, d.largest);
+  return d;
+}
+}  // namespace
+
+TEST(DceEncoder, BFloat16LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
+  if (!apnav::learning::cpu_has_bfloat16()) {
+    EXPECT_THAT([&] { trained_latents_against_float32("bfloat16"); },
+                ::testing::ThrowsMessage<apnav::ConfigError>(HasSubstr("precision: bfloat16 needs")));
+    GTEST_SKIP() << "this CPU has no AVX-512 BF16";
+  }
+  const auto d = trained_latents_against_float32("bfloat16");
+  EXPECT_GT(d.worst, 0.0);  // bfloat16 did run
+  EXPECT_LT(d.worst, 0.03 * d.largest);
+  EXPECT_LT(d.mean, 0.005 * d.largest);
+}
+
+TEST(DceEncoder, Int8LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
+  // Calibrated on synthetic images, judged on rendered ones.
+  ASSERT_TRUE(apnav::learning::int8_inference_available()) << "Debian's LibTorch has oneDNN's quantized engine";
+  const auto d = trained_latents_against_float32("int8");
+  EXPECT_GT(d.worst, 0.0);  // int8 did run
+  EXPECT_LT(d.worst, 0.05 * d.largest);
+  EXPECT_LT(d.mean, 0.01 * d.largest);
 }

@@ -2,20 +2,29 @@
 
 #include "apnav/error.hpp"
 #include "compute_threads.hpp"
+#include "dce_int8.hpp"
 #include "dce_vae.hpp"
 #include "fixed_batch.hpp"
 
 namespace apnav::learning {
 
 bool cpu_has_bfloat16() { return __builtin_cpu_supports("avx512bf16") != 0; }
+bool int8_inference_available() { return int8_engine_available(); }
 
 struct DceEncoder::Impl {
   std::shared_ptr<VaeNet> vae;
   bool sample = false;
   bool bfloat16 = false;
+  std::unique_ptr<Int8TrunkOps> int8;
   void set_precision(DcePrecision p) {
     bfloat16 = p == DcePrecision::kBFloat16;
     if (bfloat16) vae->to(torch::kBFloat16);
+    // The calibration's seed is fixed: every process quantizes alike, so latents do not depend on the layout.
+    if (p == DcePrecision::kInt8) int8 = std::make_unique<Int8TrunkOps>(*vae, synthetic_depth_images(64, 0x5eed));
+  }
+  std::pair<torch::Tensor, torch::Tensor> encode(const torch::Tensor& chunk) {
+    if (int8) return int8->encode(chunk);
+    return vae->encode(bfloat16 ? chunk.to(torch::kBFloat16) : chunk);
   }
   torch::Generator gen;
   torch::Tensor pad;  // the last chunk's images (fixed_chunk)
@@ -67,7 +76,7 @@ void DceEncoder::encode(const float* images, int n, float* latents) {
   for (std::int64_t first = 0; first < n; first += kFixedBatch) {
     const std::int64_t rows = std::min<std::int64_t>(kFixedBatch, n - first);
     const auto chunk = fixed_chunk(x, first, impl_->pad);
-    auto [mu, logvar] = impl_->vae->encode(impl_->bfloat16 ? chunk.to(torch::kBFloat16) : chunk);
+    auto [mu, logvar] = impl_->encode(chunk);
     mu = mu.narrow(0, 0, rows).to(torch::kFloat);  // no copy in float32
     auto z = impl_->sample ? mu + torch::exp(0.5 * logvar.narrow(0, 0, rows).to(torch::kFloat)) * torch::randn(mu.sizes(), impl_->gen)
                            : mu;

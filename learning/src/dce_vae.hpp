@@ -14,6 +14,25 @@ namespace apnav::learning {
 
 enum class DceArchitecture : std::int64_t { kCpu = 0, kPaper = 1 };
 
+/// The encoder's convolutional trunk as a sequence of operations, so that one definition of each
+/// network serves every arithmetic: float (FloatTrunkOps: training, float inference) and int8
+/// (dce_int8.hpp: the same calls on quantized tensors, each known by its place in the sequence).
+struct TrunkOps {
+  virtual ~TrunkOps() = default;
+  virtual torch::Tensor conv(torch::nn::Conv2d& c, const torch::Tensor& x) = 0;
+  virtual torch::Tensor elu(const torch::Tensor& x) = 0;
+  virtual torch::Tensor add(const torch::Tensor& a, const torch::Tensor& b) = 0;
+  /// The trunk's output in float, for the fully connected head.
+  virtual torch::Tensor to_float(const torch::Tensor& x) = 0;
+};
+
+struct FloatTrunkOps final : TrunkOps {
+  torch::Tensor conv(torch::nn::Conv2d& c, const torch::Tensor& x) override { return c(x); }
+  torch::Tensor elu(const torch::Tensor& x) override { return torch::elu(x); }
+  torch::Tensor add(const torch::Tensor& a, const torch::Tensor& b) override { return a + b; }
+  torch::Tensor to_float(const torch::Tensor& x) override { return x; }
+};
+
 struct VaeNet : torch::nn::Module {
   VaeNet(DceArchitecture arch, int latent) : latent_(latent), arch_(arch) {
     // Recorded in the weights file, so that a loader builds the right network before reading it.
@@ -21,7 +40,12 @@ struct VaeNet : torch::nn::Module {
     register_buffer("latent_dim", torch::tensor({static_cast<std::int64_t>(latent)}, torch::kLong));
   }
   /// x: N x 1 x 135 x 240 -> (mu, log sigma^2), each N x latent.
-  virtual std::pair<torch::Tensor, torch::Tensor> encode(torch::Tensor x) = 0;
+  std::pair<torch::Tensor, torch::Tensor> encode(torch::Tensor x) {
+    FloatTrunkOps ops;
+    return encode_with(ops, std::move(x));
+  }
+  /// The same with the trunk's operations done by `ops`.
+  virtual std::pair<torch::Tensor, torch::Tensor> encode_with(TrunkOps& ops, torch::Tensor x) = 0;
   /// z: N x latent -> N x 1 x 135 x 240 in [0, 1].
   virtual torch::Tensor decode(torch::Tensor z) = 0;
   int latent_;
@@ -47,12 +71,12 @@ struct CpuVae final : VaeNet {
     d3 = register_module("d3", ConvTranspose2d(ConvTranspose2dOptions(32, 16, 3).stride(2).padding(1).output_padding({1, 1})));
     d4 = register_module("d4", ConvTranspose2d(ConvTranspose2dOptions(16, 1, 5).stride(2).padding(2).output_padding({0, 1})));
   }
-  std::pair<torch::Tensor, torch::Tensor> encode(torch::Tensor x) override {
-    x = torch::elu(c1(x));
-    x = torch::elu(c2(x));
-    x = torch::elu(c3(x));
-    x = torch::elu(c4(x));
-    x = torch::elu(c5(x));
+  std::pair<torch::Tensor, torch::Tensor> encode_with(TrunkOps& o, torch::Tensor x) override {
+    x = o.elu(o.conv(c1, x));
+    x = o.elu(o.conv(c2, x));
+    x = o.elu(o.conv(c3, x));
+    x = o.elu(o.conv(c4, x));
+    x = o.to_float(o.elu(o.conv(c5, x)));
     auto h = head(torch::elu(fc(x.flatten(1))));
     return {h.narrow(1, 0, latent_), h.narrow(1, latent_, latent_)};
   }
@@ -99,14 +123,14 @@ struct PaperVae final : VaeNet {
     t3 = convt("t3", 32, 16, 6, 2, 0, {0, 1});
     t4 = convt("t4", 16, 1, 4, 2, 2, 0);
   }
-  std::pair<torch::Tensor, torch::Tensor> encode(torch::Tensor x) override {
+  std::pair<torch::Tensor, torch::Tensor> encode_with(TrunkOps& o, torch::Tensor x) override {
     namespace F = torch::nn::functional;
     x = F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<std::int64_t>{270, 480})
                               .mode(torch::kBilinear).align_corners(false));
-    auto x0 = torch::elu(conv0_1(conv0(x)));
-    auto x1 = torch::elu(conv1_1(conv1_0(x0)) + conv0_jump_2(x0));
-    auto x2 = torch::elu(conv2_1(conv2_0(x1)) + conv1_jump_3(x1));
-    auto h = fc1(torch::elu(fc0(conv3_0(x2).flatten(1))));
+    auto x0 = o.elu(o.conv(conv0_1, o.conv(conv0, x)));
+    auto x1 = o.elu(o.add(o.conv(conv1_1, o.conv(conv1_0, x0)), o.conv(conv0_jump_2, x0)));
+    auto x2 = o.elu(o.add(o.conv(conv2_1, o.conv(conv2_0, x1)), o.conv(conv1_jump_3, x1)));
+    auto h = fc1(torch::elu(fc0(o.to_float(o.conv(conv3_0, x2)).flatten(1))));
     return {h.narrow(1, 0, latent_), h.narrow(1, latent_, latent_)};
   }
   torch::Tensor decode(torch::Tensor z) override {

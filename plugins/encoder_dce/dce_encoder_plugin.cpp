@@ -22,15 +22,23 @@ struct DceEncoderConfig {
     a("seed", seed, "seed of the sampled latents");
     a("threads", threads, "LibTorch threads (0: leave LibTorch's default)", between(0, 1024));
     a("precision", precision,
-      "float32, or bfloat16: the frozen encoder's weights and activations in bfloat16 (needs AVX-512 BF16; "
-      "latents within about 1 % of float32's, docs/DCE.md)",
-      one_of({"float32", "bfloat16"}));
+      "float32; bfloat16: the frozen encoder's weights and activations in bfloat16 (needs AVX-512 BF16; "
+      "latents within about 1 % of float32's); int8: its convolutions in 8-bit integers, calibrated at "
+      "load (docs/DCE.md)",
+      one_of({"float32", "bfloat16", "int8"}));
   }
   std::string validate() const {
     if (precision == "bfloat16" && !learning::cpu_has_bfloat16())
       return "precision: bfloat16 needs a CPU with AVX-512 BF16 (this one has none, so oneDNN would emulate it, "
              "slower than float32); use float32";
+    if (precision == "int8" && !learning::int8_inference_available())
+      return "precision: int8 needs LibTorch with oneDNN's quantized engine (this one has none); use float32";
     return {};
+  }
+  learning::DcePrecision arithmetic() const {
+    if (precision == "bfloat16") return learning::DcePrecision::kBFloat16;
+    if (precision == "int8") return learning::DcePrecision::kInt8;
+    return learning::DcePrecision::kFloat32;
   }
 };
 
@@ -39,8 +47,7 @@ class DceEncoderPlugin final : public DepthEncoder {
   using Config = DceEncoderConfig;
   explicit DceEncoderPlugin(const Config& c)
       : model_(loading_key("weights", [&] { return learning::DceEncoder(c.weights, c.latent == "sample", c.seed, c.threads,
-                                                                      c.precision == "bfloat16" ? learning::DcePrecision::kBFloat16
-                                                                                                : learning::DcePrecision::kFloat32); })) {}
+                                                                      c.arithmetic()); })) {}
 
   int latent_dim() const override { return model_.latent_dim(); }
 

@@ -9,11 +9,16 @@
 namespace apnav::learning {
 
 /// The arithmetic of the frozen encoder's inference. bfloat16: weights and activations in bfloat16
-/// (oneDNN's AVX-512 BF16 kernels; 8 bits of mantissa), the latents returned in float.
-enum class DcePrecision { kFloat32, kBFloat16 };
+/// (oneDNN's AVX-512 BF16 kernels; 8 bits of mantissa), the latents returned in float. int8: the
+/// convolutional trunk in 8-bit integers (oneDNN's quantized kernels; weights per output channel,
+/// the input and activations per tensor with ranges calibrated at load on seeded synthetic depth
+/// images), the fully connected head in float (docs/DCE.md).
+enum class DcePrecision { kFloat32, kBFloat16, kInt8 };
 
 /// Whether this CPU runs bfloat16 convolutions natively (AVX-512 BF16); without it oneDNN emulates them, slower than float.
 [[nodiscard]] bool cpu_has_bfloat16();
+/// Whether this LibTorch has oneDNN's quantized engine, which int8 inference runs on.
+[[nodiscard]] bool int8_inference_available();
 
 class DceEncoder {
  public:
