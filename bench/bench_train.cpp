@@ -192,14 +192,17 @@ std::string apnav_cli() {
 
 /// `mpirun -np RANKS apnav train` of the fast recipe with large batches (128 envs in all, split over
 /// the ranks: the same global batch), 10 iterations; mean over iterations 2-9 from metrics.csv.
-EndToEnd mpi_rate(int ranks, const fs::path& scenario, const std::vector<std::string>& sets, const fs::path& out) {
+/// `train` replaces the recipe (its -t settings on the built-in defaults) and `envs` the global batch.
+EndToEnd mpi_rate(int ranks, const fs::path& scenario, const std::vector<std::string>& sets, const fs::path& out,
+                  const std::vector<std::string>& train = {}, int envs = 128) {
   fs::remove_all(out);
   std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
-                    "OMPI_MCA_btl_vader_single_copy_mechanism=none mpirun --bind-to none -np " + std::to_string(ranks) + " " +
-                    apnav_cli() + " train " + scenario.string() + " --set 'policy=~'";
-  for (const auto& x : sets) cmd += " --set " + x;
-  cmd += " --config " + std::string(APNAV_SOURCE_DIR) + "/configs/train/active_grid_nt_fast_large_batch.yaml -t num_envs=" +
-         std::to_string(128 / ranks) + " -t warm_start.iterations=0 -t checkpoint_every=1000 --iterations 10 -q --out " +
+                    "OMPI_MCA_btl_vader_single_copy_mechanism=none mpirun --bind-to none -np " +
+                    std::to_string(ranks) + " " + apnav_cli() + " train " + scenario.string() + " --set 'policy=~'";
+  for (const auto& x : sets) cmd += " --set '" + x + "'";
+  if (train.empty()) cmd += " --config " + std::string(APNAV_SOURCE_DIR) + "/configs/train/active_grid_nt_fast_large_batch.yaml";
+  for (const auto& t : train) cmd += " -t '" + t + "'";
+  cmd += " -t num_envs=" + std::to_string(envs / ranks) + " -t warm_start.iterations=0 -t checkpoint_every=1000 --iterations 10 -q --out " +
          out.string() + " > " + (out.string() + ".log") + " 2>&1";
   if (std::system(cmd.c_str()) != 0) throw std::runtime_error("mpirun failed: " + cmd + " (see " + out.string() + ".log)");
   std::ifstream in(out / "metrics.csv");
@@ -227,7 +230,7 @@ EndToEnd mpi_rate(int ranks, const fs::path& scenario, const std::vector<std::st
     ++n;
   }
   if (n == 0) throw std::runtime_error(out.string() + "/metrics.csv: no iterations to measure");
-  const double per_2048 = 2048.0 / (128.0 / ranks * 32);  // rank 0's stage times, per 2,048 of its steps
+  const double per_2048 = 2048.0 / (static_cast<double>(envs) / ranks * 32);  // rank 0's stage times, per 2,048 of its steps
   e.steps_per_s /= n;
   e.collect_s *= per_2048 / n;
   e.learn_s *= per_2048 / n;
@@ -480,6 +483,17 @@ int run(int argc, char** argv) {
       std::vector<std::string> projected{"encoder.precision=int8"};
       for (const char* m : {"local_map", "ground_truth"}) projected.push_back(std::string("mapping.") + m + ".free_space=projection");
       paper_line(projected, "pixel stride 1, free space by projection, the DCE in int8", "run_paper_int8_projected");
+      // The same as two data-parallel ranks of 32 envs (the same global batch): each rank on one
+      // thread, which suits the thin 3-D convolutions better than one process's two.
+      if (std::system("command -v mpirun > /dev/null") == 0) {
+        projected.insert(projected.begin(), dce_paper);
+        const std::vector<std::string> paper{"mode=ppo", "network.grid_encoder=resnet3d", "network.grid_channels=[8, 16, 16]",
+                                             "network.grid_downsample=maxpool", "rollout=32"};
+        const auto e = mpi_rate(2, file, projected, tmp / "run_paper_int8_projected_mpi2", paper, 64);
+        std::printf("end to end, paper architecture as above (free space by projection, the DCE in int8), mpirun -np 2 "
+                    "(32 envs each): %.0f env steps/s (rank 0: collect %.2f s, learn %.2f s per 2048 of its steps)\n",
+                    e.steps_per_s, e.collect_s, e.learn_s);
+      }
     }
     fs::remove_all(tmp);
     return 0;

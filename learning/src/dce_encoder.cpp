@@ -33,6 +33,9 @@ struct DceEncoder::Impl {
 DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::uint64_t seed, int threads,
                        DcePrecision precision)
     : impl_(std::make_unique<Impl>()) {
+  // First (it installs LibTorch's CPU allocator): int8's packed weights, freed through the allocator
+  // current at exit, must also have been allocated by it.
+  set_compute_threads(threads);
   std::error_code ec;
   if (!std::filesystem::exists(weights, ec)) throw Error(weights.string() + ": DCE weights not found");
   try {
@@ -47,11 +50,11 @@ DceEncoder::DceEncoder(const std::filesystem::path& weights, bool sample, std::u
   impl_->set_precision(precision);
   impl_->sample = sample;
   impl_->gen = at::detail::createCPUGenerator(seed);
-  set_compute_threads(threads);
 }
 
 std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architecture, std::uint64_t seed, int threads,
                                                   DcePrecision precision) {
+  set_compute_threads(threads);  // first, as above
   torch::manual_seed(seed);
   std::unique_ptr<DceEncoder> e(new DceEncoder());
   e->impl_ = std::make_unique<Impl>();
@@ -59,7 +62,6 @@ std::unique_ptr<DceEncoder> DceEncoder::untrained(const std::string& architectur
   e->impl_->vae->eval();
   e->impl_->set_precision(precision);
   e->impl_->gen = at::detail::createCPUGenerator(seed);
-  set_compute_threads(threads);
   return e;
 }
 
