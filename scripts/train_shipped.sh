@@ -46,10 +46,9 @@
 #   paper_protocol_floor_projected: not shipped: paper_protocol_floor with the maps' free space found by
 #                           projection while training (configs/train/active_grid_nt_fast_projected.yaml:
 #                           ~25 % more env steps/s) and run on to the paper's budget (20,643,840 env
-#                           steps, 5,040 iterations): its first 1,920 iterations and the mean of their
-#                           snapshots 1280-1920 (the policy this script leaves) against the shipped run's
-#                           before projection becomes the recipe's (issue 21 item 1); its later snapshots
-#                           say what the paper's budget buys (issue 20) (runs/paper_protocol_floor_projected)
+#                           steps, 5,040 iterations): the mean of its snapshots 4400-5040 (the policy this
+#                           script leaves, the rule fixed in docs/LEARNING.md) says what the paper's
+#                           budget buys (issue 20) (runs/paper_protocol_floor_projected)
 #   paper_protocol_floor_static, paper_protocol_floor_active_grid: not shipped: issue 20's controls,
 #                           paper_protocol_floor's recipe, budget, ranks and snapshot mean for the
 #                           Static variant (camera fixed, no grid, no n_t: configs/fast/static.yaml)
@@ -145,14 +144,15 @@ case $which in
     sets+=(--set rewards.proximity.form=reference --set rewards.collision.crash_penalty=-100)
     scenario=configs/shipped/active_grid_nt_fast.yaml train=configs/train/active_grid_nt_fast_one_ray_per_voxel.yaml
     run=runs/$which model=models/policy_active_grid_nt_fast_paper_protocol.pt
+    average=(1280 1360 1440 1520 1600 1680 1760 1840 1920)  # the plateau of its curve (docs/LEARNING.md)
     case $which in
       paper_protocol_floor_static) scenario=configs/fast/static.yaml model= ;;
       paper_protocol_floor_active_grid) scenario=configs/fast/active_grid.yaml model= ;;
       paper_protocol_floor_motion) model= ; set -- -t warm_start.imitate=motion "$@" ;;
       paper_protocol_floor_projected) model= train=configs/train/active_grid_nt_fast_projected.yaml
+        average=($(seq 4400 80 5040))  # the last 640 iterations: the rule fixed in docs/LEARNING.md
         set -- -t env_steps=20643840 "$@" ;;  # after the common -t env_steps below: this one holds
     esac
-    average=(1280 1360 1440 1520 1600 1680 1760 1840 1920)  # the plateau of its curve (docs/LEARNING.md)
     command -v mpirun > /dev/null || { echo "train_shipped.sh: $which runs as two MPI ranks: install openmpi-bin" >&2; exit 2; }
     [[ $(id -u) == 0 ]] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     export OMP_WAIT_POLICY=PASSIVE
