@@ -198,6 +198,6 @@ TEST(DceEncoder, Int8LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
   ASSERT_TRUE(apnav::learning::int8_inference_available()) << "Debian's LibTorch has oneDNN's quantized engine";
   const auto d = trained_latents_against_float32("int8");
   EXPECT_GT(d.worst, 0.0);  // int8 did run
-  EXPECT_LT(d.worst, 0.05 * d.largest);
-  EXPECT_LT(d.mean, 0.01 * d.largest);
+  EXPECT_LT(d.worst, 0.03 * d.largest);  // bfloat16's bounds
+  EXPECT_LT(d.mean, 0.005 * d.largest);
 }

@@ -27,6 +27,8 @@ c10::OperatorHandle op(const char* name, const char* overload) {
 
 // A range widened by this share each way: the calibration images do not show every extreme.
 constexpr double kMargin = 0.05;
+// The share of each activation's values at either end its range leaves out (clipped).
+constexpr double kTail = 0.001;
 
 /// x (float) to uint8 in x's own layout: LibTorch's quantize_per_tensor takes a scalar path on this
 /// build, 7 x slower.
@@ -156,10 +158,22 @@ Int8TrunkOps::Point& Int8TrunkOps::next() {
 
 
 namespace {
+/// Widens [lo, hi] to the range of y's middle values: the 0.1 % at either end left out (at a few
+/// cells' extremes the step of every other cell would be coarser: the trained encoder's latents
+/// were 2 x further from float32's with min and max), found by selection (not a sort) in an even
+/// subsample of at most 200,000 values.
 void observe(double& lo, double& hi, const torch::Tensor& y) {
-  auto [mn, mx] = torch::aminmax(y);
-  lo = std::min(lo, mn.item<double>());
-  hi = std::max(hi, mx.item<double>());
+  const auto all = y.contiguous().flatten();
+  const std::int64_t stride = std::max<std::int64_t>(1, all.size(0) / 200000);
+  const float* v = all.data_ptr<float>();
+  std::vector<float> sample;
+  sample.reserve(static_cast<std::size_t>(all.size(0) / stride + 1));
+  for (std::int64_t i = 0; i < all.size(0); i += stride) sample.push_back(v[i]);
+  const auto tail = static_cast<std::ptrdiff_t>(kTail * static_cast<double>(sample.size() - 1));
+  std::nth_element(sample.begin(), sample.begin() + tail, sample.end());
+  lo = std::min(lo, static_cast<double>(sample[static_cast<std::size_t>(tail)]));
+  std::nth_element(sample.begin(), sample.end() - 1 - tail, sample.end());
+  hi = std::max(hi, static_cast<double>(*(sample.end() - 1 - tail)));
 }
 }  // namespace
 
