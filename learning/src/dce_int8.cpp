@@ -148,12 +148,12 @@ std::pair<torch::Tensor, torch::Tensor> Int8TrunkOps::encode(const torch::Tensor
   return r;
 }
 
-Int8TrunkOps::Point& Int8TrunkOps::next() {
+std::size_t Int8TrunkOps::next() {
   if (at_ == points_.size()) {
     if (!calibrating_) throw std::logic_error("Int8TrunkOps: the trunk's operations changed after calibration");
     points_.emplace_back();
   }
-  return points_[at_++];
+  return at_++;
 }
 
 
@@ -179,16 +179,16 @@ void observe(double& lo, double& hi, const torch::Tensor& y) {
 
 torch::Tensor Int8TrunkOps::conv(torch::nn::Conv2d& c, const torch::Tensor& x) {
   // The trunk's input has a point of its own: its range quantizes it.
-  Point* in = at_ == 0 ? &next() : nullptr;
-  Point& p = next();
-  if (in) in = &points_[at_ - 2];  // next() may have moved the points
+  const bool trunk_input = at_ == 0;
+  const std::size_t in = trunk_input ? next() : 0, out = next();
+  Point& p = points_[out];  // after next(), which may move the points
   if (calibrating_) {
-    if (in) observe(in->lo, in->hi, x);
+    if (trunk_input) observe(points_[in].lo, points_[in].hi, x);
     auto y = c(x);
     observe(p.lo, p.hi, y);
     return y;
   }
-  const torch::Tensor qx = in ? quantize_as(x, in->scale, in->zero_point) : x;
+  const torch::Tensor qx = trunk_input ? quantize_as(x, points_[in].scale, points_[in].zero_point) : x;
   if (p.packed.isNone()) {
     const auto& w = c->weight;
     const auto scales = (std::get<0>(w.detach().abs().flatten(1).max(1)) / 127.0).clamp_min(1e-12).to(torch::kDouble);
@@ -206,7 +206,7 @@ torch::Tensor Int8TrunkOps::conv(torch::nn::Conv2d& c, const torch::Tensor& x) {
 }
 
 torch::Tensor Int8TrunkOps::elu(const torch::Tensor& x) {
-  Point& p = next();
+  Point& p = points_[next()];
   if (calibrating_) {
     auto y = torch::elu(x);
     observe(p.lo, p.hi, y);
@@ -233,7 +233,7 @@ torch::Tensor Int8TrunkOps::elu(const torch::Tensor& x) {
 }
 
 torch::Tensor Int8TrunkOps::add(const torch::Tensor& a, const torch::Tensor& b) {
-  Point& p = next();
+  Point& p = points_[next()];
   if (calibrating_) {
     auto y = a + b;
     observe(p.lo, p.hi, y);

@@ -50,7 +50,7 @@ class Int8TrunkOps final : public TrunkOps {
     std::vector<std::uint8_t> table;  // ELUs: the output of each input value
     std::pair<double, std::int64_t> table_input{0.0, -1};  // the input quantization the table is for
   };
-  Point& next();
+  std::size_t next();  // the index of the next operation's point (created while calibrating)
 
   VaeNet& vae_;
   std::vector<Point> points_;
