@@ -1,5 +1,8 @@
 #include "apnav/learning/dce_encoder.hpp"
 
+#include <cstdlib>
+#include <string>
+
 #include "apnav/error.hpp"
 #include "compute_threads.hpp"
 #include "dce_int8.hpp"
@@ -8,7 +11,15 @@
 
 namespace apnav::learning {
 
-bool cpu_has_bfloat16() { return __builtin_cpu_supports("avx512bf16") != 0; }
+bool cpu_has_bfloat16() {
+  if (__builtin_cpu_supports("avx512bf16") == 0) return false;
+  // oneDNN held below its bfloat16 kernels (ONEDNN_MAX_CPU_ISA, as to measure another CPU's speed) has none.
+  const char* cap = std::getenv("ONEDNN_MAX_CPU_ISA");
+  if (cap == nullptr) cap = std::getenv("DNNL_MAX_CPU_ISA");
+  if (cap == nullptr) return true;
+  const std::string isa(cap);
+  return isa == "ALL" || isa == "AVX512_CORE_BF16" || isa == "AVX512_CORE_AMX";
+}
 bool int8_inference_available() { return int8_engine_available(); }
 
 struct DceEncoder::Impl {

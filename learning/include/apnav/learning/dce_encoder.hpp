@@ -15,7 +15,8 @@ namespace apnav::learning {
 /// images), the fully connected head in float (docs/DCE.md).
 enum class DcePrecision { kFloat32, kBFloat16, kInt8 };
 
-/// Whether this CPU runs bfloat16 convolutions natively (AVX-512 BF16); without it oneDNN emulates them, slower than float.
+/// Whether this CPU runs bfloat16 convolutions natively (AVX-512 BF16, and oneDNN not held below it by
+/// ONEDNN_MAX_CPU_ISA); without it oneDNN emulates them, slower than float.
 [[nodiscard]] bool cpu_has_bfloat16();
 /// Whether this LibTorch has oneDNN's quantized engine, which int8 inference runs on.
 [[nodiscard]] bool int8_inference_available();
