@@ -3,7 +3,8 @@
 # life (a session, a cluster job's time limit) continues on another: run directories are not
 # committed, this small part of one is (docs/LEARNING.md, "Runs that outlive a machine").
 #   scripts/park_run.sh save RUN      RUN's checkpoint_latest.pt, metrics.csv, scenario.yaml and train.yaml
-#                                     -> models/checkpoints/NAME/ (NAME: RUN's last component)
+#                                     -> models/checkpoints/NAME/ (NAME: RUN's last component; APNAV_PARK_DIR
+#                                     names another folder than models/checkpoints)
 #   scripts/park_run.sh restore RUN   the other way, into a RUN without a checkpoint; then resume the
 #                                     run with the command that started it (`apnav train ... --resume`,
 #                                     or the scripts/train_shipped.sh line, which resumes by itself)
@@ -14,7 +15,7 @@ usage="usage: scripts/park_run.sh save|restore RUN"
 action=${1:?$usage}
 run=${2:?$usage}
 run=${run%/}
-parked=models/checkpoints/$(basename "$run")
+parked=${APNAV_PARK_DIR:-models/checkpoints}/$(basename "$run")
 files=(checkpoint_latest.pt metrics.csv scenario.yaml train.yaml)
 case $action in
   save)

@@ -533,6 +533,37 @@ TEST(Scripts, Table1SplitRefusesSummariesWithoutCellsAndSplitsByVariant) {
   EXPECT_TRUE(std::filesystem::exists(d.path() / "out" / "active_seed0.json"));
 }
 
+TEST(Scripts, ParkRunSavesAndRestoresARunsResumablePartAndRefusesWhatItCannotDo) {
+  // scripts/park_run.sh (docs/LEARNING.md, "Runs that outlive a machine"), parking in a temporary folder.
+  apnav::test::TempDir d;
+  const std::string park = "APNAV_PARK_DIR=" + (d.path() / "parked").string() + " bash " + std::string(APNAV_SOURCE_DIR) +
+                           "/scripts/park_run.sh ";
+  const auto run = d.path() / "runs" / "r1";
+  std::filesystem::create_directories(run);
+  for (const char* f : {"checkpoint_latest.pt", "scenario.yaml", "train.yaml"}) d.write(std::string("runs/r1/") + f, f);
+  auto incomplete = apnav::test::run_command(park + "save " + run.string());
+  EXPECT_EQ(incomplete.exit_code, 2);
+  EXPECT_THAT(incomplete.output, HasSubstr("r1/metrics.csv: no such file"));
+  d.write("runs/r1/metrics.csv", "iteration,env_steps\n1,4096\n2,8192\n");
+  auto saved = apnav::test::run_command(park + "save " + run.string());
+  ASSERT_EQ(saved.exit_code, 0) << saved.output;
+  EXPECT_THAT(saved.output, HasSubstr("at iteration 2"));
+  auto over = apnav::test::run_command(park + "restore " + run.string());
+  EXPECT_EQ(over.exit_code, 2);
+  EXPECT_THAT(over.output, HasSubstr("the run is here already"));
+  const auto elsewhere = d.path() / "other" / "r1";
+  auto restored = apnav::test::run_command(park + "restore " + elsewhere.string());
+  ASSERT_EQ(restored.exit_code, 0) << restored.output;
+  std::ifstream in(elsewhere / "checkpoint_latest.pt");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), "checkpoint_latest.pt");
+  auto nothing = apnav::test::run_command(park + "restore " + (d.path() / "runs" / "r2").string());
+  EXPECT_EQ(nothing.exit_code, 2);
+  EXPECT_THAT(nothing.output, HasSubstr("nothing parked for"));
+  auto bogus = apnav::test::run_command(park + "stash " + run.string());
+  EXPECT_EQ(bogus.exit_code, 2);
+  EXPECT_THAT(bogus.output, HasSubstr("expected save or restore"));
+}
+
 TEST(Cli, CheckBindsThePluginsToTheRobot) {
   apnav::test::TempDir d;
   d.write("s.yaml", "extends: " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml\n"

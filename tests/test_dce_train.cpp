@@ -12,6 +12,7 @@
 #include "apnav/sim/vec_env.hpp"
 #include "sim_support.hpp"
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
@@ -197,6 +198,9 @@ TEST(DceEncoder, Int8LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
   // Calibrated on synthetic images, judged on rendered ones.
   ASSERT_TRUE(apnav::learning::int8_inference_available()) << "Debian's LibTorch has oneDNN's quantized engine";
   const auto d = trained_latents_against_float32("int8");
+  // A precision it does not know is named with the choices.
+  EXPECT_THAT([] { trained_latents_against_float32("int4"); },
+              ::testing::ThrowsMessage<apnav::ConfigError>(AllOf(HasSubstr("precision"), HasSubstr("int8"))));
   // Measured: 1.4 % and 0.28 % of the largest latent with AVX-512 VNNI, 2.7 % and 0.59 % with
   // oneDNN's kernels for CPUs without it (ONEDNN_MAX_CPU_ISA=AVX2): the bounds hold for both.
   EXPECT_GT(d.worst, 0.0);  // int8 did run

@@ -212,8 +212,8 @@ torch::Tensor Int8TrunkOps::elu(const torch::Tensor& x) {
     observe(p.lo, p.hi, y);
     return y;
   }
-  // LibTorch's quantized ELU is 10 x slower than the convolution before it on channels-last
-  // tensors: a table instead, built for this point's input and output quantization.
+  // LibTorch's quantized ELU is 50 x slower than the convolution before it on channels-last
+  // tensors (76.6 against 1.5 ms, docs/PERFORMANCE.md): a table instead, built for this point's input and output quantization.
   const double in_scale = x.q_scale();
   const std::int64_t in_zero = x.q_zero_point();
   if (p.table.empty() || p.table_input != std::pair{in_scale, in_zero}) {
