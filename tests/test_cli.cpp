@@ -272,16 +272,6 @@ TEST(Cli, RunSimulatesAndSavesTheResolvedScenario) {
   EXPECT_THAT(bad.output, HasSubstr("no plugin named 'apnav.policy.teleport'"));
 }
 
-TEST(Cli, AnInt8EncoderAsTheProcesssFirstLibTorchUserRunsAndExitsCleanly) {
-  // Its packed weights are freed at exit through LibTorch's CPU allocator of that moment: allocated
-  // before apnav's caching allocator was installed, they aborted the process (double free).
-  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy random --steps 5 --envs 2 --set "
-                     "'encoder={plugin: apnav.encoder.dce, weights: " + std::string(APNAV_SOURCE_DIR) +
-                     "/models/dce_cpu_v1.pt, precision: int8}'");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("2 envs x 5 control steps"));
-}
-
 TEST(Cli, RunVideoWritesAnMpeg4FileAndReportsBothExplorationMeasures) {
   apnav::test::TempDir d;
   const auto mp4 = d.path() / "ep.mp4";
@@ -431,6 +421,16 @@ TEST(Cli, CheckValidatesAllNineVariants) {
 }
 
 #ifdef APNAV_WITH_TORCH
+TEST(Cli, AnInt8EncoderAsTheProcesssFirstLibTorchUserRunsAndExitsCleanly) {
+  // Its packed weights are freed at exit through LibTorch's CPU allocator of that moment: allocated
+  // before apnav's caching allocator was installed, they aborted the process (double free).
+  auto r = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy random --steps 5 --envs 2 --set "
+                     "'encoder={plugin: apnav.encoder.dce, weights: " + std::string(APNAV_SOURCE_DIR) +
+                     "/models/dce_cpu_v1.pt, precision: int8}'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("2 envs x 5 control steps"));
+}
+
 TEST(Cli, TheShippedPolicyScenarioLoadsItsModels) {
   // configs/shipped/active_grid_nt.yaml names models/dce_cpu_v1.pt and models/policy_active_grid_nt.pt;
   // check binds every plugin, so both files are loaded and the policy's inputs match the scenario.
