@@ -33,8 +33,9 @@
 #                           the campaign's recipe (motion-only DAgger, its rewards) but n_t at the
 #                           authors' scale, no action-std floor and arrivals bootstrapped
 #                           (runs/paper_protocol_scratch)
-#   paper_protocol_floor (or no argument): models/policy_active_grid_nt_fast_paper_protocol.pt, the shipped policy (for
-#                           configs/shipped/active_grid_nt_fast.yaml, the main job): Active+Grid+n_t
+#   paper_protocol_floor:   models/policy_active_grid_nt_fast_paper_protocol.pt, the shipped policy until
+#                           2026-12-25, now the headline's Active+Grid+n_t at its controls' budget
+#                           (configs/shipped/active_grid_nt_fast_paper_protocol.yaml): Active+Grid+n_t
 #                           from nothing under the paper's episode with reference_episode_averaged's
 #                           recipe (its DAgger, crash penalty, rate cap and action-std floor), arrivals
 #                           bootstrapped, one ray per endpoint voxel while training, as two data-parallel
@@ -43,12 +44,16 @@
 #   paper_protocol_floor_motion: not shipped: paper_protocol_floor with the warm start imitating the
 #                           motion outputs only (the camera's left to RL; issue 20 item 3 at the full budget)
 #                           (runs/paper_protocol_floor_motion)
-#   paper_protocol_floor_projected: not shipped: paper_protocol_floor with the maps' free space found by
-#                           projection while training (configs/train/active_grid_nt_fast_projected.yaml:
-#                           ~25 % more env steps/s) and run on to the paper's budget (20,643,840 env
-#                           steps, 5,040 iterations): the mean of its snapshots 4400-5040 (the policy this
-#                           script leaves, the rule fixed in docs/LEARNING.md) says what the paper's
-#                           budget buys (issue 20) (runs/paper_protocol_floor_projected)
+#   paper_protocol_floor_projected (or no argument): models/policy_active_grid_nt_fast_paper_protocol_full_budget.pt,
+#                           the shipped policy since 2026-12-25 (configs/shipped/active_grid_nt_fast.yaml):
+#                           paper_protocol_floor with the maps' free space found by projection while
+#                           training (configs/train/active_grid_nt_fast_projected.yaml) and run on to the
+#                           paper's budget (20,643,840 env steps, 5,040 iterations); the mean of its
+#                           snapshots 4400-5040 (the rule fixed in docs/LEARNING.md before they existed)
+#                           (runs/paper_protocol_floor_projected)
+#   paper_protocol_floor_projected_static, paper_protocol_floor_projected_active_grid: not shipped: its
+#                           controls, the same recipe, budget and snapshot mean for the fast setup's
+#                           Static and Active+Grid (runs/paper_protocol_floor_projected_static, ..._active_grid)
 #   paper_protocol_floor_static, paper_protocol_floor_active_grid: not shipped: issue 20's controls,
 #                           paper_protocol_floor's recipe, budget, ranks and snapshot mean for the
 #                           Static variant (camera fixed, no grid, no n_t: configs/fast/static.yaml)
@@ -59,8 +64,8 @@
 #   first:                  models/policy_active_grid_nt.pt, the first trained policy (runs/train_agnt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-which=paper_protocol_floor
-if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_projected|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
+which=paper_protocol_floor_projected
+if [[ "${1:-}" =~ ^(tuned|reference_episode|reference_episode_averaged|paper_protocol|paper_protocol_active|paper_protocol_scratch|paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_projected|paper_protocol_floor_projected_static|paper_protocol_floor_projected_active_grid|paper_protocol_floor_static|paper_protocol_floor_active_grid|large_batch|fast|first)$ ]]; then which=$1; shift; fi
 sets=(--set 'policy=~')
 pick=policy_best.pt
 average=()  # snapshot iterations whose mean is the policy (empty: the file $pick as it is)
@@ -136,7 +141,7 @@ case $which in
     run=runs/paper_protocol_scratch model= pick=policy.pt
     set -- -t ppo.lr_max=1.5e-4 -t warm_start.imitate=motion -t ppo.bootstrap=time_limit_and_arrival \
       -t env_steps=1228800 --snapshots 40 "$@" ;;
-  paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_projected|paper_protocol_floor_static|paper_protocol_floor_active_grid)
+  paper_protocol_floor|paper_protocol_floor_motion|paper_protocol_floor_projected|paper_protocol_floor_projected_static|paper_protocol_floor_projected_active_grid|paper_protocol_floor_static|paper_protocol_floor_active_grid)
     # reference_episode_averaged's recipe under the paper's own episode (the scenario's: 10 s,
     # success on arrival), whose arrivals must be bootstrapped (docs/LEARNING.md, "Under the
     # paper's episode"); the lighter training maps and two ranks for speed (docs/PERFORMANCE.md).
@@ -149,7 +154,10 @@ case $which in
       paper_protocol_floor_static) scenario=configs/fast/static.yaml model= ;;
       paper_protocol_floor_active_grid) scenario=configs/fast/active_grid.yaml model= ;;
       paper_protocol_floor_motion) model= ; set -- -t warm_start.imitate=motion "$@" ;;
-      paper_protocol_floor_projected) model= train=configs/train/active_grid_nt_fast_projected.yaml
+      paper_protocol_floor_projected*) train=configs/train/active_grid_nt_fast_projected.yaml
+        model=models/policy_active_grid_nt_fast_paper_protocol_full_budget.pt
+        [[ $which == *_static ]] && scenario=configs/fast/static.yaml model=
+        [[ $which == *_active_grid ]] && scenario=configs/fast/active_grid.yaml model=
         average=($(seq 4400 80 5040))  # the last 640 iterations: the rule fixed in docs/LEARNING.md
         set -- -t env_steps=20643840 "$@" ;;  # after the common -t env_steps below: this one holds
     esac

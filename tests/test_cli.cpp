@@ -152,7 +152,7 @@ TEST(Cli, CommandsThatNeedLibTorchSaySoInABuildWithoutIt) {
 #else
 TEST(Cli, PolicyAverageOfTheShippedPolicyWithItselfIsAPolicy) {
   apnav::test::TempDir d;
-  const std::string model = std::string(APNAV_SOURCE_DIR) + "/models/policy_active_grid_nt_fast_paper_protocol.pt";
+  const std::string model = std::string(APNAV_SOURCE_DIR) + "/models/policy_active_grid_nt_fast_paper_protocol_full_budget.pt";
   const auto out = (d.path() / "avg.pt").string();
   auto r = run_apnav("policy average " + model + " " + model + " --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
