@@ -6,10 +6,12 @@
 # episodes at 30 obstacles (seed 0), then the table of docs/LEARNING.md (scripts/study_table.py).
 # `motion` adds the shipped recipe with the warm start imitating the motion outputs only
 # (`train_shipped.sh paper_protocol_floor_motion`: the camera is left to RL); `projected` the shipped
-# recipe with the maps' free space found by projection while training (`..._projected`).
+# recipe with the maps' free space found by projection while training to the paper's budget (`..._projected`,
+# the shipped policy), `projected_static` and `projected_active_grid` its controls at that budget.
 # The controls committed in models/ (Static, Active+Grid) are evaluated as they are unless RETRAIN=1.
 # Resumable: finished trainings and evaluations are skipped. Hours: each training is ~1.5-2.7 h.
-#   scripts/paper_protocol_controls.sh [static] [active_grid] [motion] [projected]   (default: static active_grid)
+#   scripts/paper_protocol_controls.sh [static] [active_grid] [motion] [projected] [projected_static] [projected_active_grid]
+#   (default: static active_grid); the table's last row is always Active+Grid+n_t at 7.86 M env steps
 set -euo pipefail
 cd "$(dirname "$0")/.."
 controls=("$@")
@@ -29,8 +31,11 @@ for c in "${controls[@]}"; do
     static) label=Static shipped=models/policy_static_fast_paper_protocol.pt ;;
     active_grid) label=Active+Grid shipped=models/policy_active_grid_fast_paper_protocol.pt ;;
     motion) label="Active+Grid+n_t, motion-only warm start" scenario=configs/shipped/active_grid_nt_fast.yaml ;;
-    projected) label="Active+Grid+n_t, free space by projection while training" scenario=configs/shipped/active_grid_nt_fast.yaml ;;
-    *) echo "paper_protocol_controls.sh: unknown control '$c' (static, active_grid, motion or projected)" >&2; exit 2 ;;
+    projected) label="Active+Grid+n_t, free space by projection while training, 20.6 M env steps (the shipped policy)"
+      scenario=configs/shipped/active_grid_nt_fast.yaml shipped=models/policy_active_grid_nt_fast_paper_protocol_full_budget.pt ;;
+    projected_static) label="Static, projection, 20.6 M env steps" scenario=configs/fast/static.yaml ;;
+    projected_active_grid) label="Active+Grid, projection, 20.6 M env steps" scenario=configs/fast/active_grid.yaml ;;
+    *) echo "paper_protocol_controls.sh: unknown control '$c' (static, active_grid, motion, projected, projected_static or projected_active_grid)" >&2; exit 2 ;;
   esac
   run=runs/paper_protocol_floor_$c policy=runs/paper_protocol_floor_$c/policy_averaged.pt
   if [[ ! -f $policy && -n $shipped && -f $shipped && -z ${RETRAIN:-} ]]; then
@@ -42,6 +47,6 @@ for c in "${controls[@]}"; do
   evaluate "$scenario" "$policy" "${run}_eval"
   rows+=("$run=$label")
 done
-rows+=(runs/paper_protocol_floor=Active+Grid+n_t)
-evaluate configs/shipped/active_grid_nt_fast.yaml "" runs/paper_protocol_floor_eval
+rows+=("runs/paper_protocol_floor=Active+Grid+n_t, 7.86 M env steps")
+evaluate configs/shipped/active_grid_nt_fast_paper_protocol.yaml "" runs/paper_protocol_floor_eval
 python3 scripts/study_table.py "${rows[@]}"
