@@ -2,7 +2,7 @@
 # Static variant, configs/fast/static.yaml) with its policy, trained exactly as the
 # Active+Grid+n_t of its budget was (`scripts/train_shipped.sh paper_protocol_floor_static`: the same recipe, budget
 # and snapshot mean; models/MANIFEST.md) under the paper's protocol: the README main job's headline
-# pairs the two on the same episodes.
+# pairs the three on the same episodes.
 #   apnav eval --scenarios configs/shipped/static_fast_paper_protocol.yaml,configs/shipped/active_grid_nt_fast_paper_protocol.yaml --obstacles 30 --episodes 1000
 extends: ../fast/static.yaml
 name: static_fast_paper_protocol
