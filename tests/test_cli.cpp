@@ -215,6 +215,26 @@ TEST(Cli, TrainRefusesBadSettingsWithTheirKey) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("--out is required"));
 }
+
+TEST(Cli, EveryShippedTrainingConfigResolves) {
+  // The recipes' files (configs/train) with their `extends` chains: each one's settings resolve, so a
+  // key renamed in the trainer cannot leave a recipe that fails only hours into its script.
+  const std::filesystem::path dir = std::filesystem::path(APNAV_SOURCE_DIR) / "configs" / "train";
+  const std::string scenario = std::string(APNAV_SOURCE_DIR) + "/configs/variants/active_grid_nt.yaml";
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++files;
+    auto r = run_apnav("train " + scenario + " --config " + e.path().string() + " --print-settings");
+    EXPECT_EQ(r.exit_code, 0) << e.path() << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("mode: ")) << e.path();
+  }
+  EXPECT_GE(files, 7);
+  auto paper = run_apnav("train " + scenario + " --config " + (dir / "active_grid_nt_paper_architecture.yaml").string() +
+                         " --print-settings");
+  EXPECT_THAT(paper.output, AllOf(HasSubstr("grid_encoder: resnet3d"), HasSubstr("grid_downsample: maxpool"),
+                                  HasSubstr("mapping.local_map.free_space=projection")));
+}
 #endif  // APNAV_WITH_TORCH
 
 // ------------------------------------------------------------------ robots, meshes, worlds
