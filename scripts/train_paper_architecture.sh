@@ -23,7 +23,7 @@ images=${IMAGES:-9000}
 epochs=${EPOCHS:-3}
 env_steps=${ENV_STEPS:-20643840}
 scenario=configs/variants/active_grid_nt.yaml
-(( env_steps % 4096 == 0 )) || { echo "train_paper_architecture.sh: ENV_STEPS=$env_steps: expected a multiple of 4096 (the env steps of one iteration: 2 ranks x 64 envs x 32 steps)" >&2; exit 2; }
+[[ $env_steps =~ ^[1-9][0-9]*$ ]] && (( env_steps % 4096 == 0 )) || { echo "train_paper_architecture.sh: ENV_STEPS=$env_steps: expected a positive multiple of 4096 (the env steps of one iteration: 2 ranks x 64 envs x 32 steps)" >&2; exit 2; }
 command -v mpirun > /dev/null || { echo "train_paper_architecture.sh: stage 3 runs as two MPI ranks: install openmpi-bin" >&2; exit 2; }
 bash scripts/build.sh
 mkdir -p "$run"
