@@ -235,6 +235,20 @@ TEST(Cli, EveryShippedTrainingConfigResolves) {
   EXPECT_THAT(paper.output, AllOf(HasSubstr("grid_encoder: resnet3d"), HasSubstr("grid_downsample: maxpool"),
                                   HasSubstr("mapping.local_map.free_space=projection")));
 }
+
+TEST(Cli, EveryShippedScenarioBindsItsPolicy) {
+  // configs/shipped/*.yaml each name a committed model: `check` loads every one and binds it to its
+  // scenario (inputs, grid, depth latent), so a scenario pointing at a missing or mismatched file fails.
+  const std::filesystem::path dir = std::filesystem::path(APNAV_SOURCE_DIR) / "configs" / "shipped";
+  std::string files;
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".yaml") files += " " + e.path().string(), ++n;
+  EXPECT_GE(n, 8);
+  auto r = run_apnav("check" + files);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("active_grid_fast_full_budget.yaml: ok"));
+}
 #endif  // APNAV_WITH_TORCH
 
 // ------------------------------------------------------------------ robots, meshes, worlds
