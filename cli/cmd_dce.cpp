@@ -84,9 +84,11 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
   train->add_option("--architecture", t->architecture, "cpu: the CPU default; paper: the paper's 270 x 480 network")
       ->check(CLI::IsMember({"cpu", "paper"}));
   train->add_option("--threads", t->threads, "LibTorch threads (0: one per core)")->check(CLI::Range(0, 1024));
+  train->add_flag("--resume", t->resume, "go on from --out's checkpoint_latest.pt (written after every epoch) to --epochs");
   train->callback([t] {
-    if (std::filesystem::exists(t->out / "dce_vae.pt"))
-      throw Error((t->out / "dce_vae.pt").string() + " exists; choose another --out");
+    if (!t->resume && std::filesystem::exists(t->out / "dce_vae.pt"))
+      throw Error((t->out / "dce_vae.pt").string() + " exists; choose another --out" +
+                  (std::filesystem::exists(t->out / "checkpoint_latest.pt") ? ", or --resume to go on from its checkpoint" : ""));
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = learning::train_dce(*t);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

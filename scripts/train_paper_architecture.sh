@@ -7,7 +7,7 @@
 #   3. the policy: Active+Grid+n_t on the full 240 x 135 camera, the DCE frozen in int8, the 3-D ResNet
 #      grid encoder (configs/train/active_grid_nt_paper_architecture.yaml), the shipped recipe's rewards,
 #      protocol and two MPI ranks -> $RUN/policy, then the mean of its last 640 iterations' snapshots.
-# A killed run goes on with the same command (stage 3 resumes from its checkpoint; stage 2 has none and
+# A killed run goes on with the same command (stages 2 and 3 resume from their checkpoints, stage 1
 # starts over). More apnav train arguments after the command apply to stage 3.
 #   bash scripts/train_paper_architecture.sh                        # the whole recipe
 #   RUN=/tmp/pa DCE=/tmp/pa/dce.pt IMAGES=24 EPOCHS=1 ENV_STEPS=8192 \
@@ -35,9 +35,10 @@ if [[ ! -f $dce ]]; then
     build/bin/apnav dce dataset "$scenario" --images "$images" --images-per-world 20 --voxel 0.1 --seed 1 \
       --worlds worlds/t_corridor.yaml,worlds/cluttered_corridor.yaml,worlds/station_hall.yaml --out "$data"
   fi
-  rm -rf "$run/dce"
+  dce_resume=()
+  [[ -f $run/dce/checkpoint_latest.pt ]] && dce_resume=(--resume)  # written after every epoch
   build/bin/apnav dce train "$data" --architecture paper --out "$run/dce" --epochs "$epochs" --batch 32 --seed 0 \
-    --threads 2 --kl-weight 0.5
+    --threads 2 --kl-weight 0.5 "${dce_resume[@]}"
   mkdir -p "$(dirname "$dce")"
   cp "$run/dce/dce_vae.pt" "$dce.tmp" && mv "$dce.tmp" "$dce"
   echo "$dce <- $run/dce/dce_vae.pt"

@@ -1,5 +1,7 @@
 // Training the collision-encoding VAE: it learns on a small seeded dataset, and bad datasets get a
 // clear error.
+#include <fstream>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -81,6 +83,64 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   o.out = d.path() / "nonsense";
   EXPECT_THAT([&] { apnav::learning::train_dce(o); },
               ::testing::ThrowsMessage<apnav::Error>(HasSubstr("--architecture: DCE architecture must be cpu or paper")));
+}
+
+TEST(DceTrain, AResumedRunGoesOnAsIfItHadNotStopped) {
+  apnav::test::TempDir d;
+  auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
+  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
+  apnav::DceDatasetOptions data;
+  data.camera = "sensors.depth";
+  data.images = 24;
+  data.images_per_world = 12;
+  data.voxel = 0.2;
+  data.out = d.path() / "data";
+  apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), data);
+  apnav::learning::DceTrainOptions o;
+  o.data = data.out;
+  o.epochs = 3;
+  o.batch = 4;
+  o.held_out = 0.25;
+  o.seed = 2;
+  o.threads = 1;
+  o.examples = 0;
+  o.out = d.path() / "whole";
+  const auto whole = apnav::learning::train_dce(o);
+  // The same run stopped after its first epoch, a row of a second epoch written as the kill came,
+  // then resumed to the third.
+  o.out = d.path() / "stopped";
+  o.epochs = 1;
+  apnav::learning::train_dce(o);
+  ASSERT_TRUE(std::filesystem::exists(o.out / "checkpoint_latest.pt"));
+  { std::ofstream(o.out / "metrics.csv", std::ios::app) << "2,9.999999,9.999999\n"; }
+  o.epochs = 3;
+  o.resume = true;
+  const auto resumed = apnav::learning::train_dce(o);
+  auto text = [&](const char* name) {
+    std::ifstream in(d.path() / name);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(text("stopped/metrics.csv"), text("whole/metrics.csv"));
+  EXPECT_EQ(resumed.best_epoch, whole.best_epoch);
+  EXPECT_DOUBLE_EQ(resumed.final_held_out_mse, whole.final_held_out_mse);
+  EXPECT_DOUBLE_EQ(resumed.first_held_out_mse, whole.first_held_out_mse);
+  apnav::learning::DceEncoder a(d.path() / "whole" / "dce_vae_last.pt", false, 0, 1),
+      b(d.path() / "stopped" / "dce_vae_last.pt", false, 0, 1);
+  std::vector<float> img(135 * 240), za(64), zb(64);
+  for (std::size_t i = 0; i < img.size(); ++i) img[i] = static_cast<float>(i % 97) / 97.0f;
+  a.encode(img.data(), 1, za.data());
+  b.encode(img.data(), 1, zb.data());
+  EXPECT_EQ(za, zb);
+  // A resume must be the same run: another batch is refused, naming the option; so is a directory
+  // with nothing to resume.
+  o.batch = 8;
+  EXPECT_THAT([&] { apnav::learning::train_dce(o); },
+              ::testing::ThrowsMessage<apnav::Error>(AllOf(HasSubstr("checkpoint_latest.pt: --batch is 4 in the run, 8 now"),
+                                                           HasSubstr("new --out"))));
+  o.batch = 4;
+  o.out = d.path() / "empty";
+  EXPECT_THAT([&] { apnav::learning::train_dce(o); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("checkpoint_latest.pt: nothing to resume")));
 }
 
 TEST(DceTrain, BadDatasetsAreNamed) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <charconv>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -10,6 +11,7 @@
 #include "apnav/error.hpp"
 #include "apnav/files.hpp"
 #include "apnav/pictures.hpp"
+#include "archive_check.hpp"
 #include "compute_threads.hpp"
 #include "dce_vae.hpp"
 
@@ -87,6 +89,103 @@ void write_example(const torch::Tensor& img, const Data& d, const fs::path& file
   write_depth_png(f, file);
 }
 
+// What a resumed run must share with its checkpoint to go on as the same run.
+struct RunSettings {
+  std::int64_t architecture, latent, batch, train_images, held_out_images;
+  std::uint64_t seed;
+  double learning_rate, kl_weight;
+};
+
+// After every epoch: network, optimiser, the random generator (the next epoch's shuffle and latent
+// noise) and the progress, written to a temporary name and renamed.
+void save_checkpoint(const fs::path& file, const RunSettings& s, int epoch, VaeNet& vae, torch::optim::Adam& opt,
+                     const DceTrainResult& r) {
+  torch::serialize::OutputArchive ar, net, opt_ar;
+  vae.save(net);
+  ar.write("vae", net);
+  opt.save(opt_ar);
+  ar.write("optimizer", opt_ar);
+  ar.write("settings", torch::tensor({s.architecture, s.latent, s.batch, s.train_images, s.held_out_images,
+                                      static_cast<std::int64_t>(s.seed)}, torch::kLong), true);
+  ar.write("rates", torch::tensor({s.learning_rate, s.kl_weight}, torch::kDouble), true);
+  ar.write("progress", torch::tensor({static_cast<double>(epoch), r.best_held_out_mse, static_cast<double>(r.best_epoch),
+                                      r.first_held_out_mse}, torch::kDouble), true);
+  ar.write("generator", at::detail::getDefaultCPUGenerator().get_state(), true);
+  const auto tmp = file.string() + ".tmp";
+  ar.save_to(tmp);
+  fs::rename(tmp, file);
+}
+
+// Restores what save_checkpoint wrote; returns the last finished epoch.
+int load_checkpoint(const fs::path& file, const RunSettings& s, VaeNet& vae, torch::optim::Adam& opt, DceTrainResult& r) {
+  if (!fs::exists(file)) throw Error(file.string() + ": nothing to resume (no checkpoint; train without --resume)");
+  verify_archive(file, "DCE training checkpoint");
+  try {
+    torch::serialize::InputArchive ar, net, opt_ar;
+    ar.load_from(file.string());
+    torch::Tensor st, rates, progress, generator;
+    ar.read("settings", st, true);
+    ar.read("rates", rates, true);
+    ar.read("progress", progress, true);
+    ar.read("generator", generator, true);
+    if (st.numel() != 6 || rates.numel() != 2 || progress.numel() != 4)
+      throw std::runtime_error("records of unexpected sizes");
+    auto was = st.accessor<std::int64_t, 1>();
+    const std::int64_t now[] = {s.architecture, s.latent, s.batch, s.train_images, s.held_out_images,
+                                static_cast<std::int64_t>(s.seed)};
+    const char* names[] = {"--architecture", "the latent size", "--batch", "the training images (the dataset or --held-out)",
+                           "the held-out images (the dataset or --held-out)", "--seed"};
+    for (int i = 0; i < 6; ++i) {
+      if (was[i] == now[i]) continue;
+      auto shown = [i](std::int64_t v) { return i == 0 ? std::string(v == 1 ? "paper" : "cpu") : std::to_string(v); };
+      throw Error(fmt::format("{}: {} is {} in the run, {} now; resume with the run's, or train into a new --out",
+                              file.string(), names[i], shown(was[i]), shown(now[i])));
+    }
+    const double now_rates[] = {s.learning_rate, s.kl_weight};
+    const char* rate_names[] = {"--lr", "--kl-weight"};
+    for (int i = 0; i < 2; ++i)
+      if (rates[i].item<double>() != now_rates[i])
+        throw Error(fmt::format("{}: {} is {} in the run, {} now; resume with the run's, or train into a new --out",
+                                file.string(), rate_names[i], rates[i].item<double>(), now_rates[i]));
+    ar.read("vae", net);
+    vae.load(net);
+    ar.read("optimizer", opt_ar);
+    opt.load(opt_ar);
+    auto p = progress.accessor<double, 1>();
+    r.best_held_out_mse = p[1];
+    r.best_epoch = static_cast<int>(p[2]);
+    r.first_held_out_mse = p[3];
+    at::Generator g = at::detail::getDefaultCPUGenerator();  // a handle to the global generator
+    g.set_state(generator);
+    return static_cast<int>(p[0]);
+  } catch (const c10::Error& e) {
+    throw Error(file.string() + ": corrupt checkpoint (" + std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const Error*>(&e) != nullptr) throw;
+    throw Error(file.string() + ": corrupt checkpoint (" + e.what() + ")");
+  }
+}
+
+// A resumed run's metrics.csv keeps the rows up to its checkpoint's epoch: an epoch the kill cut
+// after its row was written is trained again and written once.
+void keep_metrics_rows(const fs::path& file, int last_epoch) {
+  std::ifstream in(file);
+  std::string header, line, kept;
+  if (!std::getline(in, header)) throw Error(file.string() + ": missing or empty; the run directory is not whole");
+  kept = header + "\n";
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    int epoch = 0;
+    const auto comma = line.find(',');
+    const auto [end, ec] = std::from_chars(line.data(), line.data() + std::min(comma, line.size()), epoch);
+    if (ec != std::errc() || end != line.data() + std::min(comma, line.size()))
+      throw Error(fmt::format("{}: row '{}': expected an epoch number first", file.string(), line));
+    if (epoch <= last_epoch) kept += line + "\n";
+  }
+  in.close();
+  write_file_atomically(file, kept);
+}
+
 }  // namespace
 
 DceTrainResult train_dce(const DceTrainOptions& o) {
@@ -115,18 +214,29 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
     return torch::mse_loss(vae->decode(mu), eval_y).item<double>();
   };
   make_directories(o.out);
-  std::ofstream metrics(o.out / "metrics.csv");
-  metrics << "epoch,train_loss,held_out_mse\n";
   DceTrainResult r;
   r.train_images = static_cast<int>(n_train);
   r.held_out_images = static_cast<int>(n_eval);
-  r.first_held_out_mse = held_out_mse();
+  const RunSettings settings{parse_dce_architecture(o.architecture) == DceArchitecture::kPaper ? 1 : 0,
+                             o.latent, o.batch, n_train, n_eval, o.seed, o.learning_rate, o.kl_weight};
+  const fs::path checkpoint = o.out / "checkpoint_latest.pt";
+  int first_epoch = 1;
+  if (o.resume) {
+    const int done = load_checkpoint(checkpoint, settings, *vae, opt, r);
+    first_epoch = done + 1;
+    keep_metrics_rows(o.out / "metrics.csv", done);
+  } else {
+    r.first_held_out_mse = held_out_mse();
+    std::ofstream fresh(o.out / "metrics.csv");
+    fresh << "epoch,train_loss,held_out_mse\n" << fmt::format("0,,{:.6f}\n", r.first_held_out_mse);
+  }
+  std::ofstream metrics(o.out / "metrics.csv", std::ios::app);
   {  // What a latent that says nothing can do: every held-out image predicted as the mean training image.
     torch::NoGradGuard ng;
     r.mean_image_mse = torch::mse_loss(train_y.mean(0, true).expand_as(eval_y), eval_y).item<double>();
   }
-  metrics << fmt::format("0,,{:.6f}\n", r.first_held_out_mse);
-  for (int epoch = 1; epoch <= o.epochs; ++epoch) {
+  if (first_epoch > o.epochs && o.epochs > 0) r.final_held_out_mse = held_out_mse();  // a finished run resumed
+  for (int epoch = first_epoch; epoch <= o.epochs; ++epoch) {
     vae->train();
     auto perm = torch::randperm(n_train, torch::kLong);
     double sum = 0.0;
@@ -153,6 +263,7 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
       r.best_epoch = epoch;
       save_vae(*vae, o.out / "dce_vae.pt");
     }
+    save_checkpoint(checkpoint, settings, epoch, *vae, opt, r);
   }
   r.parameters = 0;
   for (const auto& p : vae->parameters()) r.parameters += p.numel();

@@ -21,6 +21,7 @@ struct DceTrainOptions {
   int examples = 4;                  ///< decoded held-out examples written as PNG
   std::uint64_t seed = 0;
   int threads = 0;                   ///< LibTorch intra-op threads; 0 = one per core
+  bool resume = false;               ///< go on from `out`/checkpoint_latest.pt (written after every epoch)
 };
 
 struct DceTrainResult {
@@ -35,8 +36,10 @@ struct DceTrainResult {
 };
 
 /// Trains, writing `out`/dce_vae.pt (the epoch with the lowest held-out error), dce_vae_last.pt (the
-/// last epoch), metrics.csv (epoch, train loss, held-out MSE) and decoded held-out examples. Throws
-/// apnav::Error on a missing or malformed dataset.
+/// last epoch), metrics.csv (epoch, train loss, held-out MSE), decoded held-out examples and, after
+/// every epoch, checkpoint_latest.pt (network, optimiser, random generator), from which `resume` goes
+/// on as if the run had not stopped. Throws apnav::Error on a missing or malformed dataset, and on a
+/// resume whose settings differ from the checkpoint's (naming the option).
 DceTrainResult train_dce(const DceTrainOptions& options);
 
 }  // namespace apnav::learning
