@@ -17,19 +17,25 @@
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
-  apnav::test::TempDir d;
+namespace {
+// A small seeded dataset of the base scenario's corridors in DIR/data, 12 images per world.
+std::filesystem::path write_small_dataset(const apnav::test::TempDir& d, int images, double voxel) {
   auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
-  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
   apnav::DceDatasetOptions data;
   data.camera = "sensors.depth";
-  data.images = 48;
+  data.images = images;
   data.images_per_world = 12;
-  data.voxel = 0.1;
+  data.voxel = voxel;
   data.out = d.path() / "data";
-  apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), data);
+  apnav::write_dce_dataset(s, apnav::RobotModel::load(s.spec().robot), apnav::test::builtin_registry(), data);
+  return data.out;
+}
+}  // namespace
+
+TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
+  apnav::test::TempDir d;
   apnav::learning::DceTrainOptions o;
-  o.data = data.out;
+  o.data = write_small_dataset(d, 48, 0.1);
   o.out = d.path() / "run";
   o.epochs = 6;
   o.batch = 4;
@@ -51,6 +57,7 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
                                         {"encoder={plugin: apnav.encoder.dce, weights: \"" + (o.out / "dce_vae.pt").string() + "\"}",
                                          "env.num_envs=2"},
                                         apnav::test::builtin_registry());
+  apnav::RobotModel robot = apnav::RobotModel::load(with_dce.spec().robot);
   apnav::VecEnv env(with_dce, robot);
   const auto obs = env.observations();
   ASSERT_EQ(obs.state_dim, 84);
@@ -87,17 +94,8 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
 
 TEST(DceTrain, AResumedRunGoesOnAsIfItHadNotStopped) {
   apnav::test::TempDir d;
-  auto s = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml", {}, apnav::test::builtin_registry());
-  apnav::RobotModel robot = apnav::RobotModel::load(s.spec().robot);
-  apnav::DceDatasetOptions data;
-  data.camera = "sensors.depth";
-  data.images = 24;
-  data.images_per_world = 12;
-  data.voxel = 0.2;
-  data.out = d.path() / "data";
-  apnav::write_dce_dataset(s, robot, apnav::test::builtin_registry(), data);
   apnav::learning::DceTrainOptions o;
-  o.data = data.out;
+  o.data = write_small_dataset(d, 24, 0.2);
   o.epochs = 3;
   o.batch = 4;
   o.held_out = 0.25;
