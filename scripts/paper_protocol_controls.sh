@@ -8,7 +8,7 @@
 # (`train_shipped.sh paper_protocol_floor_motion`: the camera is left to RL); `projected` the shipped
 # recipe with the maps' free space found by projection while training to the paper's budget (`..._projected`,
 # the shipped policy), `projected_static` and `projected_active_grid` its controls at that budget.
-# The controls committed in models/ (Static, Active+Grid, the full-budget Active+Grid) are evaluated as they are
+# The controls committed in models/ (Static, Active+Grid, both at either budget) are evaluated as they are
 # unless RETRAIN=1.
 # Resumable: finished trainings and evaluations are skipped. Hours: each training is ~1.5-2.7 h.
 #   scripts/paper_protocol_controls.sh [static] [active_grid] [motion] [projected] [projected_static] [projected_active_grid]
@@ -34,7 +34,8 @@ for c in "${controls[@]}"; do
     motion) label="Active+Grid+n_t, motion-only warm start" scenario=configs/shipped/active_grid_nt_fast.yaml ;;
     projected) label="Active+Grid+n_t, free space by projection while training, 20.6 M env steps (the shipped policy)"
       scenario=configs/shipped/active_grid_nt_fast.yaml shipped=models/policy_active_grid_nt_fast_paper_protocol_full_budget.pt ;;
-    projected_static) label="Static, projection, 20.6 M env steps" scenario=configs/fast/static.yaml ;;
+    projected_static) label="Static, projection, 20.6 M env steps" scenario=configs/fast/static.yaml
+      shipped=models/policy_static_fast_full_budget.pt ;;
     projected_active_grid) label="Active+Grid, projection, 20.6 M env steps" scenario=configs/fast/active_grid.yaml
       shipped=models/policy_active_grid_fast_full_budget.pt ;;
     *) echo "paper_protocol_controls.sh: unknown control '$c' (static, active_grid, motion, projected, projected_static or projected_active_grid)" >&2; exit 2 ;;
