@@ -14,6 +14,7 @@
 #include "archive_check.hpp"
 #include "compute_threads.hpp"
 #include "dce_vae.hpp"
+#include "policy_file.hpp"
 
 namespace apnav::learning {
 namespace fs = std::filesystem;
@@ -97,7 +98,7 @@ struct RunSettings {
 };
 
 // After every epoch: network, optimiser, the random generator (the next epoch's shuffle and latent
-// noise) and the progress, written to a temporary name and renamed.
+// noise) and the progress, written whole or not at all.
 void save_checkpoint(const fs::path& file, const RunSettings& s, int epoch, VaeNet& vae, torch::optim::Adam& opt,
                      const DceTrainResult& r) {
   torch::serialize::OutputArchive ar, net, opt_ar;
@@ -111,9 +112,7 @@ void save_checkpoint(const fs::path& file, const RunSettings& s, int epoch, VaeN
   ar.write("progress", torch::tensor({static_cast<double>(epoch), r.best_held_out_mse, static_cast<double>(r.best_epoch),
                                       r.first_held_out_mse}, torch::kDouble), true);
   ar.write("generator", at::detail::getDefaultCPUGenerator().get_state(), true);
-  const auto tmp = file.string() + ".tmp";
-  ar.save_to(tmp);
-  fs::rename(tmp, file);
+  save_atomically(ar, file);
 }
 
 // Restores what save_checkpoint wrote; returns the last finished epoch.
@@ -160,8 +159,9 @@ int load_checkpoint(const fs::path& file, const RunSettings& s, VaeNet& vae, tor
     return static_cast<int>(p[0]);
   } catch (const c10::Error& e) {
     throw Error(file.string() + ": corrupt checkpoint (" + std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  } catch (const Error&) {
+    throw;  // a settings mismatch, already named
   } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const Error*>(&e) != nullptr) throw;
     throw Error(file.string() + ": corrupt checkpoint (" + e.what() + ")");
   }
 }
