@@ -1,7 +1,8 @@
-// apnav dce: the Deep Collision Encoder's data (and, later, its training).
+// apnav dce: the Deep Collision Encoder's data, its training, and its encoder alone for flying.
 #include <fmt/format.h>
 
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 
 #include "apnav/config/node.hpp"
@@ -15,7 +16,7 @@
 namespace apnav::cli {
 
 void add_dce_command(CLI::App& app, const GlobalOptions& g) {
-  auto* dce = app.add_subcommand("dce", "the Deep Collision Encoder: training data, training");
+  auto* dce = app.add_subcommand("dce", "the Deep Collision Encoder: training data, training, the encoder for flying");
   dce->require_subcommand(1);
   auto* ds = dce->add_subcommand("dataset", "render depth images and their collision images from random poses");
   struct Opts {
@@ -77,7 +78,8 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
   train->add_option("--out", t->out, "run directory")->required();
   train->add_option("--epochs", t->epochs, "passes over the training images")->check(CLI::Range(0, 100000));
   train->add_option("--batch", t->batch, "images per gradient step")->check(CLI::Range(1, 100000));
-  train->add_option("--lr", t->learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);
+  train->add_option("--lr", t->learning_rate, "Adam learning rate (default: 1e-3 for cpu, 3e-4 for paper)")
+      ->check(CLI::PositiveNumber);
   train->add_option("--kl-weight", t->kl_weight, "weight of the KL term (beta)")->check(CLI::NonNegativeNumber);
   train->add_option("--held-out", t->held_out, "share of images kept for evaluation")->check(CLI::Range(0.0, 0.9));
   train->add_option("--seed", t->seed, "seed");
@@ -93,13 +95,30 @@ void add_dce_command(CLI::App& app, const GlobalOptions& g) {
     const auto r = learning::train_dce(*t);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << fmt::format("trained on {} images, {} held out: held-out reconstruction MSE {:.5f} -> {:.5f} "
-                             "(best {:.5f} at epoch {}; the mean training image scores {:.5f}) in {:.1f} s\nweights (best epoch, {} network, {} parameters): {}\n",
+                             "(best {:.5f} at epoch {}; the mean training image scores {:.5f}; Adam at {:g}, largest step loss {:.1f}) in {:.1f} s\nweights (best epoch, {} network, {} parameters): {}\n",
                              r.train_images, r.held_out_images, r.first_held_out_mse, r.final_held_out_mse,
-                             r.best_held_out_mse, r.best_epoch, r.mean_image_mse, sec, t->architecture, r.parameters, r.weights.string());
+                             r.best_held_out_mse, r.best_epoch, r.mean_image_mse, r.learning_rate, r.largest_step_loss, sec, t->architecture, r.parameters, r.weights.string());
   });
 #else
   train->allow_extras();
   train->callback([] { throw Error("this apnav was built without LibTorch (install libtorch-dev and rebuild)"); });
+#endif
+  auto* enc = dce->add_subcommand("encoder", "write a DCE weights file's encoder alone: what flying needs, a fifth of the paper network's file");
+#ifdef APNAV_WITH_TORCH
+  struct EncoderOpts {
+    std::filesystem::path weights, out;
+  };
+  auto e = std::make_shared<EncoderOpts>();
+  enc->add_option("weights", e->weights, "weights written by apnav dce train (dce_vae.pt)")->required()->check(CLI::ExistingFile);
+  enc->add_option("--out", e->out, "the encoder's file")->required();
+  enc->callback([e] {
+    const auto n = learning::write_dce_encoder(e->weights, e->out);
+    std::cout << fmt::format("{}: the encoder of {} ({} parameters, {:.1f} MB)\n", e->out.string(), e->weights.string(), n,
+                             static_cast<double>(std::filesystem::file_size(e->out)) / 1e6);
+  });
+#else
+  enc->allow_extras();
+  enc->callback([] { throw Error("this apnav was built without LibTorch (install libtorch-dev and rebuild)"); });
 #endif
 }
 

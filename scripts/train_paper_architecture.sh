@@ -3,7 +3,8 @@
 # architecture as a recipe"): the shipped recipe, with the paper's networks in place of the fast
 # setup's, in three resumable stages, each skipped when its product exists:
 #   1. the depth encoder's dataset (apnav dce dataset, the data of models/dce_cpu_v1.pt);
-#   2. the 270 x 480 Deep Collision Encoder (apnav dce train --architecture paper) -> $DCE;
+#   2. the 270 x 480 Deep Collision Encoder (apnav dce train --architecture paper, Adam at its 3e-4),
+#      its encoder alone (apnav dce encoder) -> $DCE;
 #   3. the policy: Active+Grid+n_t on the full 240 x 135 camera, the DCE frozen in int8, the 3-D ResNet
 #      grid encoder (configs/train/active_grid_nt_paper_architecture.yaml), the shipped recipe's rewards,
 #      protocol and two MPI ranks -> $RUN/policy, then the mean of its last 640 iterations' snapshots.
@@ -39,9 +40,7 @@ if [[ ! -f $dce ]]; then
   [[ -f $run/dce/checkpoint_latest.pt ]] && dce_resume=(--resume)  # written after every epoch
   build/bin/apnav dce train "$data" --architecture paper --out "$run/dce" --epochs "$epochs" --batch 32 --seed 0 \
     --threads 2 --kl-weight 0.5 "${dce_resume[@]}"
-  mkdir -p "$(dirname "$dce")"
-  cp "$run/dce/dce_vae.pt" "$dce.tmp" && mv "$dce.tmp" "$dce"
-  echo "$dce <- $run/dce/dce_vae.pt"
+  build/bin/apnav dce encoder "$run/dce/dce_vae.pt" --out "$dce"  # the encoder alone: the decoder serves training only
 fi
 
 policy=$run/policy

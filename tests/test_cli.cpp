@@ -143,13 +143,33 @@ TEST(Cli, NodeSettingsAreStrictAndPrintable) {
 // A build without LibTorch refuses the commands that need it with a clear message, after CLI11 has
 // parsed their options into storage that is still alive (an ASan+UBSan finding: a use after free).
 TEST(Cli, CommandsThatNeedLibTorchSaySoInABuildWithoutIt) {
-  for (const std::string command : {"policy average a.pt b.pt --out c.pt", "train configs/base.yaml --out x", "dce train d --out r"}) {
+  for (const std::string command : {"policy average a.pt b.pt --out c.pt", "train configs/base.yaml --out x", "dce train d --out r",
+                                    "dce encoder README.md --out e.pt"}) {
     auto r = run_apnav(command);
     EXPECT_NE(r.exit_code, 0) << command;
     EXPECT_THAT(r.output, HasSubstr("built without LibTorch")) << command;
   }
 }
 #else
+TEST(Cli, DceEncoderWritesTheEncoderAloneAndNamesABadFile) {
+  apnav::test::TempDir d;
+  const std::string weights = std::string(APNAV_SOURCE_DIR) + "/models/dce_cpu_v1.pt";
+  const auto out = (d.path() / "encoder.pt").string();
+  auto r = run_apnav("dce encoder " + weights + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("parameters"));
+  EXPECT_LT(std::filesystem::file_size(out), std::filesystem::file_size(weights));
+  // The encoder file serves a scenario as the whole one does.
+  auto fly = run_apnav("run " + std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml --policy hover --steps 2 --envs 1 --set "
+                       "'encoder={plugin: apnav.encoder.dce, weights: " + out + "}' --out " + (d.path() / "run").string());
+  EXPECT_EQ(fly.exit_code, 0) << fly.output;
+  const std::string readme = std::string(APNAV_SOURCE_DIR) + "/README.md";
+  r = run_apnav("dce encoder " + readme + " --out " + (d.path() / "x.pt").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr(readme));
+  EXPECT_FALSE(std::filesystem::exists(d.path() / "x.pt"));
+}
+
 TEST(Cli, PolicyAverageOfTheShippedPolicyWithItselfIsAPolicy) {
   apnav::test::TempDir d;
   const std::string model = std::string(APNAV_SOURCE_DIR) + "/models/policy_active_grid_nt_fast_paper_protocol_full_budget.pt";

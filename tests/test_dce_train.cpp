@@ -1,6 +1,7 @@
 // Training the collision-encoding VAE: it learns on a small seeded dataset, and bad datasets get a
 // clear error.
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -30,6 +31,23 @@ std::filesystem::path write_small_dataset(const apnav::test::TempDir& d, int ima
   apnav::write_dce_dataset(s, apnav::RobotModel::load(s.spec().robot), apnav::test::builtin_registry(), data);
   return data.out;
 }
+
+// metrics.csv's epoch rows (after the header and the untrained row 0) as numbers.
+std::vector<std::vector<double>> epoch_rows(const std::filesystem::path& metrics) {
+  std::ifstream in(metrics);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "epoch,train_loss,reconstruction,kl,largest_step_loss,held_out_mse");
+  std::getline(in, line);  // epoch 0: the held-out error before training only
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) row.push_back(std::stod(f));
+    rows.push_back(row);
+  }
+  return rows;
+}
 }  // namespace
 
 TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
@@ -49,8 +67,19 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   EXPECT_TRUE(std::filesystem::exists(o.out / "dce_vae_last.pt"));
   EXPECT_GE(r.best_epoch, 1);
   EXPECT_LE(r.best_held_out_mse, r.final_held_out_mse);
-  EXPECT_TRUE(std::filesystem::exists(o.out / "metrics.csv"));
   EXPECT_TRUE(std::filesystem::exists(o.out / "examples" / "00_decoded.png"));
+  EXPECT_DOUBLE_EQ(r.learning_rate, 1e-3);  // the CPU network's default
+  // Per epoch: the mean step loss is its reconstruction part plus beta times its KL part, and no
+  // step's loss is below the mean.
+  const auto rows = epoch_rows(o.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 6u);
+    EXPECT_NEAR(row[1], row[2] + o.kl_weight * row[3], 1e-5 * row[1]);
+    EXPECT_GT(row[3], 0.0);
+    EXPECT_GE(row[4], row[1]);
+    EXPECT_LE(row[4], r.largest_step_loss + 1e-6);  // the file holds 6 decimals
+  }
 
   // The trained encoder drives the observation: a scenario with apnav.encoder.dce.
   auto with_dce = apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
@@ -82,10 +111,25 @@ TEST(DceTrain, HeldOutReconstructionImprovesOnASmallDataset) {
   const auto p = apnav::learning::train_dce(o);
   EXPECT_GT(p.parameters, 2 * r.parameters);
   EXPECT_LT(p.final_held_out_mse, p.first_held_out_mse);
+  EXPECT_DOUBLE_EQ(p.learning_rate, 3e-4);  // the paper network's default: 1e-3 diverges on it
   apnav::learning::DceEncoder paper(o.out / "dce_vae.pt", false, 0, 1);
   EXPECT_EQ(paper.latent_dim(), 64);
   paper.encode(img.data(), 1, za.data());
   for (float v : za) EXPECT_TRUE(std::isfinite(v));
+  // Its encoder alone flies the same: the same latents in float and int8, from a file a fifth the size.
+  const auto encoder_file = d.path() / "paper_encoder.pt";
+  const auto encoder_parameters = apnav::learning::write_dce_encoder(o.out / "dce_vae.pt", encoder_file);
+  EXPECT_GT(encoder_parameters, 0);
+  EXPECT_LT(5 * encoder_parameters, 2 * p.parameters);
+  EXPECT_LT(std::filesystem::file_size(encoder_file), std::filesystem::file_size(o.out / "dce_vae.pt") / 4);
+  for (auto precision : {apnav::learning::DcePrecision::kFloat32, apnav::learning::DcePrecision::kInt8}) {
+    apnav::learning::DceEncoder whole(o.out / "dce_vae.pt", false, 0, 1, precision), alone(encoder_file, false, 0, 1, precision);
+    whole.encode(img.data(), 1, za.data());
+    alone.encode(img.data(), 1, zb.data());
+    EXPECT_EQ(za, zb);
+  }
+  EXPECT_THAT([&] { apnav::learning::write_dce_encoder(o.out / "metrics.csv", d.path() / "x.pt"); },
+              ::testing::ThrowsMessage<apnav::Error>(HasSubstr("metrics.csv")));
   o.architecture = "nonsense";
   o.out = d.path() / "nonsense";
   EXPECT_THAT([&] { apnav::learning::train_dce(o); },
@@ -110,7 +154,7 @@ TEST(DceTrain, AResumedRunGoesOnAsIfItHadNotStopped) {
   o.epochs = 1;
   apnav::learning::train_dce(o);
   ASSERT_TRUE(std::filesystem::exists(o.out / "checkpoint_latest.pt"));
-  { std::ofstream(o.out / "metrics.csv", std::ios::app) << "2,9.999999,9.999999\n"; }
+  { std::ofstream(o.out / "metrics.csv", std::ios::app) << "2,9.999999,9.999999,0.0,9.999999,9.999999\n"; }
   o.epochs = 3;
   o.resume = true;
   const auto resumed = apnav::learning::train_dce(o);

@@ -188,6 +188,33 @@ void keep_metrics_rows(const fs::path& file, int last_epoch) {
 
 }  // namespace
 
+double dce_default_learning_rate(const std::string& architecture) {
+  // The paper's network flattens 2,304 unnormalised features into its head; at 1e-3 its log-variances
+  // swung to +47 and -440 within 40 steps of the issue-21 dataset (KL terms of 1e18), at 3e-4 they
+  // stayed within [-6.4, 3] (docs/DCE.md).
+  return parse_dce_architecture(architecture) == DceArchitecture::kPaper ? 3e-4 : 1e-3;
+}
+
+std::int64_t write_dce_encoder(const fs::path& weights, const fs::path& out) {
+  std::shared_ptr<VaeNet> vae;
+  try {
+    vae = load_vae(weights);
+  } catch (const c10::Error& e) {
+    throw Error(weights.string() + ": not a DCE weights file (" + std::string(e.what_without_backtrace()) + ")");
+  } catch (const std::invalid_argument& e) {
+    throw Error(weights.string() + ": " + e.what());
+  }
+  if (fs::weakly_canonical(weights) == fs::weakly_canonical(out))
+    throw Error(out.string() + ": --out is the weights file itself; write the encoder to another file");
+  if (out.has_parent_path()) make_directories(out.parent_path());
+  save_vae(*vae, out, VaeParts::kEncoder);
+  std::int64_t n = 0;
+  auto children = vae->named_children();
+  for (const auto& name : vae->encoder_modules())
+    for (const auto& p : children[name]->parameters()) n += p.numel();
+  return n;
+}
+
 DceTrainResult train_dce(const DceTrainOptions& o) {
   torch::manual_seed(o.seed);
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -206,19 +233,28 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw Error(std::string("--architecture: ") + e.what());
   }
-  torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  const double learning_rate = o.learning_rate > 0.0 ? o.learning_rate : dce_default_learning_rate(o.architecture);
+  torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(learning_rate));
+  // In chunks of a training batch: all 900 held-out images of the paper's network in one call took
+  // more than the machine's 24 GB (killed by the kernel at the end of its first epoch).
   auto held_out_mse = [&] {
     torch::NoGradGuard ng;
     vae->eval();
-    auto [mu, logvar] = vae->encode(eval_x);
-    return torch::mse_loss(vae->decode(mu), eval_y).item<double>();
+    double squared_error = 0.0;
+    for (std::int64_t b = 0; b < n_eval; b += o.batch) {
+      const std::int64_t k = std::min<std::int64_t>(o.batch, n_eval - b);
+      auto [mu, logvar] = vae->encode(eval_x.narrow(0, b, k));
+      squared_error += torch::mse_loss(vae->decode(mu), eval_y.narrow(0, b, k), torch::Reduction::Sum).item<double>();
+    }
+    return squared_error / static_cast<double>(eval_y.numel());
   };
   make_directories(o.out);
   DceTrainResult r;
   r.train_images = static_cast<int>(n_train);
   r.held_out_images = static_cast<int>(n_eval);
+  r.learning_rate = learning_rate;
   const RunSettings settings{parse_dce_architecture(o.architecture) == DceArchitecture::kPaper ? 1 : 0,
-                             o.latent, o.batch, n_train, n_eval, o.seed, o.learning_rate, o.kl_weight};
+                             o.latent, o.batch, n_train, n_eval, o.seed, learning_rate, o.kl_weight};
   const fs::path checkpoint = o.out / "checkpoint_latest.pt";
   int first_epoch = 1;
   if (o.resume) {
@@ -228,7 +264,8 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   } else {
     r.first_held_out_mse = held_out_mse();
     std::ofstream fresh(o.out / "metrics.csv");
-    fresh << "epoch,train_loss,held_out_mse\n" << fmt::format("0,,{:.6f}\n", r.first_held_out_mse);
+    fresh << "epoch,train_loss,reconstruction,kl,largest_step_loss,held_out_mse\n"
+          << fmt::format("0,,,,,{:.6f}\n", r.first_held_out_mse);
   }
   std::ofstream metrics(o.out / "metrics.csv", std::ios::app);
   {  // What a latent that says nothing can do: every held-out image predicted as the mean training image.
@@ -239,7 +276,7 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
   for (int epoch = first_epoch; epoch <= o.epochs; ++epoch) {
     vae->train();
     auto perm = torch::randperm(n_train, torch::kLong);
-    double sum = 0.0;
+    double sum = 0.0, sum_rec = 0.0, sum_kl = 0.0, largest = 0.0;
     int batches = 0;
     for (std::int64_t b = 0; b < n_train; b += o.batch) {
       auto idx = perm.narrow(0, b, std::min<std::int64_t>(o.batch, n_train - b));
@@ -253,11 +290,18 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
       opt.zero_grad();
       loss.backward();
       opt.step();
-      sum += loss.item<double>();
+      const double step_loss = loss.item<double>();
+      sum += step_loss;
+      sum_rec += rec.item<double>();
+      sum_kl += kl.item<double>();
+      largest = std::max(largest, step_loss);
       ++batches;
     }
     r.final_held_out_mse = held_out_mse();
-    metrics << fmt::format("{},{:.6f},{:.6f}\n", epoch, sum / std::max(1, batches), r.final_held_out_mse) << std::flush;
+    const double per_step = 1.0 / std::max(1, batches);
+    r.largest_step_loss = std::max(r.largest_step_loss, largest);
+    metrics << fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", epoch, sum * per_step, sum_rec * per_step,
+                           sum_kl * per_step, largest, r.final_held_out_mse) << std::flush;
     if (r.final_held_out_mse < r.best_held_out_mse) {  // keep the best epoch (written atomically)
       r.best_held_out_mse = r.final_held_out_mse;
       r.best_epoch = epoch;

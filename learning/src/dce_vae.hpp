@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace apnav::learning {
 
@@ -48,6 +49,8 @@ struct VaeNet : torch::nn::Module {
   virtual std::pair<torch::Tensor, torch::Tensor> encode_with(TrunkOps& ops, torch::Tensor x) = 0;
   /// z: N x latent -> N x 1 x 135 x 240 in [0, 1].
   virtual torch::Tensor decode(torch::Tensor z) = 0;
+  /// The submodules encode_with uses (what flying needs; the rest is the decoder, for training only).
+  virtual std::vector<std::string> encoder_modules() const = 0;
   int latent_;
   DceArchitecture arch_;
 };
@@ -88,6 +91,7 @@ struct CpuVae final : VaeNet {
     x = torch::relu(d3(x));
     return torch::sigmoid(d4(x));
   }
+  std::vector<std::string> encoder_modules() const override { return {"c1", "c2", "c3", "c4", "c5", "fc", "head"}; }
   torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr}, c5{nullptr};
   torch::nn::Linear fc{nullptr}, head{nullptr}, dfc{nullptr};
   torch::nn::ConvTranspose2d d0{nullptr}, d1{nullptr}, d2{nullptr}, d3{nullptr}, d4{nullptr};
@@ -141,6 +145,9 @@ struct PaperVae final : VaeNet {
     x = torch::relu(t3(x));
     return torch::avg_pool2d(torch::sigmoid(t4(x)), 2);
   }
+  std::vector<std::string> encoder_modules() const override {
+    return {"conv0", "conv0_1", "conv1_0", "conv1_1", "conv0_jump_2", "conv2_0", "conv2_1", "conv1_jump_3", "conv3_0", "fc0", "fc1"};
+  }
   torch::nn::Conv2d conv0{nullptr}, conv0_1{nullptr}, conv1_0{nullptr}, conv1_1{nullptr}, conv0_jump_2{nullptr},
       conv2_0{nullptr}, conv2_1{nullptr}, conv1_jump_3{nullptr}, conv3_0{nullptr};
   torch::nn::Linear fc0{nullptr}, fc1{nullptr}, dfc0{nullptr}, dfc1{nullptr};
@@ -158,16 +165,31 @@ inline std::shared_ptr<VaeNet> make_vae(DceArchitecture arch, int latent) {
   return std::make_shared<CpuVae>(latent);
 }
 
-/// Writes to a temporary name, then renames: a reader never sees half a file.
-inline void save_vae(VaeNet& vae, const std::filesystem::path& file) {
+enum class VaeParts { kWhole, kEncoder };
+
+/// Writes the whole VAE, or its encoder alone (a file for flying: the paper's decoder holds 4/5 of
+/// its weights), to a temporary name, then renames: a reader never sees half a file.
+inline void save_vae(VaeNet& vae, const std::filesystem::path& file, VaeParts parts = VaeParts::kWhole) {
   torch::serialize::OutputArchive ar;
-  vae.save(ar);
+  if (parts == VaeParts::kWhole) {
+    vae.save(ar);
+  } else {
+    for (const auto& b : vae.named_buffers(/*recurse=*/false)) ar.write(b.key(), b.value(), /*is_buffer=*/true);
+    ar.write("encoder_only", torch::tensor({std::int64_t{1}}, torch::kLong), /*is_buffer=*/true);
+    auto children = vae.named_children();
+    for (const auto& name : vae.encoder_modules()) {
+      torch::serialize::OutputArchive child;
+      children[name]->save(child);
+      ar.write(name, child);
+    }
+  }
   const auto tmp = file.string() + ".tmp";
   ar.save_to(tmp);
   std::filesystem::rename(tmp, file);
 }
 
-/// Builds the network a weights file records and loads it; c10::Error on a file that is not one.
+/// Builds the network a weights file records and loads it (an encoder-only file leaves the decoder
+/// at its initial weights); c10::Error on a file that is not one.
 inline std::shared_ptr<VaeNet> load_vae(const std::filesystem::path& file) {
   verify_archive(file, "DCE weights file");
   torch::serialize::InputArchive ar;
@@ -180,7 +202,17 @@ inline std::shared_ptr<VaeNet> load_vae(const std::filesystem::path& file) {
   if ((a != 0 && a != 1) || l < 1 || l > 4096)
     throw std::invalid_argument("unknown architecture id " + std::to_string(a) + " or latent size " + std::to_string(l));
   auto vae = make_vae(static_cast<DceArchitecture>(a), static_cast<int>(l));
-  vae->load(ar);
+  torch::Tensor encoder_only;
+  if (ar.try_read("encoder_only", encoder_only, /*is_buffer=*/true)) {
+    auto children = vae->named_children();
+    for (const auto& name : vae->encoder_modules()) {
+      torch::serialize::InputArchive child;
+      ar.read(name, child);
+      children[name]->load(child);
+    }
+  } else {
+    vae->load(ar);
+  }
   return vae;
 }
 
