@@ -2,20 +2,23 @@
 # Keeps a training run's resumable state in the repository, so that a run longer than one machine's
 # life (a session, a cluster job's time limit) continues on another: run directories are not
 # committed, this small part of one is (docs/LEARNING.md, "Runs that outlive a machine").
-#   scripts/park_run.sh save RUN      RUN's checkpoint_latest.pt, metrics.csv, scenario.yaml and train.yaml
-#                                     -> models/checkpoints/NAME/ (NAME: RUN's last component; APNAV_PARK_DIR
-#                                     names another folder than models/checkpoints)
-#   scripts/park_run.sh restore RUN   the other way, into a RUN without a checkpoint; then resume the
+#   scripts/park_run.sh save RUN [NAME]     RUN's checkpoint_latest.pt, metrics.csv, scenario.yaml and
+#                                     train.yaml -> models/checkpoints/NAME/ (NAME: RUN's last component unless
+#                                     given, e.g. for runs/paper_architecture/policy; APNAV_PARK_DIR names
+#                                     another folder than models/checkpoints)
+#   scripts/park_run.sh restore RUN [NAME]  the other way, into a RUN without a checkpoint; then resume the
 #                                     run with the command that started it (`apnav train ... --resume`,
 #                                     or the scripts/train_shipped.sh line, which resumes by itself)
 # Snapshots (RUN/snapshots) stay behind: evaluate the ones a study needs before the machine goes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage="usage: scripts/park_run.sh save|restore RUN"
+usage="usage: scripts/park_run.sh save|restore RUN [NAME]"
 action=${1:?$usage}
 run=${2:?$usage}
 run=${run%/}
-parked=${APNAV_PARK_DIR:-models/checkpoints}/$(basename "$run")
+name=${3:-$(basename "$run")}
+[[ $name =~ ^[A-Za-z0-9._-]+$ && $name != . && $name != .. ]] || { echo "park_run.sh: NAME '$name': expected one folder name (letters, digits, . _ -)" >&2; exit 2; }
+parked=${APNAV_PARK_DIR:-models/checkpoints}/$name
 files=(checkpoint_latest.pt metrics.csv scenario.yaml train.yaml)
 case $action in
   save)

@@ -613,6 +613,21 @@ TEST(Scripts, ParkRunSavesAndRestoresARunsResumablePartAndRefusesWhatItCannotDo)
   auto nothing = apnav::test::run_command(park + "restore " + (d.path() / "runs" / "r2").string());
   EXPECT_EQ(nothing.exit_code, 2);
   EXPECT_THAT(nothing.output, HasSubstr("nothing parked for"));
+  // A run whose last component says little is parked under a name of its own.
+  const auto nested = d.path() / "runs" / "study" / "policy";
+  std::filesystem::create_directories(nested);
+  for (const char* f : {"checkpoint_latest.pt", "scenario.yaml", "train.yaml", "metrics.csv"})
+    std::filesystem::copy_file(run / f, nested / f);
+  auto named = apnav::test::run_command(park + "save " + nested.string() + " study");
+  ASSERT_EQ(named.exit_code, 0) << named.output;
+  EXPECT_TRUE(std::filesystem::exists(d.path() / "parked" / "study" / "checkpoint_latest.pt"));
+  EXPECT_FALSE(std::filesystem::exists(d.path() / "parked" / "policy"));
+  auto back = apnav::test::run_command(park + "restore " + (d.path() / "again" / "policy").string() + " study");
+  ASSERT_EQ(back.exit_code, 0) << back.output;
+  EXPECT_TRUE(std::filesystem::exists(d.path() / "again" / "policy" / "train.yaml"));
+  auto escape = apnav::test::run_command(park + "save " + nested.string() + " ../up");
+  EXPECT_EQ(escape.exit_code, 2);
+  EXPECT_THAT(escape.output, HasSubstr("expected one folder name"));
   auto bogus = apnav::test::run_command(park + "stash " + run.string());
   EXPECT_EQ(bogus.exit_code, 2);
   EXPECT_THAT(bogus.output, HasSubstr("expected save or restore"));

@@ -254,8 +254,8 @@ struct LatentDifference {
 
 /// The shipped trained encoder (models/dce_cpu_v1.pt) on the corridor's rendered depth images, in
 /// float32 and in `precision`: the latents the policy would see.
-LatentDifference trained_latents_against_float32(const std::string& precision) {
-  const std::string weights = std::string(APNAV_SOURCE_DIR) + "/models/dce_cpu_v1.pt";
+LatentDifference trained_latents_against_float32(const std::string& precision, const std::string& model = "dce_cpu_v1.pt") {
+  const std::string weights = std::string(APNAV_SOURCE_DIR) + "/models/" + model;
   auto load = [&](const std::string& p) {
     return apnav::Scenario::load(std::string(APNAV_SOURCE_DIR) + "/configs/base.yaml",
                                  {"encoder={plugin: apnav.encoder.dce, weights: \"" + weights + "\", precision: " + p + "}",
@@ -278,8 +278,8 @@ LatentDifference trained_latents_against_float32(const std::string& precision) {
       ++n;
     }
   d.mean /= n;
-  std::printf("%s against float32: largest difference %.4g, mean %.4g, largest |latent| %.4g\n", precision.c_str(), d.worst,
-              d.mean, d.largest);
+  std::printf("%s, %s against float32: largest difference %.4g, mean %.4g, largest |latent| %.4g\n", model.c_str(),
+              precision.c_str(), d.worst, d.mean, d.largest);
   return d;
 }
 }  // namespace
@@ -303,9 +303,20 @@ TEST(DceEncoder, Int8LatentsOfTheTrainedEncoderStayCloseToFloat32s) {
   // A precision it does not know is named with the choices.
   EXPECT_THAT([] { trained_latents_against_float32("int4"); },
               ::testing::ThrowsMessage<apnav::ConfigError>(AllOf(HasSubstr("precision"), HasSubstr("int8"))));
-  // Measured: 1.4 % and 0.28 % of the largest latent with AVX-512 VNNI, 2.7 % and 0.59 % with
-  // oneDNN's kernels for CPUs without it (ONEDNN_MAX_CPU_ISA=AVX2): the bounds hold for both.
+  // Measured: 1.4 % and 0.28 % of the largest latent with AVX-512 VNNI, 1.4 % and 0.35 % with
+  // oneDNN's kernels for CPUs without it (ONEDNN_MAX_CPU_ISA=AVX2, 7-bit weights): the bounds hold for both.
   EXPECT_GT(d.worst, 0.0);  // int8 did run
+  EXPECT_LT(d.worst, 0.04 * d.largest);
+  EXPECT_LT(d.mean, 0.01 * d.largest);
+}
+
+TEST(DceEncoder, Int8LatentsOfThePapersEncoderStayCloseToFloat32s) {
+  // models/dce_paper_v1.pt, the encoder that scripts/train_paper_architecture.sh trains its policy with.
+  // Measured: 0.86 % and 0.16 % of the largest latent with VNNI, 0.66 % and 0.14 % held to AVX2 (8-bit
+  // weights there saturated oneDNN's 16-bit sums: 15 % and 2.4 %).
+  ASSERT_TRUE(apnav::learning::int8_inference_available()) << "Debian's LibTorch has oneDNN's quantized engine";
+  const auto d = trained_latents_against_float32("int8", "dce_paper_v1.pt");
+  EXPECT_GT(d.worst, 0.0);
   EXPECT_LT(d.worst, 0.04 * d.largest);
   EXPECT_LT(d.mean, 0.01 * d.largest);
 }

@@ -13,11 +13,8 @@ namespace apnav::learning {
 
 bool cpu_has_bfloat16() {
   if (__builtin_cpu_supports("avx512bf16") == 0) return false;
-  // oneDNN held below its bfloat16 kernels (ONEDNN_MAX_CPU_ISA, as to measure another CPU's speed) has none.
-  const char* cap = std::getenv("ONEDNN_MAX_CPU_ISA");
-  if (cap == nullptr) cap = std::getenv("DNNL_MAX_CPU_ISA");
-  if (cap == nullptr) return true;
-  const std::string isa(cap);
+  // oneDNN held below its bfloat16 kernels has none.
+  const std::string isa = onednn_isa_cap();
   return isa == "ALL" || isa == "AVX512_CORE_BF16" || isa == "AVX512_CORE_AMX";
 }
 bool int8_inference_available() { return int8_engine_available(); }

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "fixed_batch.hpp"
 
@@ -69,7 +71,24 @@ void lookup(const std::uint8_t* in, std::uint8_t* out, std::int64_t n, const std
   (vbmi ? lookup_vbmi : lookup_portable)(in, out, n, table);
 }
 
+// Whether oneDNN's int8 convolutions here multiply-add in 32 bits (VNNI). Without it (AVX2, or
+// oneDNN held to it by ONEDNN_MAX_CPU_ISA) they sum pairs of u8 x s8 products in 16 bits, which
+// saturate once two products exceed 32,767: 8-bit weights gave the paper network's latents errors of
+// 15 % of the largest latent there (0.9 % with VNNI), so the weights keep 7 bits on such CPUs.
+bool int8_has_vnni() {
+  if (__builtin_cpu_supports("avx512vnni") == 0 && __builtin_cpu_supports("avxvnni") == 0) return false;
+  const std::string isa = onednn_isa_cap();
+  return isa == "ALL" || isa == "AVX2_VNNI" || isa == "AVX2_VNNI_2" || isa == "AVX512_CORE_VNNI" ||
+         isa == "AVX512_CORE_BF16" || isa == "AVX512_CORE_FP16" || isa == "AVX512_CORE_AMX" || isa == "AVX512_CORE_AMX_FP16";
+}
+
 }  // namespace
+
+std::string onednn_isa_cap() {
+  for (const char* name : {"ONEDNN_MAX_CPU_ISA", "DNNL_MAX_CPU_ISA"})
+    if (const char* cap = std::getenv(name); cap != nullptr && *cap != '\0') return cap;
+  return "ALL";
+}
 
 bool int8_engine_available() {
   const auto& engines = at::globalContext().supportedQEngines();
@@ -191,7 +210,8 @@ torch::Tensor Int8TrunkOps::conv(torch::nn::Conv2d& c, const torch::Tensor& x) {
   const torch::Tensor qx = trunk_input ? quantize_as(x, points_[in].scale, points_[in].zero_point) : x;
   if (p.packed.isNone()) {
     const auto& w = c->weight;
-    const auto scales = (std::get<0>(w.detach().abs().flatten(1).max(1)) / 127.0).clamp_min(1e-12).to(torch::kDouble);
+    static const double weight_levels = int8_has_vnni() ? 127.0 : 63.0;
+    const auto scales = (std::get<0>(w.detach().abs().flatten(1).max(1)) / weight_levels).clamp_min(1e-12).to(torch::kDouble);
     const auto wq = torch::quantize_per_channel(w.detach(), scales, torch::zeros({w.size(0)}, torch::kLong), 0, torch::kQInt8);
     const auto& o = c->options;
     const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());

@@ -7,11 +7,16 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "dce_vae.hpp"
 
 namespace apnav::learning {
+
+/// The instruction set oneDNN is held to (ONEDNN_MAX_CPU_ISA or DNNL_MAX_CPU_ISA, as to measure
+/// another CPU's speed); "ALL" when neither is set.
+[[nodiscard]] std::string onednn_isa_cap();
 
 /// Whether LibTorch offers oneDNN's quantized engine here (Debian's LibTorch does; a build
 /// without it has only QNNPACK's, written for ARM).
