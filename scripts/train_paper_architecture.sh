@@ -15,7 +15,8 @@
 #     bash scripts/train_paper_architecture.sh -t warm_start.iterations=1   # a two-iteration check of it all
 # Environment: RUN (runs/paper_architecture), DCE (models/dce_paper_v1.pt), IMAGES (9000), EPOCHS (3),
 # ENV_STEPS (20,643,840: the paper's budget and the shipped policy's, 5,040 iterations of 4,096 env steps;
-# about a day on 2 Zen 5 cores at the ~236 env steps/s its RL iterations ran at, docs/PERFORMANCE.md).
+# about 26 h on 2 Zen 5 cores: 20 min of DCE, 1.5 h of DAgger, 24 h of RL iterations at ~236 env steps/s,
+# docs/PERFORMANCE.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run=${RUN:-runs/paper_architecture}
