@@ -14,7 +14,7 @@
 #include "archive_check.hpp"
 #include "compute_threads.hpp"
 #include "dce_vae.hpp"
-#include "policy_file.hpp"
+#include "save_atomically.hpp"
 
 namespace apnav::learning {
 namespace fs = std::filesystem;
@@ -189,9 +189,9 @@ void keep_metrics_rows(const fs::path& file, int last_epoch) {
 }  // namespace
 
 double dce_default_learning_rate(const std::string& architecture) {
-  // The paper's network flattens 2,304 unnormalised features into its head; at 1e-3 its log-variances
-  // swung to +47 and -440 within 40 steps of the issue-21 dataset (KL terms of 1e18), at 3e-4 they
-  // stayed within [-6.4, 3] (docs/DCE.md).
+  // At 1e-3 the paper network's log-variances swung to +47 and -443 within 200 steps on the dataset
+  // of scripts/train_paper_architecture.sh (KL terms of 1e18), at 3e-4 they stayed within [-6.4, 3]
+  // (docs/DCE.md).
   return parse_dce_architecture(architecture) == DceArchitecture::kPaper ? 3e-4 : 1e-3;
 }
 
@@ -323,10 +323,9 @@ DceTrainResult train_dce(const DceTrainOptions& o) {
       write_example(recon[i][0], d, o.out / "examples" / fmt::format("{:02d}_decoded.png", i));
     }
   }
-  // Written to a temporary name, then renamed: a reader never sees half a file. dce_vae.pt is the
-  // best epoch by held-out error, dce_vae_last.pt the last.
+  // dce_vae.pt is the best epoch by held-out error, dce_vae_last.pt the last.
   save_vae(*vae, o.out / "dce_vae_last.pt");
-  if (!fs::exists(o.out / "dce_vae.pt")) fs::copy_file(o.out / "dce_vae_last.pt", o.out / "dce_vae.pt");
+  if (!fs::exists(o.out / "dce_vae.pt")) save_vae(*vae, o.out / "dce_vae.pt");
   r.weights = o.out / "dce_vae.pt";
   return r;
 }

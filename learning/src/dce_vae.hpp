@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "archive_check.hpp"
+#include "save_atomically.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -168,7 +169,7 @@ inline std::shared_ptr<VaeNet> make_vae(DceArchitecture arch, int latent) {
 enum class VaeParts { kWhole, kEncoder };
 
 /// Writes the whole VAE, or its encoder alone (a file for flying: the paper's decoder holds 4/5 of
-/// its weights), to a temporary name, then renames: a reader never sees half a file.
+/// its weights), whole or not at all.
 inline void save_vae(VaeNet& vae, const std::filesystem::path& file, VaeParts parts = VaeParts::kWhole) {
   torch::serialize::OutputArchive ar;
   if (parts == VaeParts::kWhole) {
@@ -183,9 +184,7 @@ inline void save_vae(VaeNet& vae, const std::filesystem::path& file, VaeParts pa
       ar.write(name, child);
     }
   }
-  const auto tmp = file.string() + ".tmp";
-  ar.save_to(tmp);
-  std::filesystem::rename(tmp, file);
+  save_atomically(ar, file);
 }
 
 /// Builds the network a weights file records and loads it (an encoder-only file leaves the decoder

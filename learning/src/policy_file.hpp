@@ -6,7 +6,6 @@
 #include <torch/torch.h>
 
 #include <filesystem>
-#include <sstream>
 #include <string>
 
 #include "actor_critic_net.hpp"
@@ -14,6 +13,7 @@
 #include "apnav/error.hpp"
 #include "apnav/files.hpp"
 #include "apnav/isolated.hpp"
+#include "save_atomically.hpp"
 
 namespace apnav::learning {
 
@@ -22,14 +22,6 @@ inline constexpr std::int64_t kPolicyFileVersion = 1;
 
 inline void write_format(torch::serialize::OutputArchive& ar, bool checkpoint) {
   ar.write("apnav_format", torch::tensor(std::vector<std::int64_t>{kPolicyFileMagic, kPolicyFileVersion, checkpoint ? 1 : 0}, torch::kLong), true);
-}
-
-/// Writes `ar` whole or not at all. The archive is serialised in memory first: LibTorch's file writer
-/// finishes the zip in its destructor, and a full disk there would throw out of a destructor.
-inline void save_atomically(torch::serialize::OutputArchive& ar, const std::filesystem::path& file) {
-  std::ostringstream bytes;
-  ar.save_to(bytes);
-  write_file_atomically(file, bytes.str());
 }
 
 /// Opens an apnav policy or checkpoint file; `checkpoint` says which it is. Throws apnav::Error.

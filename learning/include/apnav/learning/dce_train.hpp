@@ -14,7 +14,7 @@ struct DceTrainOptions {
   int epochs = 10;
   int batch = 32;
   /// Adam's rate; 0: the architecture's default (dce_default_learning_rate). At 1e-3 the paper's
-  /// network's log-variances diverge within its first 40 steps (docs/DCE.md).
+  /// network's log-variances diverge within its first 200 steps (docs/DCE.md).
   double learning_rate = 0.0;
   double kl_weight = 3.0;            ///< beta; the authors' weights were trained with 3
   double held_out = 0.1;             ///< share of the images kept for evaluation
